@@ -3,6 +3,10 @@ configure_file(limits_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pvg/li
 
 add_library(pvg_core STATIC
   src/engine_instances.cpp
+  src/image_instances.cpp
+  src/sha256.cpp
+  src/can_protocol.cpp
+  src/app_instances.cpp
 )
 add_library(pvg::core ALIAS pvg_core)
 target_include_directories(pvg_core PUBLIC

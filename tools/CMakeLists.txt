@@ -2,6 +2,13 @@ find_package(CLI11 REQUIRED)
 add_executable(pvg
   pvg/main.cpp
   pvg/cmd_demo.cpp
+  pvg/cmd_pack.cpp
+  pvg/cmd_inspect.cpp
+  pvg/cmd_busload.cpp
+  pvg/cmd_dbc.cpp
+  pvg/cmd_train.cpp
+  pvg/cmd_demos.cpp
 )
-target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::warnings)
+target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
+  pvg::host_train pvg::host_common pvg::warnings)
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")

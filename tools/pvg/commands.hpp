@@ -8,5 +8,11 @@
 namespace pvg::cli {
 
 void add_demo_command(CLI::App& app);
+void add_pack_command(CLI::App& app);
+void add_inspect_command(CLI::App& app);
+void add_busload_command(CLI::App& app);
+void add_dbc_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_demos_command(CLI::App& app);
 
 }  // namespace pvg::cli

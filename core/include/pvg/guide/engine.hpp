@@ -98,6 +98,10 @@ class GuideEngine {
     out_ = Output{};
   }
 
+  // The torque the joints hold now, e.g. gravity compensation preloaded into the drives
+  // as their brakes release; the next tick's torque-step limit starts from it.
+  void seed_torque(const JointVector& torque_nm) noexcept { previous_torque_nm_ = torque_nm; }
+
   int guide_count() const noexcept { return guide_count_; }
   bool configured() const noexcept { return configured_; }
   const Params& params() const noexcept { return params_; }

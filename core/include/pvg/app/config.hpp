@@ -1,0 +1,134 @@
+// What the app needs to know about the board and the drives, beyond the image: the
+// joints' drives and limits, the bus, the fault-reaction timings and what to write
+// into each drive at start. check_app_config() refuses a configuration that cannot be
+// run safely, naming the reason.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "pvg/can/busload.hpp"
+#include "pvg/can/cia402.hpp"
+#include "pvg/guide/params.hpp"
+#include "pvg/math/scalar.hpp"
+
+namespace pvg::app {
+
+template <typename S>
+struct JointDrive {
+  S torque_limit_nm{math::cst<S>(87.0)};  // |τ| is never commanded above this (URDF effort) [N m]
+  std::int32_t counts_per_rev = 1 << 20;   // encoder resolution of 0x6064 / 0x606C [counts/rev]
+};
+
+template <typename S, int MaxDof>
+struct AppConfig {
+  int drives = 7;  // must equal the image's chain DOF; joint j is CANopen node j + 1
+  std::array<JointDrive<S>, MaxDof> joints{};
+  can::BusProfile profile = can::BusProfile::fd;
+  can::BitRates rates{};
+  std::uint32_t telemetry_hz = 50;  // status, force and guide frames
+
+  // A cycle is processed as soon as every drive's feedback is in, or at this deadline
+  // after SYNC with what is there.
+  std::uint32_t feedback_deadline_permille = 800;  // of the SYNC period
+
+  // Missing feedback: hold the last command for `hold_cycles` cycles, then ramp the guide
+  // force down so that it is zero no later than `ramp_done_us` after the first missed
+  // deadline, and latch a fault no later than `latch_us` after it.
+  int hold_cycles = 3;
+  std::uint32_t ramp_done_us = 10'000;
+  std::uint32_t latch_us = 20'000;
+
+  // Written into every drive at start (SDO).
+  can::cia402::LostCommReaction lost_comm_reaction = can::cia402::LostCommReaction::quick_stop;  // 0x6007
+  std::uint16_t drive_heartbeat_ms = 100;       // 0x1017
+  std::uint16_t drive_command_timeout_ms = 10;  // 0x1400:05: the drive's own deadline on commands
+  // Consumer side, in the app.
+  std::uint16_t heartbeat_timeout_ms = 300;
+  std::uint32_t sdo_timeout_us = 20'000;        // per request; then one retry
+  std::uint32_t boot_timeout_us = 2'000'000;    // reset communication → every boot-up message
+  std::uint32_t enable_timeout_us = 200'000;    // NMT start → every drive Operation Enabled
+  bool enable_on_boot = true;                   // false: stop in `disabled` until the host enables
+
+  // "Task complete": a guide's phase rising through this; re-armed below the second.
+  S task_complete_phase{math::cst<S>(0.9)};
+  S task_rearm_phase{math::cst<S>(0.8)};
+};
+
+enum class ConfigCheck : std::uint8_t {
+  ok = 0,
+  drive_count,          // drives not 1..15, or not the chain's DOF
+  torque_limit,         // a joint's torque limit not finite and > 0
+  encoder,              // counts per revolution ≤ 0
+  bus_load,             // worst-case bus load above 70 % (see pvg busload)
+  cycle_too_long,       // one cycle's frames do not fit the SYNC period
+  bad_bus,              // bit rates zero, FD data rate below nominal
+  deadline,             // the feedback deadline is earlier than the worst-case feedback time
+  fault_timing,         // hold/ramp/latch not increasing, or the ramp longer than the latch
+  telemetry_rate,       // telemetry rate zero or above the tick rate
+  tick_rate,            // the SYNC period is not a whole number of microseconds
+};
+
+constexpr const char* to_string(ConfigCheck c) noexcept {
+  switch (c) {
+    case ConfigCheck::ok: return "ok";
+    case ConfigCheck::drive_count: return "drive count must be 1..15 and equal the chain's joints";
+    case ConfigCheck::torque_limit: return "a joint torque limit is not a positive finite number";
+    case ConfigCheck::encoder: return "a joint encoder resolution is not positive";
+    case ConfigCheck::bus_load: return "worst-case bus load above 70 %";
+    case ConfigCheck::cycle_too_long: return "one cycle's frames do not fit the SYNC period";
+    case ConfigCheck::bad_bus: return "bus bit rates invalid";
+    case ConfigCheck::deadline: return "feedback deadline shorter than the worst-case feedback time";
+    case ConfigCheck::fault_timing: return "hold, ramp and latch times inconsistent";
+    case ConfigCheck::telemetry_rate: return "telemetry rate zero or above the tick rate";
+    case ConfigCheck::tick_rate: return "tick period is not a whole number of microseconds";
+  }
+  return "?";
+}
+
+template <typename S, int MaxDof>
+constexpr can::BusLoadConfig bus_load_config(const AppConfig<S, MaxDof>& c, std::uint32_t tick_rate_hz,
+                                             int guides) noexcept {
+  can::BusLoadConfig b;
+  b.drives = c.drives;
+  b.rate_hz = tick_rate_hz;
+  b.profile = c.profile;
+  b.rates = c.rates;
+  b.telemetry_hz = c.telemetry_hz;
+  b.guides = guides;
+  b.heartbeat_ms = c.drive_heartbeat_ms == 0 ? 1000 : c.drive_heartbeat_ms;
+  return b;
+}
+
+template <typename S, int MaxDof>
+ConfigCheck check_app_config(const AppConfig<S, MaxDof>& c, int chain_dof, std::uint32_t tick_rate_hz,
+                             int guides) noexcept {
+  if (c.drives < 1 || c.drives > can::kMaxDrives || c.drives > MaxDof || c.drives != chain_dof) {
+    return ConfigCheck::drive_count;
+  }
+  for (int j = 0; j < c.drives; ++j) {
+    const JointDrive<S>& d = c.joints[static_cast<std::size_t>(j)];
+    if (!math::is_finite(d.torque_limit_nm) || !(S(0) < d.torque_limit_nm)) return ConfigCheck::torque_limit;
+    if (d.counts_per_rev <= 0) return ConfigCheck::encoder;
+  }
+  if (tick_rate_hz == 0 || 1'000'000u % tick_rate_hz != 0) return ConfigCheck::tick_rate;
+  if (c.telemetry_hz == 0 || c.telemetry_hz > tick_rate_hz) return ConfigCheck::telemetry_rate;
+  const can::BusLoad load = can::compute_bus_load(bus_load_config(c, tick_rate_hz, guides));
+  switch (can::check_bus_load(load)) {
+    case can::BusLoadCheck::ok: break;
+    case can::BusLoadCheck::bad_configuration: return ConfigCheck::bad_bus;
+    case can::BusLoadCheck::over_limit: return ConfigCheck::bus_load;
+    case can::BusLoadCheck::cycle_too_long: return ConfigCheck::cycle_too_long;
+  }
+  const std::uint64_t period_ns = 1'000'000'000ull / tick_rate_hz;
+  if (c.feedback_deadline_permille >= 1000 || period_ns * c.feedback_deadline_permille / 1000 < load.feedback_ns) {
+    return ConfigCheck::deadline;
+  }
+  const std::uint64_t period_us = 1'000'000ull / tick_rate_hz;
+  if (c.hold_cycles < 0 || std::uint64_t(c.hold_cycles) * period_us >= c.ramp_done_us || c.ramp_done_us > c.latch_us) {
+    return ConfigCheck::fault_timing;
+  }
+  return ConfigCheck::ok;
+}
+
+}  // namespace pvg::app

@@ -1,0 +1,105 @@
+// Assembles an image from its records: fills in the header's counts and section table,
+// lays the sections out back to back and appends the SHA-256 trailer. The host writer
+// uses this; it does not judge the content (the validator does), it only refuses what
+// the format cannot express. No heap: the caller supplies the output buffer.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "pvg/crypto/sha256.hpp"
+#include "pvg/image/format.hpp"
+
+namespace pvg::image {
+
+struct GuideRecords {
+  GuideHead head{};                      // id, name, name_length (gaussian_count is filled in)
+  std::span<const Gaussian> gaussians{};
+};
+
+struct ImageRecords {
+  std::uint32_t flags = 0;
+  std::uint32_t sequence = 0;
+  std::uint64_t created_unix_s = 0;
+  ChainHead chain_head{};           // tool point, gravity (dof is filled in)
+  std::span<const Joint> joints{};
+  Params params{};
+  std::span<const GuideRecords> guides{};
+};
+
+enum class EncodeStatus : std::uint8_t {
+  ok = 0,
+  buffer_too_small,  // the output span is shorter than encoded_size()
+  count_too_large,   // more than 255 guides, Gaussians in a guide or joints
+  image_too_large,   // beyond 4 GiB
+};
+
+struct EncodeResult {
+  EncodeStatus status = EncodeStatus::ok;
+  std::size_t size = 0;  // bytes written
+};
+
+constexpr std::size_t encoded_size(const ImageRecords& in) noexcept {
+  std::size_t n = kHeaderBytes + chain_section_bytes(in.joints.size()) + kParamsBytes + kTrailerBytes;
+  for (const GuideRecords& g : in.guides) n += guide_record_bytes(g.gaussians.size());
+  return n;
+}
+
+// Writes the SHA-256 of image[0, size − 32) into its last 32 bytes.
+inline void seal_image(std::span<std::uint8_t> image) noexcept {
+  if (image.size() < kTrailerBytes) return;
+  const std::size_t hashed = image.size() - kTrailerBytes;
+  const crypto::Sha256Digest d = crypto::sha256(image.first(hashed));
+  for (std::size_t i = 0; i < d.size(); ++i) image[hashed + i] = d[i];
+}
+
+inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t> out) noexcept {
+  constexpr std::size_t kMaxCount = 255;
+  if (in.guides.size() > kMaxCount || in.joints.size() > kMaxCount) return {EncodeStatus::count_too_large, 0};
+  std::size_t most_gaussians = 0;
+  for (const GuideRecords& g : in.guides) {
+    if (g.gaussians.size() > kMaxCount) return {EncodeStatus::count_too_large, 0};
+    if (g.gaussians.size() > most_gaussians) most_gaussians = g.gaussians.size();
+  }
+  const std::size_t total = encoded_size(in);
+  if (total > 0xFFFFFFFFu) return {EncodeStatus::image_too_large, 0};
+  if (out.size() < total) return {EncodeStatus::buffer_too_small, 0};
+
+  Header h;
+  h.header_size = static_cast<std::uint16_t>(kHeaderBytes);
+  h.total_size = static_cast<std::uint32_t>(total);
+  h.flags = in.flags;
+  h.guide_count = static_cast<std::uint8_t>(in.guides.size());
+  h.max_gaussians = static_cast<std::uint8_t>(most_gaussians);
+  h.dof = static_cast<std::uint8_t>(in.joints.size());
+  h.sequence = in.sequence;
+  h.created_unix_s = in.created_unix_s;
+  const std::size_t chain_bytes = chain_section_bytes(in.joints.size());
+  const std::size_t params_at = kHeaderBytes + chain_bytes;
+  const std::size_t guides_at = params_at + kParamsBytes;
+  h.sections[static_cast<std::size_t>(Section::chain)] = {static_cast<std::uint32_t>(kHeaderBytes),
+                                                           static_cast<std::uint32_t>(chain_bytes)};
+  h.sections[static_cast<std::size_t>(Section::params)] = {static_cast<std::uint32_t>(params_at),
+                                                            static_cast<std::uint32_t>(kParamsBytes)};
+  h.sections[static_cast<std::size_t>(Section::guides)] = {
+      static_cast<std::uint32_t>(guides_at), static_cast<std::uint32_t>(total - kTrailerBytes - guides_at)};
+
+  wire::Writer w(out.first(total));
+  w(h);
+  ChainHead chain_head = in.chain_head;
+  chain_head.dof = h.dof;
+  w(chain_head);
+  for (const Joint& j : in.joints) w(j);
+  w(in.params);
+  for (const GuideRecords& g : in.guides) {
+    GuideHead head = g.head;
+    head.gaussian_count = static_cast<std::uint8_t>(g.gaussians.size());
+    w(head);
+    for (const Gaussian& e : g.gaussians) w(e);
+  }
+  w(Trailer{});
+  seal_image(out.first(total));
+  return {EncodeStatus::ok, total};
+}
+
+}  // namespace pvg::image

@@ -1,0 +1,250 @@
+// The guide image: the one definition of its bytes, used by the host writer
+// (host/image) and the firmware validator (validate.hpp). Described byte by byte in
+// docs/image-format.md; the static_asserts at the end pin that description.
+//
+//   [Header 64 B][chain section][params section][guides section][Trailer 32 B]
+//
+// Little-endian, no padding, every record a multiple of 4 bytes so every float sits on
+// a 4-byte boundary. Stored values are IEEE 754 binary32 (the M4F runs float).
+// The trailer is the SHA-256 of every byte before it.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "pvg/image/wire_io.hpp"
+#include "pvg/limits.hpp"
+
+namespace pvg::image {
+
+inline constexpr std::uint32_t kMagic = 0x49475650u;  // the bytes "PVGI" read as a LE u32
+inline constexpr std::uint16_t kFormatVersion = 1;
+inline constexpr std::size_t kNameBytes = 32;  // guide name field [bytes, UTF-8, zero padded]
+inline constexpr std::uint32_t kKnownFlags = 0;  // version 1 defines no flag; any set bit is refused
+
+enum class ScalarFormat : std::uint8_t {
+  binary32 = 1,  // IEEE 754 single precision, little-endian
+};
+
+// Sections appear in this order, back to back, between header and trailer.
+enum class Section : std::uint8_t { chain = 0, params = 1, guides = 2 };
+inline constexpr std::size_t kSectionCount = 3;
+
+struct SectionEntry {
+  using IsWireRecord = void;
+  std::uint32_t offset = 0;  // from the start of the image [bytes]
+  std::uint32_t size = 0;    // [bytes]
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.offset);
+    io(r.size);
+  }
+};
+
+struct Header {
+  using IsWireRecord = void;
+  std::uint32_t magic = kMagic;
+  std::uint16_t format_version = kFormatVersion;
+  std::uint16_t header_size = 0;  // = kHeaderBytes; lets a reader skip a longer future header
+  std::uint32_t total_size = 0;   // header + sections + trailer [bytes]
+  std::uint32_t flags = 0;        // bit set; see kKnownFlags
+  std::uint8_t scalar_format = static_cast<std::uint8_t>(ScalarFormat::binary32);
+  // What the content needs from the firmware's compile-time Limits.
+  std::uint8_t guide_count = 0;
+  std::uint8_t max_gaussians = 0;  // the most Gaussians in any one guide
+  std::uint8_t dof = 0;            // revolute joints in the chain
+  std::uint32_t sequence = 0;      // larger = newer; boot runs the valid image with the largest
+  std::uint64_t created_unix_s = 0;  // creation time [s since 1970-01-01 UTC]
+  std::array<SectionEntry, kSectionCount> sections{};  // indexed by Section
+  std::array<std::uint8_t, 8> reserved{};              // zero
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.magic);
+    io(r.format_version);
+    io(r.header_size);
+    io(r.total_size);
+    io(r.flags);
+    io(r.scalar_format);
+    io(r.guide_count);
+    io(r.max_gaussians);
+    io(r.dof);
+    io(r.sequence);
+    io(r.created_unix_s);
+    io(r.sections);
+    io(r.reserved);
+  }
+};
+
+// Chain section = ChainHead, then `dof` Joint records (base to tip).
+struct ChainHead {
+  using IsWireRecord = void;
+  std::uint8_t dof = 0;
+  std::array<std::uint8_t, 3> reserved{};    // zero
+  std::array<float, 3> tool_point_m{};       // guided point in the last joint's frame [m]
+  std::array<float, 9> tool_rotation{};      // tool frame in the last joint's frame, row-major
+  std::array<float, 3> gravity_mps2{};       // in the base frame [m/s²]
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.dof);
+    io(r.reserved);
+    io(r.tool_point_m);
+    io(r.tool_rotation);
+    io(r.gravity_mps2);
+  }
+};
+
+struct Joint {
+  using IsWireRecord = void;
+  std::array<float, 9> origin_rotation{};  // parent link → joint frame, row-major
+  std::array<float, 3> origin_position{};  // [m], parent link frame
+  std::array<float, 3> axis{};             // unit, joint frame
+  float link_mass_kg = 0;
+  std::array<float, 3> link_com_m{};       // [m], joint frame
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.origin_rotation);
+    io(r.origin_position);
+    io(r.axis);
+    io(r.link_mass_kg);
+    io(r.link_com_m);
+  }
+};
+
+// Params section = one Params record (pvg/guide/params.hpp ControllerParams).
+struct Params {
+  using IsWireRecord = void;
+  std::array<float, 9> stiffness_n_per_m{};  // K, row-major [N/m]
+  std::array<float, 9> damping_ns_per_m{};   // B, row-major [N s/m]
+  float cov_floor_m2 = 0;                    // [m²]
+  float force_cap_n = 0;                     // [N]
+  float torque_step_cap_nm = 0;              // [Nm per tick]
+  float phase_regularisation_ns = 0;         // λ [N s]
+  float max_phase_rate_per_s = 0;            // [1/s]
+  std::uint32_t tick_rate_hz = 0;            // [Hz]
+  std::uint8_t default_mode = 0;             // GuideMode: 0 zero, 1 soft, 2 hard
+  std::array<std::uint8_t, 3> reserved{};    // zero
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.stiffness_n_per_m);
+    io(r.damping_ns_per_m);
+    io(r.cov_floor_m2);
+    io(r.force_cap_n);
+    io(r.torque_step_cap_nm);
+    io(r.phase_regularisation_ns);
+    io(r.max_phase_rate_per_s);
+    io(r.tick_rate_hz);
+    io(r.default_mode);
+    io(r.reserved);
+  }
+};
+
+// Guides section = for each guide: GuideHead, then `gaussian_count` Gaussian records.
+struct GuideHead {
+  using IsWireRecord = void;
+  std::uint16_t id = 0;  // unique within the image
+  std::uint8_t gaussian_count = 0;
+  std::uint8_t name_length = 0;                // bytes of `name` in use, ≤ kNameBytes
+  std::array<std::uint8_t, kNameBytes> name{};  // UTF-8, no control bytes, zero padded
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.id);
+    io(r.gaussian_count);
+    io(r.name_length);
+    io(r.name);
+  }
+};
+
+// One Gaussian in regression form (pvg/gmr/model.hpp GmrComponent).
+struct Gaussian {
+  using IsWireRecord = void;
+  float log_prior = 0;   // log π_e
+  float mean_s = 0;      // μ_S [phase]
+  float inv_var_s = 0;   // 1/σ_S² [1/phase²]
+  float log_norm_s = 0;  // −½ log(2π σ_S²)
+  std::array<float, 3> mean_x{};    // μ_X [m]
+  std::array<float, 3> slope{};     // Σ_XS/σ_S² [m/phase]
+  std::array<float, 9> cond_cov{};  // C_e, row-major [m²]
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.log_prior);
+    io(r.mean_s);
+    io(r.inv_var_s);
+    io(r.log_norm_s);
+    io(r.mean_x);
+    io(r.slope);
+    io(r.cond_cov);
+  }
+};
+
+struct Trailer {
+  using IsWireRecord = void;
+  std::array<std::uint8_t, 32> sha256{};  // over bytes [0, total_size − 32)
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.sha256);
+  }
+};
+
+// ---- Sizes [bytes] ----
+inline constexpr std::size_t kHeaderBytes = wire::size_of<Header>();
+inline constexpr std::size_t kChainHeadBytes = wire::size_of<ChainHead>();
+inline constexpr std::size_t kJointBytes = wire::size_of<Joint>();
+inline constexpr std::size_t kParamsBytes = wire::size_of<Params>();
+inline constexpr std::size_t kGuideHeadBytes = wire::size_of<GuideHead>();
+inline constexpr std::size_t kGaussianBytes = wire::size_of<Gaussian>();
+inline constexpr std::size_t kTrailerBytes = wire::size_of<Trailer>();
+inline constexpr std::size_t kMinImageBytes = kHeaderBytes + kTrailerBytes;
+
+constexpr std::size_t chain_section_bytes(std::size_t dof) noexcept {
+  return kChainHeadBytes + dof * kJointBytes;
+}
+constexpr std::size_t guide_record_bytes(std::size_t gaussians) noexcept {
+  return kGuideHeadBytes + gaussians * kGaussianBytes;
+}
+
+// The largest image a firmware built with Limits L can accept.
+template <typename L>
+constexpr std::size_t max_image_bytes() noexcept {
+  return kHeaderBytes + chain_section_bytes(L::kMaxDof) + kParamsBytes +
+         static_cast<std::size_t>(L::kMaxGuides) * guide_record_bytes(L::kMaxGaussians) + kTrailerBytes;
+}
+
+// ---- The layout, pinned (docs/image-format.md gives the same numbers) ----
+static_assert(kHeaderBytes == 64 && kChainHeadBytes == 64 && kJointBytes == 76 && kParamsBytes == 100 &&
+              kGuideHeadBytes == 36 && kGaussianBytes == 76 && kTrailerBytes == 32);
+static_assert(wire::offset_of(&Header::magic) == 0 && wire::offset_of(&Header::format_version) == 4 &&
+              wire::offset_of(&Header::header_size) == 6 && wire::offset_of(&Header::total_size) == 8 &&
+              wire::offset_of(&Header::flags) == 12 && wire::offset_of(&Header::scalar_format) == 16 &&
+              wire::offset_of(&Header::guide_count) == 17 && wire::offset_of(&Header::max_gaussians) == 18 &&
+              wire::offset_of(&Header::dof) == 19 && wire::offset_of(&Header::sequence) == 20 &&
+              wire::offset_of(&Header::created_unix_s) == 24 && wire::offset_of(&Header::sections) == 32 &&
+              wire::offset_of(&Header::reserved) == 56);
+static_assert(wire::offset_of(&SectionEntry::offset) == 0 && wire::offset_of(&SectionEntry::size) == 4 &&
+              wire::size_of<SectionEntry>() == 8);
+static_assert(wire::offset_of(&ChainHead::dof) == 0 && wire::offset_of(&ChainHead::tool_point_m) == 4 &&
+              wire::offset_of(&ChainHead::tool_rotation) == 16 && wire::offset_of(&ChainHead::gravity_mps2) == 52);
+static_assert(wire::offset_of(&Joint::origin_rotation) == 0 && wire::offset_of(&Joint::origin_position) == 36 &&
+              wire::offset_of(&Joint::axis) == 48 && wire::offset_of(&Joint::link_mass_kg) == 60 &&
+              wire::offset_of(&Joint::link_com_m) == 64);
+static_assert(wire::offset_of(&Params::stiffness_n_per_m) == 0 && wire::offset_of(&Params::damping_ns_per_m) == 36 &&
+              wire::offset_of(&Params::cov_floor_m2) == 72 && wire::offset_of(&Params::force_cap_n) == 76 &&
+              wire::offset_of(&Params::torque_step_cap_nm) == 80 &&
+              wire::offset_of(&Params::phase_regularisation_ns) == 84 &&
+              wire::offset_of(&Params::max_phase_rate_per_s) == 88 && wire::offset_of(&Params::tick_rate_hz) == 92 &&
+              wire::offset_of(&Params::default_mode) == 96);
+static_assert(wire::offset_of(&GuideHead::id) == 0 && wire::offset_of(&GuideHead::gaussian_count) == 2 &&
+              wire::offset_of(&GuideHead::name_length) == 3 && wire::offset_of(&GuideHead::name) == 4);
+static_assert(wire::offset_of(&Gaussian::log_prior) == 0 && wire::offset_of(&Gaussian::mean_s) == 4 &&
+              wire::offset_of(&Gaussian::inv_var_s) == 8 && wire::offset_of(&Gaussian::log_norm_s) == 12 &&
+              wire::offset_of(&Gaussian::mean_x) == 16 && wire::offset_of(&Gaussian::slope) == 28 &&
+              wire::offset_of(&Gaussian::cond_cov) == 40);
+// Every record keeps the next one 4-byte aligned, so all floats are aligned.
+static_assert(kHeaderBytes % 4 == 0 && kChainHeadBytes % 4 == 0 && kJointBytes % 4 == 0 && kParamsBytes % 4 == 0 &&
+              kGuideHeadBytes % 4 == 0 && kGaussianBytes % 4 == 0 && kTrailerBytes % 4 == 0);
+// Counts are single bytes on the wire.
+static_assert(DefaultLimits::kMaxGuides <= 255 && DefaultLimits::kMaxGaussians <= 255 && DefaultLimits::kMaxDof <= 255);
+// The default limits give an image of 10808 bytes at most (8 guides × 16 Gaussians, 7 joints).
+static_assert(max_image_bytes<Limits<8, 16, 7>>() == 10808);
+
+}  // namespace pvg::image

@@ -1,0 +1,254 @@
+// Why the validator refused an image: one code per check, a stable name for tools and
+// logs, and a sentence for people. The numbers are part of the documented interface
+// (docs/image-format.md, "Reason codes"): never renumber, only add.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace pvg::image {
+
+enum class Reason : std::uint8_t {
+  ok = 0,
+  // Framing: checked first, in this order, before any other byte is believed.
+  truncated_header = 1,       // fewer bytes than the fixed header
+  bad_magic = 2,              // not "PVGI"
+  unsupported_version = 3,    // format_version is not one this firmware reads
+  bad_header_size = 4,        // header_size is not the header this version defines
+  total_size_too_small = 5,   // total_size cannot hold a header and a trailer
+  image_too_large = 6,        // total_size beyond the largest image the firmware's Limits allow
+  truncated = 7,              // fewer bytes available than total_size
+  trailing_bytes = 8,         // more bytes than total_size (files must be exact)
+  read_failed = 9,            // the storage could not be read
+  hash_mismatch = 10,         // the SHA-256 trailer does not match the bytes before it
+  // Header content (from here on the bytes are the ones the writer hashed).
+  unknown_flags = 20,               // a flag bit this version does not define
+  unsupported_scalar_format = 21,   // stored values are not IEEE 754 binary32
+  reserved_not_zero = 22,           // a reserved byte is not zero
+  no_guides = 23,                   // guide_count is 0
+  too_many_guides = 24,             // guide_count above Limits::kMaxGuides
+  no_gaussians = 25,                // max_gaussians is 0
+  too_many_gaussians = 26,          // max_gaussians above Limits::kMaxGaussians
+  no_joints = 27,                   // dof is 0
+  too_many_joints = 28,             // dof above Limits::kMaxDof
+  bad_section_layout = 29,          // sections not back to back in order chain, params, guides
+  section_size_mismatch = 30,       // a section's size is not what its content needs
+  // Chain section.
+  chain_dof_mismatch = 40,              // chain dof differs from the header's
+  chain_non_finite = 41,                // NaN or infinity in the chain
+  chain_axis_not_unit = 42,             // a joint axis is not of unit length
+  chain_rotation_not_orthonormal = 43,  // a joint origin rotation is not a rotation
+  chain_value_out_of_range = 44,        // a length, mass or gravity beyond ImageRanges
+  // Params section (ranges: ParamRanges in pvg/guide/params.hpp).
+  stiffness_out_of_range = 50,             // K not symmetric positive definite within range
+  damping_out_of_range = 51,               // B not symmetric positive definite within range
+  cov_floor_out_of_range = 52,             // Σ floor outside its range
+  force_cap_out_of_range = 53,             // force cap outside its range
+  torque_step_out_of_range = 54,           // torque-rate limit outside its range
+  phase_regularisation_out_of_range = 55,  // λ outside (0, 1e3]
+  phase_rate_out_of_range = 56,            // ṡ bound outside (0, 1e3]
+  tick_rate_out_of_range = 57,             // tick rate outside its range
+  bad_default_mode = 58,                   // not zero, soft or hard
+  params_rejected_by_core = 59,            // validate_params() refused what the checks above passed
+  // Guides section.
+  guide_overruns_section = 60,     // a guide record runs past the end of the section
+  empty_guide = 61,                // a guide with no Gaussians
+  gaussian_count_over_header = 62, // a guide with more Gaussians than the header's max_gaussians
+  max_gaussians_mismatch = 63,     // no guide has the header's max_gaussians Gaussians
+  bad_guide_name = 64,             // name too long, control bytes, or non-zero padding
+  duplicate_guide_id = 65,         // two guides share an id
+  gaussian_non_finite = 70,              // NaN or infinity in a Gaussian
+  phase_variance_out_of_range = 71,      // 1/σ_S² not in (0, ImageRanges::kMaxInvPhaseVariance]
+  normaliser_inconsistent = 72,          // log_norm_s is not −½ log(2π σ_S²)
+  prior_out_of_range = 73,               // log π_e > 0
+  priors_do_not_sum_to_one = 74,         // Σ π_e differs from 1 by more than the tolerance
+  gaussian_value_out_of_range = 75,      // μ_S, μ_X, slope or covariance entry beyond ImageRanges
+  covariance_not_symmetric = 76,         // C_e ≠ C_eᵀ
+  covariance_not_positive_definite = 77, // C_e has an eigenvalue ≤ 0
+  covariance_ill_conditioned = 78,       // C_e condition number above 1e6 (in float32)
+};
+
+inline constexpr std::array kAllReasons = {
+    Reason::ok,
+    Reason::truncated_header,
+    Reason::bad_magic,
+    Reason::unsupported_version,
+    Reason::bad_header_size,
+    Reason::total_size_too_small,
+    Reason::image_too_large,
+    Reason::truncated,
+    Reason::trailing_bytes,
+    Reason::read_failed,
+    Reason::hash_mismatch,
+    Reason::unknown_flags,
+    Reason::unsupported_scalar_format,
+    Reason::reserved_not_zero,
+    Reason::no_guides,
+    Reason::too_many_guides,
+    Reason::no_gaussians,
+    Reason::too_many_gaussians,
+    Reason::no_joints,
+    Reason::too_many_joints,
+    Reason::bad_section_layout,
+    Reason::section_size_mismatch,
+    Reason::chain_dof_mismatch,
+    Reason::chain_non_finite,
+    Reason::chain_axis_not_unit,
+    Reason::chain_rotation_not_orthonormal,
+    Reason::chain_value_out_of_range,
+    Reason::stiffness_out_of_range,
+    Reason::damping_out_of_range,
+    Reason::cov_floor_out_of_range,
+    Reason::force_cap_out_of_range,
+    Reason::torque_step_out_of_range,
+    Reason::phase_regularisation_out_of_range,
+    Reason::phase_rate_out_of_range,
+    Reason::tick_rate_out_of_range,
+    Reason::bad_default_mode,
+    Reason::params_rejected_by_core,
+    Reason::guide_overruns_section,
+    Reason::empty_guide,
+    Reason::gaussian_count_over_header,
+    Reason::max_gaussians_mismatch,
+    Reason::bad_guide_name,
+    Reason::duplicate_guide_id,
+    Reason::gaussian_non_finite,
+    Reason::phase_variance_out_of_range,
+    Reason::normaliser_inconsistent,
+    Reason::prior_out_of_range,
+    Reason::priors_do_not_sum_to_one,
+    Reason::gaussian_value_out_of_range,
+    Reason::covariance_not_symmetric,
+    Reason::covariance_not_positive_definite,
+    Reason::covariance_ill_conditioned,
+};
+
+// Stable identifier (the enumerator's name), for logs, JSON and docs.
+constexpr const char* name(Reason r) noexcept {
+  switch (r) {
+    case Reason::ok: return "ok";
+    case Reason::truncated_header: return "truncated_header";
+    case Reason::bad_magic: return "bad_magic";
+    case Reason::unsupported_version: return "unsupported_version";
+    case Reason::bad_header_size: return "bad_header_size";
+    case Reason::total_size_too_small: return "total_size_too_small";
+    case Reason::image_too_large: return "image_too_large";
+    case Reason::truncated: return "truncated";
+    case Reason::trailing_bytes: return "trailing_bytes";
+    case Reason::read_failed: return "read_failed";
+    case Reason::hash_mismatch: return "hash_mismatch";
+    case Reason::unknown_flags: return "unknown_flags";
+    case Reason::unsupported_scalar_format: return "unsupported_scalar_format";
+    case Reason::reserved_not_zero: return "reserved_not_zero";
+    case Reason::no_guides: return "no_guides";
+    case Reason::too_many_guides: return "too_many_guides";
+    case Reason::no_gaussians: return "no_gaussians";
+    case Reason::too_many_gaussians: return "too_many_gaussians";
+    case Reason::no_joints: return "no_joints";
+    case Reason::too_many_joints: return "too_many_joints";
+    case Reason::bad_section_layout: return "bad_section_layout";
+    case Reason::section_size_mismatch: return "section_size_mismatch";
+    case Reason::chain_dof_mismatch: return "chain_dof_mismatch";
+    case Reason::chain_non_finite: return "chain_non_finite";
+    case Reason::chain_axis_not_unit: return "chain_axis_not_unit";
+    case Reason::chain_rotation_not_orthonormal: return "chain_rotation_not_orthonormal";
+    case Reason::chain_value_out_of_range: return "chain_value_out_of_range";
+    case Reason::stiffness_out_of_range: return "stiffness_out_of_range";
+    case Reason::damping_out_of_range: return "damping_out_of_range";
+    case Reason::cov_floor_out_of_range: return "cov_floor_out_of_range";
+    case Reason::force_cap_out_of_range: return "force_cap_out_of_range";
+    case Reason::torque_step_out_of_range: return "torque_step_out_of_range";
+    case Reason::phase_regularisation_out_of_range: return "phase_regularisation_out_of_range";
+    case Reason::phase_rate_out_of_range: return "phase_rate_out_of_range";
+    case Reason::tick_rate_out_of_range: return "tick_rate_out_of_range";
+    case Reason::bad_default_mode: return "bad_default_mode";
+    case Reason::params_rejected_by_core: return "params_rejected_by_core";
+    case Reason::guide_overruns_section: return "guide_overruns_section";
+    case Reason::empty_guide: return "empty_guide";
+    case Reason::gaussian_count_over_header: return "gaussian_count_over_header";
+    case Reason::max_gaussians_mismatch: return "max_gaussians_mismatch";
+    case Reason::bad_guide_name: return "bad_guide_name";
+    case Reason::duplicate_guide_id: return "duplicate_guide_id";
+    case Reason::gaussian_non_finite: return "gaussian_non_finite";
+    case Reason::phase_variance_out_of_range: return "phase_variance_out_of_range";
+    case Reason::normaliser_inconsistent: return "normaliser_inconsistent";
+    case Reason::prior_out_of_range: return "prior_out_of_range";
+    case Reason::priors_do_not_sum_to_one: return "priors_do_not_sum_to_one";
+    case Reason::gaussian_value_out_of_range: return "gaussian_value_out_of_range";
+    case Reason::covariance_not_symmetric: return "covariance_not_symmetric";
+    case Reason::covariance_not_positive_definite: return "covariance_not_positive_definite";
+    case Reason::covariance_ill_conditioned: return "covariance_ill_conditioned";
+  }
+  return "unknown";
+}
+
+// A sentence for people.
+constexpr const char* to_string(Reason r) noexcept {
+  switch (r) {
+    case Reason::ok: return "the image is valid";
+    case Reason::truncated_header: return "too short to hold the image header";
+    case Reason::bad_magic: return "not a pvg guide image (bad magic)";
+    case Reason::unsupported_version: return "image format version not supported by this firmware";
+    case Reason::bad_header_size: return "header size field does not match this format version";
+    case Reason::total_size_too_small: return "total size too small for a header and a trailer";
+    case Reason::image_too_large: return "image larger than this firmware's limits allow";
+    case Reason::truncated: return "image is truncated: fewer bytes than its total size";
+    case Reason::trailing_bytes: return "extra bytes after the end of the image";
+    case Reason::read_failed: return "the storage holding the image could not be read";
+    case Reason::hash_mismatch: return "SHA-256 does not match: the image is corrupt";
+    case Reason::unknown_flags: return "image sets a flag this firmware does not know";
+    case Reason::unsupported_scalar_format: return "stored values are not in IEEE 754 binary32";
+    case Reason::reserved_not_zero: return "a reserved byte is not zero";
+    case Reason::no_guides: return "the image holds no guide";
+    case Reason::too_many_guides: return "more guides than this firmware holds";
+    case Reason::no_gaussians: return "the header claims guides without Gaussians";
+    case Reason::too_many_gaussians: return "a guide with more Gaussians than this firmware holds";
+    case Reason::no_joints: return "the robot chain has no joints";
+    case Reason::too_many_joints: return "more joints than this firmware holds";
+    case Reason::bad_section_layout: return "sections are not back to back in the order chain, params, guides";
+    case Reason::section_size_mismatch: return "a section's size does not match its content";
+    case Reason::chain_dof_mismatch: return "the chain's joint count differs from the header's";
+    case Reason::chain_non_finite: return "a chain value is NaN or infinite";
+    case Reason::chain_axis_not_unit: return "a joint axis is not a unit vector";
+    case Reason::chain_rotation_not_orthonormal: return "a joint origin rotation is not a proper rotation";
+    case Reason::chain_value_out_of_range: return "a chain length, mass or gravity is out of range";
+    case Reason::stiffness_out_of_range: return "stiffness K is not symmetric positive definite within range";
+    case Reason::damping_out_of_range: return "damping B is not symmetric positive definite within range";
+    case Reason::cov_floor_out_of_range: return "covariance floor out of range";
+    case Reason::force_cap_out_of_range: return "force cap out of range";
+    case Reason::torque_step_out_of_range: return "torque-rate limit out of range";
+    case Reason::phase_regularisation_out_of_range: return "phase regularisation out of range";
+    case Reason::phase_rate_out_of_range: return "maximum phase rate out of range";
+    case Reason::tick_rate_out_of_range: return "tick rate out of range";
+    case Reason::bad_default_mode: return "default mode is not zero, soft or hard";
+    case Reason::params_rejected_by_core: return "controller parameters rejected by the core";
+    case Reason::guide_overruns_section: return "a guide runs past the end of the guides section";
+    case Reason::empty_guide: return "a guide has no Gaussians";
+    case Reason::gaussian_count_over_header: return "a guide has more Gaussians than the header declares";
+    case Reason::max_gaussians_mismatch: return "the header's Gaussian count matches no guide";
+    case Reason::bad_guide_name: return "a guide name is too long, has control bytes or bad padding";
+    case Reason::duplicate_guide_id: return "two guides share an id";
+    case Reason::gaussian_non_finite: return "a Gaussian value is NaN or infinite";
+    case Reason::phase_variance_out_of_range: return "a Gaussian's phase variance is out of range";
+    case Reason::normaliser_inconsistent: return "a Gaussian's log-normaliser does not match its phase variance";
+    case Reason::prior_out_of_range: return "a Gaussian's prior is above 1";
+    case Reason::priors_do_not_sum_to_one: return "a guide's priors do not sum to 1";
+    case Reason::gaussian_value_out_of_range: return "a Gaussian's mean, slope or covariance is out of range";
+    case Reason::covariance_not_symmetric: return "a conditional covariance is not symmetric";
+    case Reason::covariance_not_positive_definite: return "a conditional covariance is not positive definite";
+    case Reason::covariance_ill_conditioned: return "a conditional covariance has condition number above 1e6";
+  }
+  return "unknown reason";
+}
+
+// Where a check failed: the byte offset of the field or record at fault and, inside the
+// sections, which guide and which Gaussian (or joint) it belongs to; −1 where it does not apply.
+struct ImageError {
+  Reason reason = Reason::ok;
+  std::uint32_t offset = 0;  // [bytes from the image start]
+  std::int16_t guide = -1;   // guide index (record order, not id)
+  std::int16_t item = -1;    // Gaussian index within the guide, or joint index in the chain
+  constexpr bool ok() const noexcept { return reason == Reason::ok; }
+};
+
+}  // namespace pvg::image

@@ -1,0 +1,414 @@
+// Two image slots (A/B) in the board's image flash, so an update can never leave the
+// board without guides.
+//
+// A slot = `sector_count` whole sectors. The image is programmed from the slot's start;
+// the slot's last 64 bytes hold its commit record, which names the image it commits by
+// size, sequence and SHA-256.
+//
+// Boot: a slot counts when its commit record matches, byte for byte, the record of the
+// image in the slot and that image passes the full validator. The counting slot with the
+// largest sequence runs (ties: slot 0).
+//
+// Update (begin_update / write / finish_update):
+//   1. erase the slot that is not running, its last sector (the commit record) first;
+//   2. program the new image;
+//   3. verify: read it back through the full validator, check it is newer;
+//   4. commit: program the 64-byte commit record in one write, read it back.
+// The running slot is never erased or programmed, and the model loaded from it is not
+// touched, so it stays in use until the new image is whole and committed.
+//
+// Power cuts: until step 4 completes the target slot cannot count (its commit area is
+// erased or holds a partial record), so boot runs the old image. A torn step 4 leaves a
+// record whose last byte is still erased; the record's last byte is 0x5A, never 0xFF, so a
+// torn record never equals a complete one. Once the record is whole the image under it
+// was already verified. docs/image-format.md gives the full argument.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "pvg/hal/flash.hpp"
+#include "pvg/image/validate.hpp"
+
+namespace pvg::image {
+
+inline constexpr std::uint32_t kCommitMagic = 0x43475650u;  // the bytes "PVGC" as a LE u32
+inline constexpr std::uint32_t kCommitSeal = 0x5A5AC0DEu;   // last on the wire; its last byte 0x5A
+
+struct CommitRecord {
+  using IsWireRecord = void;
+  std::uint32_t magic = kCommitMagic;
+  std::uint32_t total_size = 0;  // of the committed image [bytes]
+  std::uint32_t sequence = 0;    // the image header's sequence
+  std::uint32_t reserved0 = 0;
+  std::array<std::uint8_t, 32> image_sha256{};  // the image's trailer
+  std::array<std::uint8_t, 12> reserved{};
+  std::uint32_t seal = kCommitSeal;
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.magic);
+    io(r.total_size);
+    io(r.sequence);
+    io(r.reserved0);
+    io(r.image_sha256);
+    io(r.reserved);
+    io(r.seal);
+  }
+};
+
+inline constexpr std::uint32_t kCommitRecordBytes = static_cast<std::uint32_t>(wire::size_of<CommitRecord>());
+static_assert(kCommitRecordBytes == 64 && wire::offset_of(&CommitRecord::image_sha256) == 16 &&
+              wire::offset_of(&CommitRecord::seal) == 60);
+// A torn record keeps its last byte erased (0xFF); a whole one ends in the seal's top byte.
+static_assert((kCommitSeal >> 24) != 0xFFu, "the commit record's last byte must differ from erased flash");
+
+struct SlotLayout {
+  std::array<std::uint32_t, 2> first_sector{};  // of slot 0 and slot 1
+  std::uint32_t sector_count = 0;               // per slot
+};
+
+// Slot 0 = the first half of the sectors, slot 1 = the second half.
+constexpr SlotLayout split_in_halves(const hal::FlashGeometry& g) noexcept {
+  return SlotLayout{{0, g.sector_count / 2}, g.sector_count / 2};
+}
+
+enum class SlotState : std::uint8_t {
+  empty,            // the commit area is erased: nothing committed (or an update under way)
+  uncommitted,      // the commit area holds something that is not a commit record (torn commit)
+  invalid_image,    // a commit record, but the image fails the validator (SlotReport::image)
+  commit_mismatch,  // a commit record that does not describe the image in the slot
+  unreadable,       // the flash refused a read (SlotReport::flash)
+  valid,
+};
+
+constexpr const char* to_string(SlotState s) noexcept {
+  switch (s) {
+    case SlotState::empty: return "empty";
+    case SlotState::uncommitted: return "uncommitted";
+    case SlotState::invalid_image: return "invalid image";
+    case SlotState::commit_mismatch: return "commit record does not match the image";
+    case SlotState::unreadable: return "unreadable";
+    case SlotState::valid: return "valid";
+  }
+  return "unknown slot state";
+}
+
+struct SlotReport {
+  SlotState state = SlotState::empty;
+  ImageError image{};                           // for invalid_image
+  hal::FlashStatus flash = hal::FlashStatus::ok;  // for unreadable
+  std::uint32_t sequence = 0;                   // for valid
+};
+
+struct BootResult {
+  int slot = -1;  // the slot running now; −1: no slot holds a valid committed image
+  std::array<SlotReport, 2> slots{};
+  bool ok() const noexcept { return slot >= 0; }
+};
+
+enum class UpdateStatus : std::uint8_t {
+  ok = 0,
+  bad_layout,     // the slot layout does not fit the flash geometry
+  not_booted,     // boot() has not run, so which slot is running is unknown
+  busy,           // begin_update() while an update is open
+  no_update,      // write() or finish_update() without an open update
+  bad_size,       // announced size below the smallest image or above the slot capacity
+  overrun,        // more bytes than announced
+  incomplete,     // finish_update() before all announced bytes arrived
+  flash_error,    // an erase, program or read failed (UpdateResult::flash)
+  invalid_image,  // the image as programmed fails the validator (UpdateResult::image)
+  not_newer,      // its sequence is not above the running image's
+  commit_failed,  // the commit record did not read back as written
+};
+
+constexpr const char* to_string(UpdateStatus s) noexcept {
+  switch (s) {
+    case UpdateStatus::ok: return "ok";
+    case UpdateStatus::bad_layout: return "slot layout does not fit the flash";
+    case UpdateStatus::not_booted: return "boot() must run before an update";
+    case UpdateStatus::busy: return "an update is already open";
+    case UpdateStatus::no_update: return "no update is open";
+    case UpdateStatus::bad_size: return "image size does not fit a slot";
+    case UpdateStatus::overrun: return "more bytes than announced";
+    case UpdateStatus::incomplete: return "fewer bytes than announced";
+    case UpdateStatus::flash_error: return "flash operation failed";
+    case UpdateStatus::invalid_image: return "image rejected by the validator";
+    case UpdateStatus::not_newer: return "image sequence is not newer than the running image";
+    case UpdateStatus::commit_failed: return "commit record did not read back";
+  }
+  return "unknown update status";
+}
+
+struct UpdateResult {
+  UpdateStatus status = UpdateStatus::ok;
+  hal::FlashStatus flash = hal::FlashStatus::ok;
+  ImageError image{};
+  int slot = -1;  // the slot written
+  bool ok() const noexcept { return status == UpdateStatus::ok; }
+};
+
+// A window of the flash as a validator byte source.
+class FlashSource {
+ public:
+  FlashSource(hal::Flash& flash, std::uint32_t base, std::uint32_t size) noexcept
+      : flash_(&flash), base_(base), size_(size) {}
+  std::uint32_t size() const noexcept { return size_; }
+  bool read(std::uint32_t offset, std::span<std::uint8_t> out) const noexcept {
+    if (offset > size_ || out.size() > size_ - offset) return false;
+    return flash_->read(base_ + offset, out) == hal::FlashStatus::ok;
+  }
+
+ private:
+  hal::Flash* flash_;
+  std::uint32_t base_;
+  std::uint32_t size_;
+};
+static_assert(ByteSource<FlashSource>);
+
+template <typename L = DefaultLimits>
+class ImageSlots {
+ public:
+  static constexpr std::uint32_t kMaxProgramUnit = kCommitRecordBytes;
+
+  ImageSlots(hal::Flash& flash, SlotLayout layout) noexcept : flash_(flash), layout_(layout) {}
+
+  // Both slots inside the flash, disjoint, whole program units, room for an image.
+  bool layout_ok() const noexcept {
+    const hal::FlashGeometry g = flash_.geometry();
+    const std::uint32_t unit = g.program_unit_bytes;
+    if (layout_.sector_count == 0 || g.sector_size_bytes == 0 || unit == 0 || unit > kMaxProgramUnit) return false;
+    if (kCommitRecordBytes % unit != 0 || g.sector_size_bytes % unit != 0) return false;
+    for (const std::uint32_t first : layout_.first_sector) {
+      if (std::uint64_t{first} + layout_.sector_count > g.sector_count) return false;
+    }
+    const std::uint32_t a = layout_.first_sector[0], b = layout_.first_sector[1];
+    if (a < b + layout_.sector_count && b < a + layout_.sector_count) return false;  // overlap
+    const std::uint64_t slot = std::uint64_t{layout_.sector_count} * g.sector_size_bytes;
+    return slot >= kMinImageBytes + kCommitRecordBytes && slot <= 0xFFFFFFFFu;
+  }
+
+  // The largest image a slot holds [bytes].
+  std::uint32_t capacity_bytes() const noexcept { return slot_bytes() - kCommitRecordBytes; }
+
+  // Judges one slot without loading it.
+  SlotReport inspect(int slot) noexcept {
+    SlotReport report;
+    (void)judge(slot, report, nullptr);
+    return report;
+  }
+
+  // Loads the newest valid committed image into `out` and makes its slot the running one.
+  // `out` is untouched when no slot is valid. The winner is validated again while it is
+  // copied; should that fail (the flash changed since the scan) the other slot is tried,
+  // and if none loads `out` is left partly written and the result says no slot runs.
+  BootResult boot(ImageModel<L>& out) noexcept {
+    BootResult result;
+    booted_ = true;
+    running_ = -1;
+    if (!layout_ok()) return result;
+    for (int i = 0; i < 2; ++i) result.slots[static_cast<std::size_t>(i)] = inspect(i);
+    const auto valid = [&](int i) { return result.slots[static_cast<std::size_t>(i)].state == SlotState::valid; };
+    const auto seq = [&](int i) { return result.slots[static_cast<std::size_t>(i)].sequence; };
+    std::array<int, 2> order = {0, 1};
+    if (valid(1) && (!valid(0) || seq(1) > seq(0))) order = {1, 0};
+    for (const int i : order) {
+      if (!valid(i)) continue;
+      SlotReport again;
+      if (judge(i, again, &out) && again.sequence == seq(i)) {
+        running_ = i;
+        running_sequence_ = again.sequence;
+        result.slot = i;
+        break;
+      }
+      result.slots[static_cast<std::size_t>(i)] = again;  // the flash changed since the scan
+    }
+    return result;
+  }
+
+  bool booted() const noexcept { return booted_; }
+  int running_slot() const noexcept { return running_; }
+  std::uint32_t running_sequence() const noexcept { return running_sequence_; }
+  bool update_open() const noexcept { return open_; }
+
+  // Starts an update of `total_size` bytes into the slot that is not running: erases it.
+  UpdateResult begin_update(std::uint32_t total_size) noexcept {
+    if (!layout_ok()) return {UpdateStatus::bad_layout};
+    if (!booted_) return {UpdateStatus::not_booted};
+    if (open_) return {UpdateStatus::busy};
+    if (total_size < kMinImageBytes || total_size > capacity_bytes()) return {UpdateStatus::bad_size};
+    target_ = running_ == 0 ? 1 : 0;
+    expected_ = total_size;
+    programmed_ = 0;
+    staged_ = 0;
+    const std::uint32_t first = layout_.first_sector[static_cast<std::size_t>(target_)];
+    const std::uint32_t last = first + layout_.sector_count - 1;
+    // The commit record's sector first: from the first erase on, this slot cannot count.
+    if (const auto s = flash_.erase_sector(last); s != hal::FlashStatus::ok) return failed(s);
+    for (std::uint32_t sector = first; sector < last; ++sector) {
+      if (const auto s = flash_.erase_sector(sector); s != hal::FlashStatus::ok) return failed(s);
+    }
+    open_ = true;
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, target_};
+  }
+
+  // The next bytes of the image, in order, in chunks of any size.
+  UpdateResult write(std::span<const std::uint8_t> bytes) noexcept {
+    if (!open_) return {UpdateStatus::no_update};
+    if (bytes.size() > expected_ - received()) {
+      open_ = false;
+      return {UpdateStatus::overrun, hal::FlashStatus::ok, {}, target_};
+    }
+    const std::uint32_t unit = flash_.geometry().program_unit_bytes;
+    while (!bytes.empty()) {
+      if (staged_ > 0 || bytes.size() < unit) {
+        const std::size_t take = std::min<std::size_t>(unit - staged_, bytes.size());
+        std::copy_n(bytes.begin(), take, stage_.begin() + staged_);
+        staged_ += static_cast<std::uint32_t>(take);
+        bytes = bytes.subspan(take);
+        if (staged_ == unit) {
+          if (const auto s = program(std::span<const std::uint8_t>(stage_.data(), unit)); s != hal::FlashStatus::ok) {
+            return failed(s);
+          }
+          staged_ = 0;
+        }
+      } else {
+        const std::size_t whole = bytes.size() / unit * unit;
+        if (const auto s = program(bytes.first(whole)); s != hal::FlashStatus::ok) return failed(s);
+        bytes = bytes.subspan(whole);
+      }
+    }
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, target_};
+  }
+
+  // Verifies the image as programmed and commits it.
+  UpdateResult finish_update() noexcept {
+    if (!open_) return {UpdateStatus::no_update};
+    open_ = false;
+    if (received() != expected_) return {UpdateStatus::incomplete, hal::FlashStatus::ok, {}, target_};
+    const hal::FlashGeometry g = flash_.geometry();
+    if (staged_ > 0) {  // the last partial unit, padded with erased bytes (programming those changes nothing)
+      std::fill(stage_.begin() + staged_, stage_.begin() + g.program_unit_bytes, g.erased_value);
+      if (const auto s = program(std::span<const std::uint8_t>(stage_.data(), g.program_unit_bytes));
+          s != hal::FlashStatus::ok) {
+        return failed(s);
+      }
+      staged_ = 0;
+    }
+
+    const ImageCheck check = check_image<L>(FlashSource(flash_, slot_base(target_), expected_), LengthRule::exact);
+    if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, target_};
+    if (running_ >= 0 && !(check.header.sequence > running_sequence_)) {
+      return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, target_};
+    }
+
+    std::array<std::uint8_t, kCommitRecordBytes> record{};
+    wire::encode(commit_record_for(check), std::span<std::uint8_t>(record));
+    const std::uint32_t at = commit_address(target_);
+    if (const auto s = flash_.program(at, record); s != hal::FlashStatus::ok) return failed(s);
+    std::array<std::uint8_t, kCommitRecordBytes> back{};
+    if (const auto s = flash_.read(at, back); s != hal::FlashStatus::ok) return failed(s);
+    if (back != record) return {UpdateStatus::commit_failed, hal::FlashStatus::ok, {}, target_};
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, target_};
+  }
+
+  // Drops an open update; the half-written slot stays uncommitted.
+  void abort_update() noexcept { open_ = false; }
+
+  // begin_update + write + finish_update for an image already in memory.
+  UpdateResult install(std::span<const std::uint8_t> image) noexcept {
+    if (image.size() > 0xFFFFFFFFu) return {UpdateStatus::bad_size};
+    UpdateResult r = begin_update(static_cast<std::uint32_t>(image.size()));
+    if (r.ok()) r = write(image);
+    if (r.ok()) r = finish_update();
+    open_ = false;
+    return r;
+  }
+
+ private:
+  std::uint32_t slot_bytes() const noexcept { return layout_.sector_count * flash_.geometry().sector_size_bytes; }
+  std::uint32_t slot_base(int slot) const noexcept {
+    return layout_.first_sector[static_cast<std::size_t>(slot)] * flash_.geometry().sector_size_bytes;
+  }
+  std::uint32_t commit_address(int slot) const noexcept { return slot_base(slot) + capacity_bytes(); }
+  std::uint32_t received() const noexcept { return programmed_ + staged_; }
+
+  static CommitRecord commit_record_for(const ImageCheck& check) noexcept {
+    CommitRecord rec;
+    rec.total_size = check.header.total_size;
+    rec.sequence = check.header.sequence;
+    rec.image_sha256 = check.digest;
+    return rec;
+  }
+
+  hal::FlashStatus program(std::span<const std::uint8_t> bytes) noexcept {
+    const hal::FlashStatus s = flash_.program(slot_base(target_) + programmed_, bytes);
+    if (s == hal::FlashStatus::ok) programmed_ += static_cast<std::uint32_t>(bytes.size());
+    return s;
+  }
+
+  UpdateResult failed(hal::FlashStatus s) noexcept {
+    open_ = false;
+    return {UpdateStatus::flash_error, s, {}, target_};
+  }
+
+  // Commit record, then the image; loads into `out` when given. True when valid.
+  bool judge(int slot, SlotReport& report, ImageModel<L>* out) noexcept {
+    report = {};
+    if (slot < 0 || slot > 1 || !layout_ok()) {
+      report.state = SlotState::unreadable;
+      return false;
+    }
+    std::array<std::uint8_t, kCommitRecordBytes> raw{};
+    if (const auto s = flash_.read(commit_address(slot), raw); s != hal::FlashStatus::ok) {
+      report.state = SlotState::unreadable;
+      report.flash = s;
+      return false;
+    }
+    const std::uint8_t erased = flash_.geometry().erased_value;
+    if (std::all_of(raw.begin(), raw.end(), [erased](std::uint8_t b) { return b == erased; })) {
+      report.state = SlotState::empty;
+      return false;
+    }
+    CommitRecord rec;
+    wire::decode(std::span<const std::uint8_t>(raw), rec);
+    if (rec.magic != kCommitMagic || rec.seal != kCommitSeal || rec.reserved0 != 0 ||
+        !std::all_of(rec.reserved.begin(), rec.reserved.end(), [](std::uint8_t b) { return b == 0; })) {
+      report.state = SlotState::uncommitted;
+      return false;
+    }
+    const FlashSource source(flash_, slot_base(slot), capacity_bytes());
+    const ImageCheck check = out != nullptr ? load_image<L>(source, *out, LengthRule::at_most)
+                                            : check_image<L>(source, LengthRule::at_most);
+    if (!check.ok()) {
+      report.state = SlotState::invalid_image;
+      report.image = check.error;
+      return false;
+    }
+    std::array<std::uint8_t, kCommitRecordBytes> expected{};
+    wire::encode(commit_record_for(check), std::span<std::uint8_t>(expected));
+    if (expected != raw) {
+      report.state = SlotState::commit_mismatch;
+      return false;
+    }
+    report.state = SlotState::valid;
+    report.sequence = check.header.sequence;
+    return true;
+  }
+
+  hal::Flash& flash_;
+  SlotLayout layout_;
+  bool booted_ = false;
+  int running_ = -1;
+  std::uint32_t running_sequence_ = 0;
+  // The open update.
+  bool open_ = false;
+  int target_ = -1;
+  std::uint32_t expected_ = 0;    // announced size [bytes]
+  std::uint32_t programmed_ = 0;  // bytes programmed so far
+  std::uint32_t staged_ = 0;      // bytes waiting in stage_ for a whole program unit
+  std::array<std::uint8_t, kMaxProgramUnit> stage_{};
+};
+
+}  // namespace pvg::image

@@ -1,0 +1,440 @@
+// The firmware's image validator and loader. It trusts no field:
+//
+//  1. framing, in order: header present, magic, version, header size, total size
+//     (against the Limits' largest image and the bytes available), then the SHA-256
+//     trailer over everything before it. Nothing else is read before the hash matches;
+//  2. header content: flags, scalar format, reserved bytes, counts against the
+//     compile-time Limits, the section table (back to back, exact sizes);
+//  3. each section's values: finite, inside ImageRanges / ParamRanges, priors summing
+//     to 1, conditional covariances symmetric positive definite with condition number
+//     ≤ 1e6 (in float32), unique guide ids, clean names.
+//
+// The first failed check is returned with its reason and place. No heap, no exceptions;
+// the stack holds one record (≤ 100 bytes) and the hash state at a time; the work is
+// bounded by the Limits' largest image. See docs/image-format.md.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "pvg/crypto/sha256.hpp"
+#include "pvg/image/convert.hpp"
+#include "pvg/image/format.hpp"
+#include "pvg/image/model.hpp"
+#include "pvg/image/ranges.hpp"
+#include "pvg/image/reason.hpp"
+#include "pvg/image/source.hpp"
+
+namespace pvg::image {
+
+// exact: the source must hold exactly total_size bytes (a file).
+// at_most: the image may be followed by other bytes (a flash slot).
+enum class LengthRule : std::uint8_t { exact, at_most };
+
+struct ImageCheck {
+  ImageError error{};
+  Header header{};                  // as read; meaningful when header_read
+  bool header_read = false;
+  crypto::Sha256Digest digest{};    // SHA-256 computed over the image (set once it was hashed)
+  bool ok() const noexcept { return error.ok(); }
+};
+
+namespace detail {
+
+inline constexpr std::size_t kMaxRecordBytes = 100;
+static_assert(kHeaderBytes <= kMaxRecordBytes && kChainHeadBytes <= kMaxRecordBytes &&
+              kJointBytes <= kMaxRecordBytes && kParamsBytes <= kMaxRecordBytes &&
+              kGuideHeadBytes <= kMaxRecordBytes && kGaussianBytes <= kMaxRecordBytes);
+inline constexpr std::size_t kHashChunkBytes = 64;
+
+template <std::size_t N>
+bool all_finite(const std::array<float, N>& a) noexcept {
+  return std::all_of(a.begin(), a.end(), [](float v) { return math::is_finite(v); });
+}
+template <std::size_t N>
+bool all_within(const std::array<float, N>& a, double bound) noexcept {
+  const float b = math::cst<float>(bound);
+  return std::all_of(a.begin(), a.end(), [b](float v) { return !(math::abs(v) > b); });
+}
+template <std::size_t N>
+bool all_zero(const std::array<std::uint8_t, N>& a) noexcept {
+  return std::all_of(a.begin(), a.end(), [](std::uint8_t v) { return v == 0; });
+}
+
+// Name bytes [0, length): well-formed UTF-8 (no overlong forms, no surrogates, nothing
+// beyond U+10FFFF) without control characters; the bytes after the name are zero.
+inline bool name_is_clean(const GuideHead& h) noexcept {
+  if (h.name_length > kNameBytes) return false;
+  const std::size_t len = h.name_length;
+  std::size_t i = 0;
+  while (i < len) {
+    const std::uint8_t b = h.name[i];
+    if (b < 0x20 || b == 0x7F) return false;
+    std::size_t extra = 0;
+    std::uint8_t lo = 0x80, hi = 0xBF;  // allowed range of the first continuation byte
+    if (b < 0x80) {
+      extra = 0;
+    } else if (b >= 0xC2 && b <= 0xDF) {
+      extra = 1;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      extra = 2;
+      if (b == 0xE0) lo = 0xA0;  // overlong
+      if (b == 0xED) hi = 0x9F;  // UTF-16 surrogates
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      extra = 3;
+      if (b == 0xF0) lo = 0x90;  // overlong
+      if (b == 0xF4) hi = 0x8F;  // beyond U+10FFFF
+    } else {
+      return false;  // a continuation byte first, C0/C1 (overlong) or F5..FF
+    }
+    if (i + extra >= len && extra > 0) return false;  // cut off by the length
+    for (std::size_t k = 1; k <= extra; ++k) {
+      const std::uint8_t c = h.name[i + k];
+      if (k == 1 ? (c < lo || c > hi) : (c & 0xC0) != 0x80) return false;
+    }
+    i += 1 + extra;
+  }
+  for (std::size_t k = len; k < kNameBytes; ++k) {
+    if (h.name[k] != 0) return false;
+  }
+  return true;
+}
+
+template <typename L, ByteSource Src>
+class Validator {
+ public:
+  Validator(const Src& src, LengthRule rule, ImageModel<L>* out) noexcept : src_(src), rule_(rule), out_(out) {}
+
+  ImageCheck run() noexcept {
+    if (framing() && header_content() && chain() && params() && guides() && out_ != nullptr) {
+      out_->header = result_.header;
+    }
+    return result_;
+  }
+
+ private:
+  bool fail(Reason r, std::uint64_t offset, int guide = -1, int item = -1) noexcept {
+    result_.error = {r, static_cast<std::uint32_t>(offset), static_cast<std::int16_t>(guide),
+                     static_cast<std::int16_t>(item)};
+    return false;
+  }
+
+  template <wire::Record R>
+  bool read_record(std::uint64_t offset, R& r) noexcept {
+    constexpr std::size_t n = wire::size_of<R>();
+    std::array<std::uint8_t, kMaxRecordBytes> buf{};
+    if (!src_.read(static_cast<std::uint32_t>(offset), std::span<std::uint8_t>(buf.data(), n))) {
+      return fail(Reason::read_failed, offset);
+    }
+    wire::decode(std::span<const std::uint8_t>(buf.data(), n), r);
+    return true;
+  }
+
+  // ---- 1. framing and hash ----
+  bool framing() noexcept {
+    Header& h = result_.header;
+    if (src_.size() < kHeaderBytes) return fail(Reason::truncated_header, src_.size());
+    if (!read_record(0, h)) return false;
+    result_.header_read = true;
+    if (h.magic != kMagic) return fail(Reason::bad_magic, wire::offset_of(&Header::magic));
+    if (h.format_version != kFormatVersion) {
+      return fail(Reason::unsupported_version, wire::offset_of(&Header::format_version));
+    }
+    if (h.header_size != kHeaderBytes) return fail(Reason::bad_header_size, wire::offset_of(&Header::header_size));
+    constexpr auto total_at = wire::offset_of(&Header::total_size);
+    if (h.total_size < kMinImageBytes) return fail(Reason::total_size_too_small, total_at);
+    if (h.total_size > max_image_bytes<L>()) return fail(Reason::image_too_large, total_at);
+    if (h.total_size > src_.size()) return fail(Reason::truncated, src_.size());
+    if (rule_ == LengthRule::exact && h.total_size < src_.size()) {
+      return fail(Reason::trailing_bytes, h.total_size);
+    }
+
+    const std::uint32_t hashed = h.total_size - static_cast<std::uint32_t>(kTrailerBytes);
+    crypto::Sha256 sha;
+    std::array<std::uint8_t, kHashChunkBytes> chunk{};
+    for (std::uint32_t at = 0; at < hashed;) {
+      const std::uint32_t n = std::min<std::uint32_t>(static_cast<std::uint32_t>(chunk.size()), hashed - at);
+      const std::span<std::uint8_t> part(chunk.data(), n);
+      if (!src_.read(at, part)) return fail(Reason::read_failed, at);
+      sha.update(part);
+      at += n;
+    }
+    result_.digest = sha.finish();
+    Trailer trailer;
+    if (!read_record(hashed, trailer)) return false;
+    if (trailer.sha256 != result_.digest) return fail(Reason::hash_mismatch, hashed);
+    return true;
+  }
+
+  // ---- 2. header content and section table ----
+  bool header_content() noexcept {
+    const Header& h = result_.header;
+    if ((h.flags & ~kKnownFlags) != 0) return fail(Reason::unknown_flags, wire::offset_of(&Header::flags));
+    if (h.scalar_format != static_cast<std::uint8_t>(ScalarFormat::binary32)) {
+      return fail(Reason::unsupported_scalar_format, wire::offset_of(&Header::scalar_format));
+    }
+    if (!all_zero(h.reserved)) return fail(Reason::reserved_not_zero, wire::offset_of(&Header::reserved));
+    constexpr auto guides_at = wire::offset_of(&Header::guide_count);
+    constexpr auto gaussians_at = wire::offset_of(&Header::max_gaussians);
+    constexpr auto dof_at = wire::offset_of(&Header::dof);
+    if (h.guide_count == 0) return fail(Reason::no_guides, guides_at);
+    if (h.guide_count > L::kMaxGuides) return fail(Reason::too_many_guides, guides_at);
+    if (h.max_gaussians == 0) return fail(Reason::no_gaussians, gaussians_at);
+    if (h.max_gaussians > L::kMaxGaussians) return fail(Reason::too_many_gaussians, gaussians_at);
+    if (h.dof == 0) return fail(Reason::no_joints, dof_at);
+    if (h.dof > L::kMaxDof) return fail(Reason::too_many_joints, dof_at);
+
+    constexpr auto table_at = wire::offset_of(&Header::sections);
+    constexpr std::size_t entry = wire::size_of<SectionEntry>();
+    const std::array<std::uint64_t, 2> fixed_sizes = {chain_section_bytes(h.dof), kParamsBytes};
+    std::uint64_t cursor = kHeaderBytes;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const SectionEntry& s = h.sections[i];
+      if (s.offset != cursor) return fail(Reason::bad_section_layout, table_at + i * entry);
+      if (s.size != fixed_sizes[i]) return fail(Reason::section_size_mismatch, table_at + i * entry + 4);
+      cursor += s.size;
+    }
+    const SectionEntry& g = h.sections[static_cast<std::size_t>(Section::guides)];
+    if (g.offset != cursor) return fail(Reason::bad_section_layout, table_at + 2 * entry);
+    if (std::uint64_t{g.offset} + g.size != std::uint64_t{h.total_size} - kTrailerBytes) {
+      return fail(Reason::section_size_mismatch, table_at + 2 * entry + 4);
+    }
+    return true;
+  }
+
+  // ---- 3a. chain ----
+  bool chain() noexcept {
+    const Header& h = result_.header;
+    const std::uint64_t at = h.sections[static_cast<std::size_t>(Section::chain)].offset;
+    ChainHead head;
+    if (!read_record(at, head)) return false;
+    if (!all_zero(head.reserved)) return fail(Reason::reserved_not_zero, at + wire::offset_of(&ChainHead::reserved));
+    if (head.dof != h.dof) return fail(Reason::chain_dof_mismatch, at);
+    if (!all_finite(head.tool_point_m) || !all_finite(head.tool_rotation) || !all_finite(head.gravity_mps2)) {
+      return fail(Reason::chain_non_finite, at);
+    }
+    if (!is_rotation(head.tool_rotation)) return fail(Reason::chain_rotation_not_orthonormal, at);
+    const Vec3<float> gravity = to_vec3(head.gravity_mps2);
+    const float max_g = math::cst<float>(ImageRanges::kMaxGravityMps2);
+    if (!all_within(head.tool_point_m, ImageRanges::kMaxLengthM) || gravity.squaredNorm() > max_g * max_g) {
+      return fail(Reason::chain_value_out_of_range, at);
+    }
+    for (int j = 0; j < h.dof; ++j) {
+      const std::uint64_t joint_at = at + kChainHeadBytes + static_cast<std::uint64_t>(j) * kJointBytes;
+      Joint rec;
+      if (!read_record(joint_at, rec)) return false;
+      if (const Reason r = check_joint(rec); r != Reason::ok) return fail(r, joint_at, -1, j);
+      if (out_ != nullptr) out_->chain.joints[static_cast<std::size_t>(j)] = joint_from_record(rec);
+    }
+    if (out_ != nullptr) {
+      out_->chain.dof = h.dof;
+      out_->chain.tool_point_m = to_vec3(head.tool_point_m);
+      out_->chain.tool_rotation = to_mat(head.tool_rotation);
+      out_->chain.gravity_mps2 = gravity;
+    }
+    return true;
+  }
+
+  static Vec3<float> to_vec3(const std::array<float, 3>& a) noexcept { return {a[0], a[1], a[2]}; }
+
+  // RᵀR = I and det R = +1, each within ImageRanges::kUnitTolerance (a proper rotation).
+  static bool is_rotation(const std::array<float, 9>& rows) noexcept {
+    const Mat3<float> r = to_mat(rows);
+    const float tol = math::cst<float>(ImageRanges::kUnitTolerance);
+    const Mat3<float> gram = r.transpose() * r - Mat3<float>::Identity();
+    const float det = Vec3<float>(r.col(0)).dot(cross(Vec3<float>(r.col(1)), Vec3<float>(r.col(2))));
+    return gram.cwiseAbs().maxCoeff() <= tol && math::abs(det - 1.0f) <= tol;
+  }
+
+  static Reason check_joint(const Joint& j) noexcept {
+    if (!all_finite(j.origin_rotation) || !all_finite(j.origin_position) || !all_finite(j.axis) ||
+        !math::is_finite(j.link_mass_kg) || !all_finite(j.link_com_m)) {
+      return Reason::chain_non_finite;
+    }
+    const float tol = math::cst<float>(ImageRanges::kUnitTolerance);
+    if (!(math::abs(to_vec3(j.axis).squaredNorm() - 1.0f) <= tol)) return Reason::chain_axis_not_unit;
+    if (!is_rotation(j.origin_rotation)) return Reason::chain_rotation_not_orthonormal;
+    const float max_mass = math::cst<float>(ImageRanges::kMaxLinkMassKg);
+    if (!(j.link_mass_kg >= 0.0f) || j.link_mass_kg > max_mass ||
+        !all_within(j.origin_position, ImageRanges::kMaxLengthM) ||
+        !all_within(j.link_com_m, ImageRanges::kMaxLengthM)) {
+      return Reason::chain_value_out_of_range;
+    }
+    return Reason::ok;
+  }
+
+  // ---- 3b. controller parameters ----
+  bool params() noexcept {
+    const std::uint64_t at = result_.header.sections[static_cast<std::size_t>(Section::params)].offset;
+    Params rec;
+    if (!read_record(at, rec)) return false;
+    const auto field = [at](auto Params::*m) { return at + wire::offset_of(m); };
+    if (!all_zero(rec.reserved)) return fail(Reason::reserved_not_zero, field(&Params::reserved));
+    if (rec.default_mode > static_cast<std::uint8_t>(GuideMode::hard)) {
+      return fail(Reason::bad_default_mode, field(&Params::default_mode));
+    }
+    const ControllerParams<float> p = params_from_record(rec);
+    using pvg::detail::in_open_closed;
+    using pvg::detail::symmetric_with_positive_diagonal;
+    if (!symmetric_with_positive_diagonal(p.stiffness_n_per_m, ParamRanges::kMaxStiffness)) {
+      return fail(Reason::stiffness_out_of_range, field(&Params::stiffness_n_per_m));
+    }
+    if (!symmetric_with_positive_diagonal(p.damping_ns_per_m, ParamRanges::kMaxDamping)) {
+      return fail(Reason::damping_out_of_range, field(&Params::damping_ns_per_m));
+    }
+    if (!in_open_closed(p.cov_floor_m2, ParamRanges::kMinCovFloor, ParamRanges::kMaxCovFloor)) {
+      return fail(Reason::cov_floor_out_of_range, field(&Params::cov_floor_m2));
+    }
+    if (!in_open_closed(p.force_cap_n, 0.0, ParamRanges::kMaxForceCap)) {
+      return fail(Reason::force_cap_out_of_range, field(&Params::force_cap_n));
+    }
+    if (!in_open_closed(p.torque_step_cap_nm, 0.0, ParamRanges::kMaxTorqueStep)) {
+      return fail(Reason::torque_step_out_of_range, field(&Params::torque_step_cap_nm));
+    }
+    // (0, 1e3]: the bounds validate_params() applies to these two.
+    if (!in_open_closed(p.phase_regularisation_ns, 0.0, 1e3)) {
+      return fail(Reason::phase_regularisation_out_of_range, field(&Params::phase_regularisation_ns));
+    }
+    if (!in_open_closed(p.max_phase_rate_per_s, 0.0, 1e3)) {
+      return fail(Reason::phase_rate_out_of_range, field(&Params::max_phase_rate_per_s));
+    }
+    if (p.tick_rate_hz < ParamRanges::kMinTickRate || p.tick_rate_hz > ParamRanges::kMaxTickRate) {
+      return fail(Reason::tick_rate_out_of_range, field(&Params::tick_rate_hz));
+    }
+    // The core's own check has the last word, should the two ever drift apart.
+    if (validate_params(p) != Status::ok) return fail(Reason::params_rejected_by_core, at);
+    if (out_ != nullptr) out_->params = p;
+    return true;
+  }
+
+  // ---- 3c. guides ----
+  bool guides() noexcept {
+    const Header& h = result_.header;
+    const SectionEntry& section = h.sections[static_cast<std::size_t>(Section::guides)];
+    const std::uint64_t end = std::uint64_t{section.offset} + section.size;
+    std::uint64_t cursor = section.offset;
+    std::array<std::uint16_t, static_cast<std::size_t>(L::kMaxGuides)> ids{};
+    int most_gaussians = 0;
+    for (int g = 0; g < h.guide_count; ++g) {
+      if (cursor + kGuideHeadBytes > end) return fail(Reason::guide_overruns_section, cursor, g);
+      GuideHead head;
+      if (!read_record(cursor, head)) return false;
+      const int n = head.gaussian_count;
+      if (n == 0) return fail(Reason::empty_guide, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
+      if (n > h.max_gaussians) {
+        return fail(Reason::gaussian_count_over_header, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
+      }
+      if (!name_is_clean(head)) return fail(Reason::bad_guide_name, cursor + wire::offset_of(&GuideHead::name_length), g);
+      for (int k = 0; k < g; ++k) {
+        if (ids[static_cast<std::size_t>(k)] == head.id) return fail(Reason::duplicate_guide_id, cursor, g);
+      }
+      ids[static_cast<std::size_t>(g)] = head.id;
+      if (cursor + guide_record_bytes(static_cast<std::size_t>(n)) > end) {
+        return fail(Reason::guide_overruns_section, cursor, g);
+      }
+
+      float prior_sum = 0.0f;
+      for (int e = 0; e < n; ++e) {
+        const std::uint64_t at = cursor + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes;
+        Gaussian rec;
+        if (!read_record(at, rec)) return false;
+        if (const Reason r = check_gaussian(rec); r != Reason::ok) return fail(r, at, g, e);
+        prior_sum += math::exp(rec.log_prior);
+        if (out_ != nullptr) {
+          out_->guides[static_cast<std::size_t>(g)].gmr.components[static_cast<std::size_t>(e)] =
+              gaussian_from_record(rec);
+        }
+      }
+      if (!(math::abs(prior_sum - 1.0f) <= math::cst<float>(ImageRanges::kPriorSumTolerance))) {
+        return fail(Reason::priors_do_not_sum_to_one, cursor, g);
+      }
+      most_gaussians = std::max(most_gaussians, n);
+      if (out_ != nullptr) {
+        auto& guide = out_->guides[static_cast<std::size_t>(g)];
+        guide.id = head.id;
+        guide.name.fill('\0');
+        for (std::size_t k = 0; k < head.name_length; ++k) guide.name[k] = static_cast<char>(head.name[k]);
+        guide.gmr.count = n;
+      }
+      cursor += guide_record_bytes(static_cast<std::size_t>(n));
+    }
+    if (cursor != end) return fail(Reason::section_size_mismatch, cursor);
+    if (most_gaussians != h.max_gaussians) {
+      return fail(Reason::max_gaussians_mismatch, wire::offset_of(&Header::max_gaussians));
+    }
+    if (out_ != nullptr) out_->guide_count = h.guide_count;
+    return true;
+  }
+
+  static Reason check_gaussian(const Gaussian& g) noexcept {
+    if (!math::is_finite(g.log_prior) || !math::is_finite(g.mean_s) || !math::is_finite(g.inv_var_s) ||
+        !math::is_finite(g.log_norm_s) || !all_finite(g.mean_x) || !all_finite(g.slope) || !all_finite(g.cond_cov)) {
+      return Reason::gaussian_non_finite;
+    }
+    if (!(g.inv_var_s > 0.0f) || g.inv_var_s > math::cst<float>(ImageRanges::kMaxInvPhaseVariance)) {
+      return Reason::phase_variance_out_of_range;
+    }
+    // log_norm_s = −½ log(2π σ_S²) = ½ (log(1/σ_S²) − log 2π).
+    const float expected = 0.5f * (math::log(g.inv_var_s) - math::cst<float>(1.8378770664093453));
+    if (!(math::abs(g.log_norm_s - expected) <= math::cst<float>(ImageRanges::kNormaliserTolerance))) {
+      return Reason::normaliser_inconsistent;
+    }
+    if (g.log_prior > 0.0f) return Reason::prior_out_of_range;
+    if (g.mean_s < math::cst<float>(ImageRanges::kMinMeanPhase) ||
+        g.mean_s > math::cst<float>(ImageRanges::kMaxMeanPhase) || !all_within(g.mean_x, ImageRanges::kMaxLengthM) ||
+        !all_within(g.slope, ImageRanges::kMaxSlope) || !all_within(g.cond_cov, ImageRanges::kMaxCovarianceM2)) {
+      return Reason::gaussian_value_out_of_range;
+    }
+    const Mat3<float> c = to_mat(g.cond_cov);
+    if (!(c(0, 1) == c(1, 0) && c(0, 2) == c(2, 0) && c(1, 2) == c(2, 1))) return Reason::covariance_not_symmetric;
+    const std::array<float, 3> lambda = symmetric_eigenvalues(c);
+    const float lo = std::min({lambda[0], lambda[1], lambda[2]});
+    const float hi = std::max({lambda[0], lambda[1], lambda[2]});
+    // Both tests: the eigenvalues decide, and the Cholesky factor the tick uses must exist.
+    if (!(lo > 0.0f) || !Cholesky3<float>::factor(c, 0.0f).ok) return Reason::covariance_not_positive_definite;
+    if (hi > math::cst<float>(ImageRanges::kMaxConditionNumber) * lo) return Reason::covariance_ill_conditioned;
+    return Reason::ok;
+  }
+
+  static Mat3<float> to_mat(const std::array<float, 9>& a) noexcept {
+    Mat3<float> m;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) m(r, k) = a[static_cast<std::size_t>(3 * r + k)];
+    }
+    return m;
+  }
+
+  const Src& src_;
+  LengthRule rule_;
+  ImageModel<L>* out_;
+  ImageCheck result_{};
+};
+
+}  // namespace detail
+
+// Validates without loading anything.
+template <typename L = DefaultLimits, ByteSource Src>
+ImageCheck check_image(const Src& src, LengthRule rule = LengthRule::exact) noexcept {
+  return detail::Validator<L, Src>(src, rule, nullptr).run();
+}
+
+// Validates and loads into `out`. On failure `out` is partly overwritten: load into a
+// model that is not in use (slots.hpp does), or check_image() first.
+template <typename L = DefaultLimits, ByteSource Src>
+ImageCheck load_image(const Src& src, ImageModel<L>& out, LengthRule rule = LengthRule::exact) noexcept {
+  return detail::Validator<L, Src>(src, rule, &out).run();
+}
+
+template <typename L = DefaultLimits>
+ImageCheck check_image(std::span<const std::uint8_t> bytes, LengthRule rule = LengthRule::exact) noexcept {
+  return check_image<L>(SpanSource(bytes), rule);
+}
+template <typename L = DefaultLimits>
+ImageCheck load_image(std::span<const std::uint8_t> bytes, ImageModel<L>& out,
+                      LengthRule rule = LengthRule::exact) noexcept {
+  return load_image<L>(SpanSource(bytes), out, rule);
+}
+
+}  // namespace pvg::image

@@ -1,0 +1,24 @@
+// Host-side views of the protocol table (pvg/can/signals.hpp): the DBC file that
+// describes every frame (docs/pvg.dbc is `pvg dbc` for the FD profile, 7 drives), and a
+// generic signal decoder for logs (candump) that uses the same table.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "pvg/can/signals.hpp"
+#include "pvg/hal/can.hpp"
+
+namespace pvg::host {
+
+std::string make_dbc(can::BusProfile profile, int drives);
+
+// The message an identifier is on this profile (nullptr: the protocol has none);
+// `node` is set for per-node messages.
+const can::MessageSpec* find_message(std::uint32_t id, can::BusProfile profile, int drives, int& node);
+
+// A signal's raw value in a frame (sign-extended when the signal is signed); `slot` is
+// the drive slot (0-based) of a per-slot signal.
+std::int64_t raw_signal(const hal::CanFrame& frame, const can::SignalSpec& s, int slot = 0);
+
+}  // namespace pvg::host

@@ -1,0 +1,133 @@
+// A simulated CiA 402 servo drive on a CANopen bus, driving one joint of a JointPlant
+// in cyclic synchronous torque mode. It speaks the same frames as the controller
+// expects from a real drive (pvg/can/): NMT slave with boot-up and heartbeat, an
+// expedited SDO server for its objects, synchronous PDOs with the pvg E2E header,
+// the power state machine driven by the controlword, EMCY on faults, and the
+// lost-communication reaction of object 0x6007 when SYNC (0x1006) or its command
+// (0x1400:05) stops arriving. It takes a hal::CanRef, so it runs on the simulated bus
+// or on SocketCAN alike.
+#pragma once
+
+#include <cstdint>
+
+#include "pvg/can/cia402.hpp"
+#include "pvg/can/nmt.hpp"
+#include "pvg/can/pdo.hpp"
+#include "pvg/can/sdo.hpp"
+#include "pvg/hal/can.hpp"
+#include "pvg/hal/clock.hpp"
+#include "pvg/host/joint_plant.hpp"
+
+namespace pvg::host {
+
+struct SimDriveConfig {
+  can::NodeId node = 1;
+  int drives_on_bus = 7;                  // slots in the FD command frame
+  can::BusProfile profile = can::BusProfile::fd;
+  std::uint32_t rated_torque_mnm = 87'000;  // object 0x6076 [mN m]
+  std::int32_t counts_per_rev = 1 << 20;    // encoder resolution [counts/rev]
+  hal::Micros boot_delay_us = 2'000;        // power-on to boot-up message
+};
+
+struct SimDriveCounters {
+  std::uint32_t commands_applied = 0;   // SYNCs that applied a fresh command
+  std::uint32_t commands_held = 0;      // SYNCs with no command for the previous cycle
+  std::uint32_t bad_crc = 0;            // command frames failing the E2E check
+  std::uint32_t bad_format = 0;         // command frames of the wrong length/format
+  std::uint32_t stale_counter = 0;      // command frames for another cycle
+  std::uint32_t sync_timeouts = 0;      // 0x1006 watchdog expiries
+  std::uint32_t rpdo_timeouts = 0;      // 0x1400:05 deadline expiries
+  std::uint32_t sdo_requests = 0;
+  std::uint32_t sdo_aborts = 0;
+  std::uint32_t emcy_sent = 0;
+  std::uint32_t feedback_sent = 0;
+};
+
+class SimDrive {
+ public:
+  SimDrive(const SimDriveConfig& config, hal::CanRef port, JointPlant& plant, int joint);
+
+  // Handles every received frame and the drive's timers at time `now`.
+  void poll(hal::Micros now_us);
+
+  can::cia402::PowerState state() const { return state_; }
+  can::NmtState nmt_state() const { return nmt_; }
+  std::uint16_t statusword() const;
+  double torque_nm() const { return torque_nm_; }  // applied to the joint now
+  std::int16_t max_torque_permille() const { return max_torque_permille_; }
+  std::int8_t mode_of_operation() const { return mode_; }
+  can::cia402::LostCommReaction lost_comm_reaction() const { return reaction_; }
+  std::uint16_t heartbeat_ms() const { return heartbeat_ms_; }
+  std::uint32_t comm_cycle_us() const { return cycle_us_; }
+  std::uint16_t rpdo_timeout_ms() const { return rpdo_timeout_ms_; }
+  std::uint16_t last_emcy_code() const { return last_emcy_; }
+  const SimDriveConfig& config() const { return config_; }
+  const SimDriveCounters& counters() const { return counters_; }
+  // The feedback the drive sent for SYNC counter c (0 if none yet): what it measured.
+  const can::DriveFeedback& sent_feedback() const { return last_feedback_; }
+  std::uint8_t sent_feedback_counter() const { return last_feedback_counter_; }
+
+  // Test controls.
+  void inject_fault(std::uint16_t emcy_code);  // e.g. over-current: fault reaction → Fault
+  void set_mute(bool mute) { mute_ = mute; }   // sends nothing (a cut cable, a dead drive)
+  void power_cycle(hal::Micros now_us);        // back to initialising, defaults restored
+
+ private:
+  void handle(const hal::CanFrame& f, hal::Micros now);
+  void handle_nmt(can::NmtCommand cmd, hal::Micros now);
+  void handle_sdo(const hal::CanFrame& f);
+  void on_sync(std::uint8_t counter, hal::Micros now);
+  void apply_controlword(std::uint16_t cw);
+  void lost_communication(std::uint16_t emcy_code);
+  void enter_fault(std::uint16_t emcy_code);
+  void send_emcy(std::uint16_t code);
+  void send(const hal::CanFrame& f);
+  void reset_application();
+  void reset_communication(hal::Micros now);
+  void update_outputs();
+  std::uint32_t sdo_write(can::SdoAddress a, std::uint32_t value, std::uint8_t size);
+  std::uint32_t sdo_read(can::SdoAddress a, std::uint32_t& value, std::uint8_t& size) const;
+
+  SimDriveConfig config_;
+  hal::CanRef port_;
+  JointPlant* plant_;
+  int joint_;
+
+  // NMT / communication
+  can::NmtState nmt_ = can::NmtState::boot_up;
+  bool booted_ = false;
+  hal::Micros boot_at_us_ = 0;
+  hal::Micros next_heartbeat_us_ = 0;
+  std::uint16_t heartbeat_ms_ = 0;     // 0x1017
+  std::uint32_t cycle_us_ = 0;         // 0x1006
+  std::uint16_t rpdo_timeout_ms_ = 0;  // 0x1400:05
+  hal::Micros last_sync_us_ = 0;
+  hal::Micros last_rpdo_us_ = 0;
+  bool sync_seen_ = false, rpdo_seen_ = false;
+  bool sync_lost_ = false, rpdo_lost_ = false;
+  std::uint8_t last_sync_counter_ = 0;
+  bool mute_ = false;
+  bool bus_off_seen_ = false;
+
+  // Pending command (for the cycle of `pending_counter_`) and the one in force.
+  bool have_pending_ = false;
+  std::uint8_t pending_counter_ = 0;
+  can::DriveCommand pending_{};
+  can::DriveCommand active_{};
+
+  // CiA 402
+  can::cia402::PowerState state_ = can::cia402::PowerState::not_ready_to_switch_on;
+  std::int8_t mode_ = 0;                                              // 0x6060
+  can::cia402::LostCommReaction reaction_ = can::cia402::LostCommReaction::fault;  // 0x6007 default
+  std::int16_t max_torque_permille_ = 1000;                           // 0x6072
+  std::uint16_t last_controlword_ = 0;
+  std::uint16_t last_emcy_ = 0;
+  std::uint8_t error_register_ = 0;
+  double torque_nm_ = 0;
+
+  can::DriveFeedback last_feedback_{};
+  std::uint8_t last_feedback_counter_ = 0;
+  SimDriveCounters counters_{};
+};
+
+}  // namespace pvg::host

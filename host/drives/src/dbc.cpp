@@ -1,0 +1,133 @@
+#include "pvg/host/dbc.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace pvg::host {
+namespace {
+
+std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
+std::string message_name(const can::MessageSpec& m, int node) {
+  return node > 0 ? std::string(m.name) + "_" + std::to_string(node) : std::string(m.name);
+}
+
+std::string sender_name(const can::MessageSpec& m, int node) {
+  if (std::string(m.sender) == "DRIVE") return "DRIVE_" + std::to_string(node);
+  return m.sender;
+}
+
+std::string receivers(const can::MessageSpec& m, int node, int drives) {
+  const std::string s = m.sender;
+  if (s == "DRIVE" || s == "HOST") return "APP";
+  if (node > 0) return "DRIVE_" + std::to_string(node);
+  std::string r;
+  for (int n = 1; n <= drives; ++n) r += (n > 1 ? "," : "") + std::string("DRIVE_") + std::to_string(n);
+  if (std::string(m.name).rfind("HOST_", 0) == 0) r = "HOST";
+  return r;
+}
+
+void signal_line(std::ostringstream& o, const can::SignalSpec& s, const std::string& name, int start_byte,
+                 const std::string& rx) {
+  const double lo = s.is_signed ? -static_cast<double>(1ull << (s.bits - 1)) : 0.0;
+  const double hi = s.is_signed ? static_cast<double>((1ull << (s.bits - 1)) - 1) : static_cast<double>((1ull << s.bits) - 1);
+  o << " SG_ " << name << " : " << start_byte * 8 << "|" << int(s.bits) << "@1" << (s.is_signed ? "-" : "+") << " ("
+    << number(s.factor) << ",0) [" << number(lo * s.factor) << "|" << number(hi * s.factor) << "] \"" << s.unit
+    << "\" " << rx << "\n";
+}
+
+struct ValueTable {
+  const char* message;
+  const char* signal;
+  const char* values;
+};
+constexpr ValueTable kValues[] = {
+    {"NMT", "Command", "1 \"start\" 2 \"stop\" 128 \"pre_operational\" 129 \"reset_node\" 130 \"reset_communication\""},
+    {"HEARTBEAT", "State", "0 \"boot_up\" 4 \"stopped\" 5 \"operational\" 127 \"pre_operational\""},
+    {"HOST_COMMAND", "Command", "1 \"set_mode\" 2 \"enable\" 3 \"disable\" 4 \"read_counter\""},
+    {"HOST_ACK", "Result", "0 \"accepted\" 1 \"unknown_command\" 2 \"bad_argument\" 3 \"not_now\""},
+    {"HOST_STATUS", "State",
+     "0 \"booting\" 1 \"resetting_nodes\" 2 \"configuring_drives\" 3 \"enabling_drives\" 4 \"running\" 5 \"disabled\" 6 "
+     "\"fault\""},
+    {"HOST_STATUS", "Mode", "0 \"zero\" 1 \"soft\" 2 \"hard\""},
+    {"HOST_EVENT", "Event", "1 \"task_complete\""},
+};
+
+}  // namespace
+
+std::string make_dbc(can::BusProfile profile, int drives) {
+  std::ostringstream o;
+  o << "VERSION \"pvg CAN protocol, " << can::to_string(profile) << " profile, " << drives << " drives\"\n\n";
+  o << "NS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n\nBS_:\n\nBU_: APP HOST";
+  for (int n = 1; n <= drives; ++n) o << " DRIVE_" << n;
+  o << "\n\n";
+  std::ostringstream comments, attributes, values;
+  for (const can::MessageSpec& m : can::kMessages) {
+    const std::uint8_t len = can::message_length(m, profile, drives);
+    if (len == 0) continue;
+    for (int node = m.per_node ? 1 : 0; node <= (m.per_node ? drives : 0); ++node) {
+      const std::uint32_t id = m.id + static_cast<std::uint32_t>(node);
+      const std::string name = message_name(m, node);
+      const std::string rx = receivers(m, node, drives);
+      o << "BO_ " << id << " " << name << ": " << int(len) << " " << sender_name(m, node) << "\n";
+      for (int i = 0; i < m.signal_count; ++i) {
+        const can::SignalSpec& s = m.signals[i];
+        if (s.start_byte + s.bits / 8 > len) continue;  // not on this profile (classic feedback: no velocity)
+        if (s.slot_stride == 0) {
+          signal_line(o, s, s.name, s.start_byte, rx);
+        } else {
+          for (int slot = 0; slot < drives; ++slot) {
+            signal_line(o, s, std::string(s.name) + "_" + std::to_string(slot + 1), s.start_byte + s.slot_stride * slot,
+                        "DRIVE_" + std::to_string(slot + 1));
+          }
+        }
+      }
+      o << "\n";
+      comments << "CM_ BO_ " << id << " \"" << m.comment << "\";\n";
+      if (can::message_is_fd(m, profile)) attributes << "BA_ \"VFrameFormat\" BO_ " << id << " 14;\n";
+      for (const ValueTable& v : kValues) {
+        if (std::string(v.message) == m.name) values << "VAL_ " << id << " " << v.signal << " " << v.values << " ;\n";
+      }
+    }
+  }
+  o << comments.str() << "\n";
+  o << "BA_DEF_ BO_ \"VFrameFormat\" ENUM \"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\",\"reserved\","
+       "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+       "\"reserved\",\"StandardCAN_FD\",\"ExtendedCAN_FD\";\n";
+  o << "BA_DEF_ \"BusType\" STRING ;\n";
+  o << "BA_DEF_DEF_ \"VFrameFormat\" \"StandardCAN\";\n";
+  o << "BA_DEF_DEF_ \"BusType\" \"CAN\";\n";
+  o << "BA_ \"BusType\" \"" << (profile == can::BusProfile::fd ? "CAN FD" : "CAN") << "\";\n";
+  o << attributes.str() << "\n" << values.str();
+  return o.str();
+}
+
+const can::MessageSpec* find_message(std::uint32_t id, can::BusProfile profile, int drives, int& node) {
+  for (const can::MessageSpec& m : can::kMessages) {
+    if (can::message_length(m, profile, drives) == 0) continue;
+    if (m.per_node) {
+      if (id > m.id && id <= m.id + static_cast<std::uint32_t>(drives)) {
+        node = static_cast<int>(id - m.id);
+        return &m;
+      }
+    } else if (id == m.id) {
+      node = 0;
+      return &m;
+    }
+  }
+  return nullptr;
+}
+
+std::int64_t raw_signal(const hal::CanFrame& f, const can::SignalSpec& s, int slot) {
+  const std::size_t start = s.start_byte + static_cast<std::size_t>(s.slot_stride) * static_cast<std::size_t>(slot);
+  std::uint64_t v = 0;
+  for (int b = 0; b < s.bits / 8; ++b) v |= std::uint64_t{f.data[start + static_cast<std::size_t>(b)]} << (8 * b);
+  if (s.is_signed && s.bits < 64 && (v >> (s.bits - 1)) & 1u) v |= ~0ull << s.bits;
+  return static_cast<std::int64_t>(v);
+}
+
+}  // namespace pvg::host

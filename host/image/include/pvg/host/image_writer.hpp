@@ -1,0 +1,58 @@
+// Packs trained guides, a robot chain and controller parameters into a flash image
+// (docs/image-format.md). The layout is core's; the result is run through the firmware
+// validator before it is handed out, so the writer never produces an image the board
+// would refuse for its content. Content beyond the limits the image is packed for is
+// refused, naming the limit.
+//
+// From `pvg train -o guides.img`:
+//   host::RobotSource robot{urdf_path};              // root/tip default to the Panda's
+//   host::PackOptions options;                       // defaults: ControllerParams, now
+//   if (auto err = host::write_image_file("guides.img", set, robot, options); !err.empty()) ...
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pvg/guide/params.hpp"
+#include "pvg/host/guide_set.hpp"
+#include "pvg/limits.hpp"
+#include "pvg/robot/chain.hpp"
+
+namespace pvg::host {
+
+// The limits of the firmware the image is for (at most this build's: PVG_MAX_*).
+struct PackLimits {
+  int max_guides = config::kMaxGuides;
+  int max_gaussians = config::kMaxGaussians;  // per guide
+  int max_dof = config::kMaxDof;
+};
+
+struct RobotSource {
+  std::string urdf_path;
+  std::string root_link = "panda_link0";
+  std::string tip_link = "panda_tcp";
+};
+
+struct PackOptions {
+  ControllerParams<double> params{};
+  PackLimits limits{};
+  std::optional<std::uint64_t> created_unix_s;  // default: now
+  std::optional<std::uint32_t> sequence;        // default: the creation time in seconds (grows by itself)
+  std::string guides_source;                    // names the guide set in messages (its file), if set
+};
+
+using HostChain = ChainModel<double, config::kMaxDof>;
+
+// Image bytes, or an error naming the guide, field or limit at fault ("" on success).
+std::string build_image(const GuideSet& guides, const HostChain& chain, const PackOptions& options,
+                        std::vector<std::uint8_t>& image);
+// The same with the chain loaded from a URDF.
+std::string build_image(const GuideSet& guides, const RobotSource& robot, const PackOptions& options,
+                        std::vector<std::uint8_t>& image);
+// build_image, then write_file_atomically: on any failure an existing file stays whole.
+std::string write_image_file(const std::string& path, const GuideSet& guides, const RobotSource& robot,
+                             const PackOptions& options);
+
+}  // namespace pvg::host

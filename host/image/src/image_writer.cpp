@@ -1,0 +1,133 @@
+#include "pvg/host/image_writer.hpp"
+
+#include <ctime>
+#include <set>
+
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/image_inspect.hpp"
+#include "pvg/host/params_json.hpp"
+#include "pvg/host/urdf_chain.hpp"
+#include "pvg/image/convert.hpp"
+#include "pvg/image/encode.hpp"
+#include "pvg/image/validate.hpp"
+
+namespace pvg::host {
+namespace {
+
+std::string guide_label(const std::string& source, const Guide& g, std::size_t index) {
+  return (source.empty() ? "" : source + ": ") + "guides[" + std::to_string(index) + "] '" + g.name + "' (id " +
+         std::to_string(g.id) + ")";
+}
+
+std::string check_limits(const PackLimits& l) {
+  const auto one = [](const char* name, int v, int build_max, const char* option) -> std::string {
+    if (v < 1) return std::string(name) + " must be at least 1";
+    if (v > build_max) {
+      return std::string(name) + " " + std::to_string(v) + " is above this build's limit " +
+             std::to_string(build_max) + " (" + option + ")";
+    }
+    return {};
+  };
+  if (auto e = one("max_guides", l.max_guides, config::kMaxGuides, "PVG_MAX_GUIDES"); !e.empty()) return e;
+  if (auto e = one("max_gaussians", l.max_gaussians, config::kMaxGaussians, "PVG_MAX_GAUSSIANS"); !e.empty()) return e;
+  return one("max_dof", l.max_dof, config::kMaxDof, "PVG_MAX_DOF");
+}
+
+}  // namespace
+
+std::string build_image(const GuideSet& set, const HostChain& chain, const PackOptions& options,
+                        std::vector<std::uint8_t>& image) {
+  const PackLimits& limits = options.limits;
+  if (std::string e = check_limits(limits); !e.empty()) return "pack limits: " + e;
+  if (std::string e = check_params(options.params); !e.empty()) return "controller parameters: " + e;
+  const std::string set_label = options.guides_source.empty() ? "the guide set" : options.guides_source;
+  if (set.guides.empty()) return set_label + ": no guides";
+  if (static_cast<int>(set.guides.size()) > limits.max_guides) {
+    return set_label + ": " + std::to_string(set.guides.size()) + " guides; the image is packed for at most " +
+           std::to_string(limits.max_guides) + " (max_guides)";
+  }
+  if (chain.dof < 1) return "the robot chain has no joints";
+  if (chain.dof > limits.max_dof) {
+    return "the robot chain has " + std::to_string(chain.dof) + " joints; the image is packed for at most " +
+           std::to_string(limits.max_dof) + " (max_dof)";
+  }
+
+  // Guides: regression form in double, then float32 once.
+  std::vector<image::GuideHead> heads;
+  std::vector<std::vector<image::Gaussian>> gaussians;
+  std::set<int> ids;
+  for (std::size_t i = 0; i < set.guides.size(); ++i) {
+    const Guide& g = set.guides[i];
+    const std::string label = guide_label(options.guides_source, g, i);
+    const auto n = static_cast<int>(g.gmm.components.size());
+    if (n > limits.max_gaussians) {
+      return label + " has " + std::to_string(n) + " Gaussians; the image is packed for at most " +
+             std::to_string(limits.max_gaussians) + " per guide (max_gaussians)";
+    }
+    if (g.id < 0 || g.id > 0xFFFF) return label + ": the id must be in 0..65535";
+    if (!ids.insert(g.id).second) return label + ": another guide has the same id";
+    if (g.name.size() > image::kNameBytes) {
+      return label + ": the name is " + std::to_string(g.name.size()) + " bytes; an image holds at most " +
+             std::to_string(image::kNameBytes);
+    }
+    CoreGmr gmr;
+    if (std::string e = precompute_gmr(g.gmm, gmr); !e.empty()) return label + ": " + e;
+    const GmrModel<float, config::kMaxGaussians> f = convert_model<float>(gmr);
+    image::GuideHead head;
+    head.id = static_cast<std::uint16_t>(g.id);
+    head.name_length = static_cast<std::uint8_t>(g.name.size());
+    for (std::size_t k = 0; k < g.name.size(); ++k) head.name[k] = static_cast<std::uint8_t>(g.name[k]);
+    heads.push_back(head);
+    std::vector<image::Gaussian> rows;
+    for (int e = 0; e < f.count; ++e) rows.push_back(image::gaussian_record(f.components[static_cast<std::size_t>(e)]));
+    gaussians.push_back(std::move(rows));
+  }
+
+  const ChainModel<float, config::kMaxDof> chain_f = convert_chain<float>(chain);
+  std::vector<image::Joint> joints;
+  for (int j = 0; j < chain_f.dof; ++j) joints.push_back(image::joint_record(chain_f.joints[static_cast<std::size_t>(j)]));
+
+  std::vector<image::GuideRecords> guides;
+  for (std::size_t i = 0; i < heads.size(); ++i) guides.push_back({heads[i], gaussians[i]});
+  image::ImageRecords in;
+  in.created_unix_s = options.created_unix_s.value_or(static_cast<std::uint64_t>(std::time(nullptr)));
+  in.sequence = options.sequence.value_or(static_cast<std::uint32_t>(in.created_unix_s));
+  in.chain_head = image::chain_head_record(chain_f);
+  in.joints = joints;
+  in.params = image::params_record(convert_params<float>(options.params));
+  in.guides = guides;
+
+  std::vector<std::uint8_t> bytes(image::encoded_size(in));
+  if (const image::EncodeResult r = image::encode_image(in, bytes); r.status != image::EncodeStatus::ok) {
+    return "the content cannot be encoded";
+  }
+  // The firmware's own verdict, in float32, before anything leaves the host.
+  const image::ImageCheck check = image::check_image<DefaultLimits>(bytes);
+  if (!check.ok()) {
+    return "the firmware validator refuses the packed image: " + describe_image_error(check.error, bytes);
+  }
+  image = std::move(bytes);
+  return {};
+}
+
+std::string build_image(const GuideSet& set, const RobotSource& robot, const PackOptions& options,
+                        std::vector<std::uint8_t>& image) {
+  UrdfChain urdf;
+  UrdfError error;
+  if (!load_urdf_chain(robot.urdf_path, robot.root_link, robot.tip_link, urdf, error)) return error.message;
+  if (urdf.chain.dof > options.limits.max_dof) {
+    return robot.urdf_path + ": the chain " + robot.root_link + " → " + robot.tip_link + " has " +
+           std::to_string(urdf.chain.dof) + " joints; the image is packed for at most " +
+           std::to_string(options.limits.max_dof) + " (max_dof)";
+  }
+  return build_image(set, urdf.chain, options, image);
+}
+
+std::string write_image_file(const std::string& path, const GuideSet& set, const RobotSource& robot,
+                             const PackOptions& options) {
+  std::vector<std::uint8_t> image;
+  if (std::string e = build_image(set, robot, options, image); !e.empty()) return e;
+  return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(image.data()), image.size()));
+}
+
+}  // namespace pvg::host

@@ -1,0 +1,68 @@
+// Expectation–maximisation for a Gaussian mixture over r = (s, x, y, z)
+// (docs/training.md, "GMM"). Full covariances; regularised the Bayesian way so the
+// iteration keeps a guarantee: every step increases the objective
+//   J(θ) = Σ_n log p(r_n | θ) − ½ Σ_e tr(Λ Σ_e⁻¹),   Λ = diag(λ) · N / E,
+// whose M-step gives Σ_e = (S_e + Λ)/N_e (S_e the scatter around μ_e, N_e the soft count):
+// an average-sized component gets the variance floor λ (as scikit-learn's reg_covar),
+// a component with few points a larger one, so none collapses onto a handful of samples.
+// With λ = 0 it is plain maximum-likelihood EM and the log-likelihood never decreases.
+// Converged when |J_t − J_{t−1}| ≤ tolerance · |J_t|.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pvg/host/gmm.hpp"
+
+namespace pvg::host::train {
+
+using Points4 = std::vector<Eigen::Vector4d>;
+
+enum class EmInit {
+  phase_slices,      // E equal-count slices along the first coordinate (the phase)
+  kmeans_plus_plus,  // k-means++ seeding and Lloyd iterations on standardised data
+};
+
+struct EmOptions {
+  static constexpr int kDefaultMaxIterations = 500;
+  static constexpr double kDefaultTolerance = 1e-5;
+  static constexpr double kDefaultRegularisation = 1e-6;  // [phase²] and [m²]
+  static constexpr int kDefaultKmeansIterations = 20;
+  int max_iterations = kDefaultMaxIterations;
+  double tolerance = kDefaultTolerance;
+  Eigen::Vector4d regularisation = Eigen::Vector4d::Constant(kDefaultRegularisation);  // λ per coordinate
+  int kmeans_iterations = kDefaultKmeansIterations;
+  int threads = 1;  // over fixed chunks of points: the result does not depend on it
+};
+
+struct EmFit {
+  Gmm4 gmm;
+  double log_likelihood = 0;  // Σ_n log p(r_n) at gmm
+  double objective = 0;       // J at gmm
+  int iterations = 0;         // E-steps run
+  bool converged = false;
+  std::vector<double> objective_trace;  // J after each E-step
+  std::string failure;                  // empty, or why this fit is unusable
+};
+
+// One EM run from the given initialisation; `seed` drives k-means++ only.
+EmFit fit_gmm(const Points4& points, int gaussians, EmInit init, std::uint64_t seed, const EmOptions& options);
+
+// Several runs, restart 0 from phase slices, the others from k-means++ with seeds derived
+// from `seed`; the run of highest objective (lowest restart on ties). `restart_objectives`
+// receives each run's J (−inf for a failed run).
+EmFit fit_gmm_restarts(const Points4& points, int gaussians, int restarts, std::uint64_t seed,
+                       const EmOptions& options, std::vector<double>* restart_objectives = nullptr);
+EmInit restart_init(int restart);
+std::uint64_t restart_seed(std::uint64_t seed, int gaussians, int restart);
+
+// Σ_n log p(r_n) (held-out evaluation and tests); the GMM must have positive definite
+// covariances.
+double gmm_log_likelihood(const Gmm4& gmm, const Points4& points);
+
+// Free parameters of a full-covariance mixture in 4-D: E·(1 + 4 + 10) − 1.
+int gmm_parameter_count(int gaussians);
+
+}  // namespace pvg::host::train

@@ -1,0 +1,399 @@
+#include "pvg/host/train/gmm_em.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "pvg/host/train/parallel.hpp"
+#include "pvg/host/train/random.hpp"
+
+namespace pvg::host::train {
+namespace {
+
+constexpr std::size_t kChunk = 2048;           // points per accumulation chunk (fixed: reproducible sums)
+constexpr double kMinSoftCount = 1e-3;          // a Gaussian with less than this many points has died
+constexpr int kMaxGaussiansEm = 64;
+// A Gaussian whose log weight at a point is this far below the largest has a
+// responsibility below 1e-16 there (the sum of weights is ≥ 1): below the rounding of
+// the sums it would join, so it is neither exponentiated nor accumulated. On separated
+// components this skips most of the work.
+constexpr double kNegligibleLogWeight = -36.8;
+const double kLog2Pi = std::log(2.0 * std::numbers::pi);
+
+// A Gaussian in the form the E-step needs: L⁻¹ (lower triangle, row by row) with
+// Σ = L Lᵀ, so the Mahalanobis term is |L⁻¹ (r − μ)|².
+struct Prepared {
+  double mean[4];
+  double linv[10];
+  double log_weight;  // log π − 2 log 2π − ½ log|Σ|
+  double trace_term;  // tr(Λ Σ⁻¹)
+};
+
+bool prepare(const Gaussian4& g, const Eigen::Vector4d& lambda, Prepared& p) {
+  const Eigen::LLT<Eigen::Matrix4d> llt(g.covariance);
+  if (llt.info() != Eigen::Success || !(g.prior > 0)) return false;
+  const Eigen::Matrix4d l = llt.matrixL();
+  if (!(l.diagonal().minCoeff() > 0)) return false;
+  const Eigen::Matrix4d linv = l.triangularView<Eigen::Lower>().solve(Eigen::Matrix4d::Identity());
+  if (!linv.allFinite()) return false;
+  int k = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c <= r; ++c) p.linv[k++] = linv(r, c);
+  for (int d = 0; d < 4; ++d) p.mean[d] = g.mean(d);
+  p.log_weight = std::log(g.prior) - 2.0 * kLog2Pi - l.diagonal().array().log().sum();
+  // (Σ⁻¹)_dd = Σ_k (L⁻¹)_kd²
+  p.trace_term = 0;
+  for (int d = 0; d < 4; ++d) p.trace_term += lambda(d) * linv.col(d).squaredNorm();
+  return std::isfinite(p.log_weight) && std::isfinite(p.trace_term);
+}
+
+// Sufficient statistics of one Gaussian over one chunk, about its current mean μ:
+// soft count, Σ r·(x − μ), Σ r·(x − μ)(x − μ)ᵀ (upper triangle).
+struct Stats {
+  double n = 0;
+  double s1[4] = {0, 0, 0, 0};
+  double s2[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+struct ChunkResult {
+  double log_likelihood = 0;
+  std::vector<Stats> stats;
+};
+
+void e_step_chunk(const Points4& x, std::size_t begin, std::size_t end, const std::vector<Prepared>& comps,
+                  bool accumulate, ChunkResult& out) {
+  const std::size_t e_count = comps.size();
+  out.log_likelihood = 0;
+  if (accumulate) out.stats.assign(e_count, Stats{});
+  double lw[kMaxGaussiansEm];
+  double diff[kMaxGaussiansEm][4];
+  for (std::size_t i = begin; i < end; ++i) {
+    const double* r = x[i].data();
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t e = 0; e < e_count; ++e) {
+      const Prepared& p = comps[e];
+      const double d0 = r[0] - p.mean[0], d1 = r[1] - p.mean[1], d2 = r[2] - p.mean[2], d3 = r[3] - p.mean[3];
+      const double* a = p.linv;
+      const double y0 = a[0] * d0;
+      const double y1 = a[1] * d0 + a[2] * d1;
+      const double y2 = a[3] * d0 + a[4] * d1 + a[5] * d2;
+      const double y3 = a[6] * d0 + a[7] * d1 + a[8] * d2 + a[9] * d3;
+      const double v = p.log_weight - 0.5 * (y0 * y0 + y1 * y1 + y2 * y2 + y3 * y3);
+      lw[e] = v;
+      diff[e][0] = d0;
+      diff[e][1] = d1;
+      diff[e][2] = d2;
+      diff[e][3] = d3;
+      top = std::max(top, v);
+    }
+    double sum = 0;
+    for (std::size_t e = 0; e < e_count; ++e) {
+      const double rel = lw[e] - top;
+      lw[e] = rel < kNegligibleLogWeight ? 0.0 : std::exp(rel);
+      sum += lw[e];
+    }
+    out.log_likelihood += top + std::log(sum);
+    if (!accumulate) continue;
+    const double inv = 1.0 / sum;
+    for (std::size_t e = 0; e < e_count; ++e) {
+      const double w = lw[e] * inv;
+      if (w == 0.0) continue;
+      Stats& s = out.stats[e];
+      const double* d = diff[e];
+      s.n += w;
+      const double w0 = w * d[0], w1 = w * d[1], w2 = w * d[2], w3 = w * d[3];
+      s.s1[0] += w0;
+      s.s1[1] += w1;
+      s.s1[2] += w2;
+      s.s1[3] += w3;
+      s.s2[0] += w0 * d[0];
+      s.s2[1] += w0 * d[1];
+      s.s2[2] += w0 * d[2];
+      s.s2[3] += w0 * d[3];
+      s.s2[4] += w1 * d[1];
+      s.s2[5] += w1 * d[2];
+      s.s2[6] += w1 * d[3];
+      s.s2[7] += w2 * d[2];
+      s.s2[8] += w2 * d[3];
+      s.s2[9] += w3 * d[3];
+    }
+  }
+}
+
+// One pass over all points; chunk results are combined in chunk order, so the sums do
+// not depend on how many threads ran the chunks.
+double e_step(const Points4& x, const std::vector<Prepared>& comps, bool accumulate, int threads,
+              std::vector<Stats>* total) {
+  const std::size_t chunks = (x.size() + kChunk - 1) / kChunk;
+  std::vector<ChunkResult> local(chunks);
+  parallel_for(chunks, threads, [&](std::size_t c) {
+    e_step_chunk(x, c * kChunk, std::min(x.size(), (c + 1) * kChunk), comps, accumulate, local[c]);
+  });
+  double ll = 0;
+  if (accumulate) total->assign(comps.size(), Stats{});
+  for (const ChunkResult& r : local) {
+    ll += r.log_likelihood;
+    if (!accumulate) continue;
+    for (std::size_t e = 0; e < comps.size(); ++e) {
+      Stats& t = (*total)[e];
+      const Stats& s = r.stats[e];
+      t.n += s.n;
+      for (int k = 0; k < 4; ++k) t.s1[k] += s.s1[k];
+      for (int k = 0; k < 10; ++k) t.s2[k] += s.s2[k];
+    }
+  }
+  return ll;
+}
+
+Eigen::Matrix4d from_upper(const double* u) {
+  Eigen::Matrix4d m;
+  int k = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int c = r; c < 4; ++c) m(r, c) = m(c, r) = u[k++];
+  return m;
+}
+
+// The M-step: μ_e ← μ_e + δ, Σ_e ← (S_e + Λ)/N_e with S_e the scatter about the new
+// mean, π_e ← N_e / N. Returns the empty string or why it could not.
+std::string m_step(const std::vector<Stats>& stats, const Eigen::Matrix4d& lambda_scaled, Gmm4& gmm) {
+  double total = 0;
+  for (const Stats& s : stats) total += s.n;
+  for (std::size_t e = 0; e < stats.size(); ++e) {
+    const Stats& s = stats[e];
+    if (!(s.n >= kMinSoftCount)) {
+      return "Gaussian " + std::to_string(e + 1) + " lost its points (soft count " + std::to_string(s.n) + ")";
+    }
+    Gaussian4& g = gmm.components[e];
+    const Eigen::Vector4d delta = Eigen::Vector4d(s.s1[0], s.s1[1], s.s1[2], s.s1[3]) / s.n;
+    g.mean += delta;
+    const Eigen::Matrix4d scatter = from_upper(s.s2) - s.n * delta * delta.transpose();
+    g.covariance = (scatter + lambda_scaled) / s.n;
+    g.prior = s.n / total;
+  }
+  return {};
+}
+
+// Gaussians from a hard assignment of points to E groups.
+Gmm4 from_assignment(const Points4& x, const std::vector<int>& group, int e_count,
+                     const std::vector<Eigen::Vector4d>& fallback_means, const Eigen::Matrix4d& lambda_scaled) {
+  std::vector<double> count(static_cast<std::size_t>(e_count), 0.0);
+  std::vector<Eigen::Vector4d> sum(static_cast<std::size_t>(e_count), Eigen::Vector4d::Zero());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto g = static_cast<std::size_t>(group[i]);
+    count[g] += 1;
+    sum[g] += x[i];
+  }
+  Gmm4 gmm;
+  gmm.components.resize(static_cast<std::size_t>(e_count));
+  std::vector<Eigen::Matrix4d> scatter(static_cast<std::size_t>(e_count), Eigen::Matrix4d::Zero());
+  for (std::size_t e = 0; e < gmm.components.size(); ++e) {
+    gmm.components[e].mean = count[e] > 0 ? Eigen::Vector4d(sum[e] / count[e]) : fallback_means[e];
+  }
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto g = static_cast<std::size_t>(group[i]);
+    const Eigen::Vector4d d = x[i] - gmm.components[g].mean;
+    scatter[g] += d * d.transpose();
+  }
+  double total = 0;
+  for (std::size_t e = 0; e < gmm.components.size(); ++e) total += std::max(count[e], 1.0);
+  for (std::size_t e = 0; e < gmm.components.size(); ++e) {
+    const double n = std::max(count[e], 1.0);  // an empty group starts as one point's worth
+    gmm.components[e].covariance = (scatter[e] + lambda_scaled) / n;
+    gmm.components[e].prior = n / total;
+  }
+  return gmm;
+}
+
+std::vector<int> phase_slices(const Points4& x, int e_count) {
+  std::vector<std::size_t> order(x.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a](0) < x[b](0); });
+  std::vector<int> group(x.size());
+  const std::size_t n = x.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    group[order[k]] = static_cast<int>(k * static_cast<std::size_t>(e_count) / n);
+  }
+  return group;
+}
+
+std::vector<int> kmeans_plus_plus(const Points4& x, int e_count, std::uint64_t seed, int iterations,
+                                  std::vector<Eigen::Vector4d>& centres_out) {
+  const std::size_t n = x.size();
+  const auto k_count = static_cast<std::size_t>(e_count);
+  // Standardise so that phase and metres weigh alike.
+  Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
+  for (const auto& p : x) mean += p;
+  mean /= static_cast<double>(n);
+  for (const auto& p : x) var += (p - mean).cwiseAbs2();
+  var /= static_cast<double>(n);
+  const Eigen::Vector4d scale = var.cwiseSqrt().unaryExpr([](double s) { return s > 0 ? 1.0 / s : 1.0; });
+  std::vector<Eigen::Vector4d> z(n);
+  for (std::size_t i = 0; i < n; ++i) z[i] = (x[i] - mean).cwiseProduct(scale);
+
+  Rng rng(seed);
+  std::vector<Eigen::Vector4d> centres;
+  centres.push_back(z[rng.below(n)]);
+  std::vector<double> d2(n);
+  for (std::size_t i = 0; i < n; ++i) d2[i] = (z[i] - centres[0]).squaredNorm();
+  while (centres.size() < k_count) {
+    double total = 0;
+    for (const double v : d2) total += v;
+    std::size_t pick = n - 1;
+    if (total > 0) {
+      const double u = rng.uniform() * total;
+      double acc = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        acc += d2[i];
+        if (acc > u) {
+          pick = i;
+          break;
+        }
+      }
+    } else {
+      pick = rng.below(n);
+    }
+    centres.push_back(z[pick]);
+    for (std::size_t i = 0; i < n; ++i) d2[i] = std::min(d2[i], (z[i] - centres.back()).squaredNorm());
+  }
+
+  std::vector<int> group(n, -1);
+  for (int it = 0; it <= iterations; ++it) {
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      int best = 0;
+      double best_d = (z[i] - centres[0]).squaredNorm();
+      for (std::size_t k = 1; k < k_count; ++k) {
+        const double d = (z[i] - centres[k]).squaredNorm();
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(k);
+        }
+      }
+      if (group[i] != best) {
+        group[i] = best;
+        changed = true;
+      }
+    }
+    if (!changed || it == iterations) break;
+    std::vector<Eigen::Vector4d> sum(k_count, Eigen::Vector4d::Zero());
+    std::vector<double> count(k_count, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      sum[static_cast<std::size_t>(group[i])] += z[i];
+      count[static_cast<std::size_t>(group[i])] += 1;
+    }
+    for (std::size_t k = 0; k < k_count; ++k)
+      if (count[k] > 0) centres[k] = sum[k] / count[k];  // an empty group keeps its centre
+  }
+  centres_out.resize(k_count);
+  for (std::size_t k = 0; k < k_count; ++k) centres_out[k] = centres[k].cwiseQuotient(scale) + mean;
+  return group;
+}
+
+}  // namespace
+
+int gmm_parameter_count(int gaussians) { return gaussians * (1 + 4 + 10) - 1; }
+
+EmInit restart_init(int restart) { return restart == 0 ? EmInit::phase_slices : EmInit::kmeans_plus_plus; }
+
+std::uint64_t restart_seed(std::uint64_t seed, int gaussians, int restart) {
+  return derive_seed(seed, static_cast<std::uint64_t>(gaussians), static_cast<std::uint64_t>(restart));
+}
+
+EmFit fit_gmm(const Points4& points, int gaussians, EmInit init, std::uint64_t seed, const EmOptions& options) {
+  if (gaussians < 1 || gaussians > kMaxGaussiansEm) throw std::invalid_argument("fit_gmm: 1..64 Gaussians");
+  if (points.size() < static_cast<std::size_t>(gaussians)) {
+    EmFit f;
+    f.failure = "fewer points (" + std::to_string(points.size()) + ") than Gaussians";
+    return f;
+  }
+  // Work about the data mean: better conditioned sums, same likelihood.
+  Eigen::Vector4d centre = Eigen::Vector4d::Zero();
+  for (const auto& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  Points4 x(points.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = points[i] - centre;
+
+  const Eigen::Vector4d lambda = options.regularisation;
+  const Eigen::Matrix4d lambda_scaled =
+      (lambda * (static_cast<double>(x.size()) / static_cast<double>(gaussians))).asDiagonal();
+  std::vector<Eigen::Vector4d> fallback(static_cast<std::size_t>(gaussians), Eigen::Vector4d::Zero());
+  std::vector<int> group = init == EmInit::phase_slices
+                               ? phase_slices(x, gaussians)
+                               : kmeans_plus_plus(x, gaussians, seed, options.kmeans_iterations, fallback);
+  Gmm4 gmm = from_assignment(x, group, gaussians, fallback, lambda_scaled);
+
+  EmFit fit;
+  std::vector<Prepared> comps(static_cast<std::size_t>(gaussians));
+  std::vector<Stats> stats;
+  double previous = 0;
+  for (int t = 0; t < options.max_iterations; ++t) {
+    for (std::size_t e = 0; e < comps.size(); ++e) {
+      if (!prepare(gmm.components[e], lambda_scaled.diagonal(), comps[e])) {
+        fit.failure = "Gaussian " + std::to_string(e + 1) + ": covariance is not positive definite";
+        break;
+      }
+    }
+    if (!fit.failure.empty()) break;
+    const double ll = e_step(x, comps, true, options.threads, &stats);
+    double penalty = 0;
+    for (const Prepared& p : comps) penalty += p.trace_term;
+    const double objective = ll - 0.5 * penalty;
+    if (!std::isfinite(objective)) {
+      fit.failure = "the log-likelihood is not finite";
+      break;
+    }
+    fit.objective_trace.push_back(objective);
+    fit.iterations = t + 1;
+    fit.gmm = gmm;
+    fit.log_likelihood = ll;
+    fit.objective = objective;
+    if (t > 0 && std::fabs(objective - previous) <= options.tolerance * std::fabs(objective)) {
+      fit.converged = true;
+      break;
+    }
+    previous = objective;
+    if (t + 1 == options.max_iterations) break;
+    if (std::string why = m_step(stats, lambda_scaled, gmm); !why.empty()) {
+      fit.failure = why;
+      break;
+    }
+  }
+  for (auto& g : fit.gmm.components) g.mean += centre;
+  return fit;
+}
+
+EmFit fit_gmm_restarts(const Points4& points, int gaussians, int restarts, std::uint64_t seed,
+                       const EmOptions& options, std::vector<double>* restart_objectives) {
+  if (restarts < 1) throw std::invalid_argument("fit_gmm_restarts: at least one run");
+  EmFit best;
+  bool have = false;
+  if (restart_objectives != nullptr) restart_objectives->clear();
+  for (int r = 0; r < restarts; ++r) {
+    EmFit f = fit_gmm(points, gaussians, restart_init(r), restart_seed(seed, gaussians, r), options);
+    const bool ok = f.failure.empty();
+    if (restart_objectives != nullptr) {
+      restart_objectives->push_back(ok ? f.objective : -std::numeric_limits<double>::infinity());
+    }
+    if (!have || (ok && (!best.failure.empty() || f.objective > best.objective))) {
+      best = std::move(f);
+      have = true;
+    }
+  }
+  return best;
+}
+
+double gmm_log_likelihood(const Gmm4& gmm, const Points4& points) {
+  std::vector<Prepared> comps(gmm.components.size());
+  for (std::size_t e = 0; e < comps.size(); ++e) {
+    if (!prepare(gmm.components[e], Eigen::Vector4d::Zero(), comps[e])) {
+      throw std::invalid_argument("gmm_log_likelihood: Gaussian " + std::to_string(e + 1) +
+                                  " is not positive definite");
+    }
+  }
+  return e_step(points, comps, false, 1, nullptr);
+}
+
+}  // namespace pvg::host::train

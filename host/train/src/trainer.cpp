@@ -1,0 +1,249 @@
+#include "pvg/host/train/trainer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "pvg/gmr/evaluate.hpp"
+#include "pvg/host/train/error.hpp"
+#include "pvg/host/train/random.hpp"
+#include "pvg/host/train/resample.hpp"
+
+namespace pvg::host::train {
+namespace {
+
+constexpr std::uint64_t kGuideStream = 0x6775696465ULL;  // "guide": seeds of the per-guide EM runs
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void validate(const DemoSet& demos, const TrainOptions& o) {
+  const auto fail = [](const std::string& what) { throw TrainError(what); };
+  if (demos.demos.empty()) fail("no demonstrations to train from");
+  if (o.samples < TrainOptions::kMinSamples) {
+    fail("--samples " + std::to_string(o.samples) + ": at least " + std::to_string(TrainOptions::kMinSamples) +
+         " samples per demonstration");
+  }
+  if (!(o.band_fraction > 0 && o.band_fraction <= 1)) {
+    fail("--band " + num(o.band_fraction) + ": the DTW band is a fraction in (0, 1]");
+  }
+  if (o.cut == CutMode::clusters && (o.clusters < 1 || o.clusters > demos.demos.size())) {
+    fail("--clusters " + std::to_string(o.clusters) + ": must be between 1 and the " +
+         std::to_string(demos.demos.size()) + " demonstrations given");
+  }
+  if (o.cut == CutMode::distance && !(o.cut_distance_m > 0 && std::isfinite(o.cut_distance_m))) {
+    fail("--cut-distance " + num(o.cut_distance_m) + ": must be a positive distance in metres");
+  }
+  if (!(o.auto_cut.factor > 0) || !(o.cap_factor >= 1)) fail("cut factor must be > 0 and cap factor ≥ 1");
+  if (o.min_demos < 1) fail("--min-demos " + std::to_string(o.min_demos) + ": at least 1");
+  const int g = o.selection.fixed_gaussians;
+  if (g < 0 || g > config::kMaxGaussians) {
+    fail("--gaussians " + std::to_string(g) + ": must be between 1 and " + std::to_string(config::kMaxGaussians) +
+         " (the core's PVG_MAX_GAUSSIANS)");
+  }
+  if (o.selection.max_gaussians < 1 || o.selection.max_gaussians > config::kMaxGaussians ||
+      o.selection.min_gaussians < 1 || o.selection.min_gaussians > o.selection.max_gaussians) {
+    fail("Gaussian range " + std::to_string(o.selection.min_gaussians) + ".." +
+         std::to_string(o.selection.max_gaussians) + " is not within 1.." + std::to_string(config::kMaxGaussians));
+  }
+  if (o.selection.restarts < 1) fail("--restarts " + std::to_string(o.selection.restarts) + ": at least 1");
+  if (!(o.selection.em.tolerance > 0)) fail("EM tolerance must be positive");
+  if (o.selection.em.max_iterations < 1) fail("EM needs at least one iteration");
+  if (!(o.selection.em.regularisation.minCoeff() >= 0)) fail("covariance regularisation must be ≥ 0");
+}
+
+// "stem[label]" → "label"; plain names unchanged.
+std::string label_of(const std::string& name) {
+  const std::size_t open = name.rfind('[');
+  if (open != std::string::npos && name.back() == ']') return name.substr(open + 1, name.size() - open - 2);
+  return name;
+}
+
+}  // namespace
+
+ClusterOutcome cluster_series(std::vector<Series> series, const TrainOptions& o) {
+  const std::size_t n = series.size();
+  ClusterOutcome out;
+  out.labels.assign(n, 0);
+  out.window = series.empty() ? 0 : window_for_fraction(series.front().size(), o.band_fraction);
+  out.distances.size = n;
+  out.distances.distance_m.assign(n * n, 0.0);
+  out.tree.leaves = n;
+  if (n < 2) return out;
+  const DtwIndex index(std::move(series), o.band_fraction, o.threads);
+  out.nearest = index.nearest_neighbours(o.progress);
+  double cap = kInfinity;
+  if (o.cut == CutMode::automatic) {
+    out.cut_height_m = automatic_cut_height(out.nearest.distance_m, o.auto_cut);
+    cap = o.cap_factor * out.cut_height_m;
+  } else if (o.cut == CutMode::distance) {
+    out.cut_height_m = o.cut_distance_m;
+    cap = o.cap_factor * out.cut_height_m;
+  }
+  out.distances = index.matrix(cap, true, o.progress);
+  out.tree = agglomerate(out.distances, o.linkage);
+  if (o.cut == CutMode::clusters) {
+    if (o.clusters < 1 || o.clusters > n) throw TrainError("--clusters " + std::to_string(o.clusters) + ": 1.." + std::to_string(n));
+    out.labels = cut_into_clusters(out.tree, o.clusters);
+    const std::size_t kept = n - o.clusters;
+    out.cut_height_m = kept == 0 ? 0.0 : out.tree.merges[kept - 1].height_m;
+  } else {
+    out.labels = cut_at_height(out.tree, out.cut_height_m);
+  }
+  return out;
+}
+
+std::string guide_name(const std::vector<std::string>& member_names, int id) {
+  std::string prefix;
+  for (std::size_t i = 0; i < member_names.size(); ++i) {
+    const std::string label = label_of(member_names[i]);
+    if (i == 0) {
+      prefix = label;
+    } else {
+      std::size_t k = 0;
+      while (k < prefix.size() && k < label.size() && prefix[k] == label[k]) ++k;
+      prefix.resize(k);
+    }
+  }
+  // "lower_shelf_0" → "lower_shelf"; a single member keeps its whole name.
+  if (member_names.size() > 1) {
+    while (!prefix.empty() && std::string("_- .0123456789").find(prefix.back()) != std::string::npos) prefix.pop_back();
+  }
+  if (prefix.size() < 2) return "guide " + std::to_string(id);
+  return prefix;
+}
+
+TrainResult train_guides(const DemoSet& demos, const TrainOptions& o) {
+  validate(demos, o);
+  TrainResult result;
+  TrainReport& rep = result.report;
+  rep.options = o;
+  rep.notes = demos.notes;
+  const std::size_t n = demos.demos.size();
+
+  std::vector<PhaseSeries> resampled;
+  resampled.reserve(n);
+  for (const Demonstration& d : demos.demos) {
+    rep.inputs.push_back({d.name, d.source, d.first_line, d.time_s.size(), d.time_s.back() - d.time_s.front()});
+    resampled.push_back(resample_by_phase(d, o.samples));
+  }
+
+  // ---- distances and clusters ----
+  std::vector<Series> series;
+  series.reserve(n);
+  for (const PhaseSeries& s : resampled) series.push_back(s.position_m);
+  ClusterOutcome clustering = cluster_series(std::move(series), o);
+  rep.window = clustering.window;
+  rep.nearest = std::move(clustering.nearest);
+  rep.distances = std::move(clustering.distances);
+  rep.tree = std::move(clustering.tree);
+  rep.cut_height_m = clustering.cut_height_m;
+  const std::vector<int>& labels = clustering.labels;
+
+  const int cluster_count = *std::max_element(labels.begin(), labels.end()) + 1;
+  rep.clusters.resize(static_cast<std::size_t>(cluster_count));
+  for (std::size_t i = 0; i < n; ++i) rep.clusters[static_cast<std::size_t>(labels[i])].members.push_back(i);
+  int trained = 0;
+  for (std::size_t c = 0; c < rep.clusters.size(); ++c) {
+    ClusterSummary& cl = rep.clusters[c];
+    cl.id = static_cast<int>(c) + 1;
+    cl.outlier = cl.members.size() < static_cast<std::size_t>(o.min_demos);
+    if (cl.outlier) {
+      for (const std::size_t m : cl.members) rep.outliers.push_back(demos.demos[m].name);
+    } else {
+      cl.guide_id = ++trained;
+    }
+  }
+  if (trained == 0) {
+    throw TrainError("no cluster has at least " + std::to_string(o.min_demos) + " demonstrations (" +
+                     std::to_string(cluster_count) + " clusters of " + std::to_string(n) +
+                     " demonstrations); give more demonstrations per task, or --min-demos 1");
+  }
+  if (trained > config::kMaxGuides) {
+    throw TrainError(std::to_string(trained) + " clusters to train, but the core holds at most " +
+                     std::to_string(config::kMaxGuides) +
+                     " guides (PVG_MAX_GUIDES); fix the count with --clusters N or raise --cut-distance");
+  }
+
+  // ---- one guide per cluster ----
+  std::map<std::string, int> name_uses;
+  for (const ClusterSummary& cl : rep.clusters) {
+    if (cl.outlier) continue;
+    GuideSummary g;
+    g.id = cl.guide_id;
+    g.cluster = cl.id;
+    std::vector<std::string> names;
+    for (const std::size_t m : cl.members) names.push_back(demos.demos[m].name);
+    g.name = guide_name(names, g.id);
+    if (const int uses = ++name_uses[g.name]; uses > 1) g.name += " " + std::to_string(uses);
+
+    Points4 points;
+    points.reserve(cl.members.size() * o.samples);
+    for (const std::size_t m : cl.members) {
+      const PhaseSeries& s = resampled[m];
+      for (std::size_t k = 0; k < s.position_m.size(); ++k) {
+        points.emplace_back(s.phase(k), s.position_m[k].x(), s.position_m[k].y(), s.position_m[k].z());
+      }
+    }
+    g.points = points.size();
+    SelectionOptions sel_opt = o.selection;
+    sel_opt.seed = derive_seed(o.seed, kGuideStream, static_cast<std::uint64_t>(g.id));
+    sel_opt.threads = o.threads;
+    sel_opt.progress = o.progress;
+    sel_opt.check_gmr = true;
+    Selection sel = select_gaussians(points, sel_opt);
+    if (sel.chosen == 0) {
+      std::string why = "cluster " + std::to_string(cl.id) + " (guide '" + g.name + "', " +
+                        std::to_string(cl.members.size()) + " demonstrations): no usable number of Gaussians";
+      for (const BicEntry& e : sel.curve) why += "; E=" + std::to_string(e.gaussians) + ": " + e.problem;
+      throw TrainError(why);
+    }
+    g.gaussians_fixed = o.selection.fixed_gaussians > 0;
+    g.gaussians = sel.chosen;
+    g.bic = sel.curve;
+    g.log_likelihood = sel.fit.log_likelihood;
+    g.objective = sel.fit.objective;
+    g.iterations = sel.fit.iterations;
+    g.converged = sel.fit.converged;
+
+    // Residuals: GMR mean against each member and against the phase-wise mean demo.
+    std::vector<const PhaseSeries*> members;
+    for (const std::size_t m : cl.members) members.push_back(&resampled[m]);
+    const PhaseSeries mean_demo = mean_series(members);
+    std::vector<Eigen::Vector3d> gmr_mean(o.samples);
+    for (std::size_t k = 0; k < o.samples; ++k) {
+      gmr_mean[k] = evaluate_gmr(sel.gmr, mean_demo.phase(k), 0.0).mean;
+    }
+    const auto residual = [&](const PhaseSeries& s, double& rms, double& max) {
+      double sum = 0;
+      max = 0;
+      for (std::size_t k = 0; k < o.samples; ++k) {
+        const double d = (s.position_m[k] - gmr_mean[k]).norm();
+        sum += d * d;
+        max = std::max(max, d);
+      }
+      rms = std::sqrt(sum / static_cast<double>(o.samples));
+    };
+    for (const std::size_t m : cl.members) {
+      DemoResidual r;
+      r.demo = m;
+      residual(resampled[m], r.rms_m, r.max_m);
+      g.residuals.push_back(r);
+    }
+    residual(mean_demo, g.mean_demo_rms_m, g.mean_demo_max_m);
+
+    Guide guide;
+    guide.id = g.id;
+    guide.name = g.name;
+    guide.gmm = sel.fit.gmm;
+    result.guides.guides.push_back(std::move(guide));
+    rep.guides.push_back(std::move(g));
+  }
+  return result;
+}
+
+}  // namespace pvg::host::train

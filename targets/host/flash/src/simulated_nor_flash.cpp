@@ -1,0 +1,82 @@
+#include "pvg/target_host/simulated_nor_flash.hpp"
+
+#include <stdexcept>
+
+namespace pvg::target_host {
+
+namespace {
+const hal::FlashGeometry& checked(const hal::FlashGeometry& g) {
+  if (const std::string why = NorCells::check_geometry(g); !why.empty()) throw std::invalid_argument(why);
+  return g;
+}
+}  // namespace
+
+SimulatedNorFlash::SimulatedNorFlash(const hal::FlashGeometry& geometry)
+    : cells_(checked(geometry)), erase_counts_(geometry.sector_count, 0) {}
+
+void SimulatedNorFlash::cut_power_after(std::uint64_t operations, PowerCut kind) {
+  if (operations == 0) throw std::invalid_argument("cut_power_after: count operations from 1");
+  cut_at_ = operations_ + operations;
+  cut_kind_ = kind;
+}
+
+void SimulatedNorFlash::power_on() noexcept {
+  powered_ = true;
+  cut_at_.reset();
+}
+
+std::uint32_t SimulatedNorFlash::erase_count(std::uint32_t sector) const noexcept {
+  return sector < erase_counts_.size() ? erase_counts_[sector] : 0;
+}
+
+bool SimulatedNorFlash::count_and_check_cut(FlashOperation op) noexcept {
+  ++operations_;
+  log_.push_back(op);
+  if (cut_at_ && operations_ == *cut_at_) {
+    powered_ = false;
+    cut_at_.reset();
+    return true;
+  }
+  return false;
+}
+
+hal::FlashStatus SimulatedNorFlash::read(std::uint32_t address, std::span<std::uint8_t> out) noexcept {
+  if (!powered_) return hal::FlashStatus::power_lost;
+  const bool cut = count_and_check_cut(
+      {FlashOperation::Kind::read, address, static_cast<std::uint32_t>(out.size())});
+  if (cut && cut_kind_ == PowerCut::torn) return hal::FlashStatus::power_lost;
+  const hal::FlashStatus s = cells_.check_read(address, out.size());
+  if (s == hal::FlashStatus::ok) cells_.read(address, out);
+  return s;
+}
+
+hal::FlashStatus SimulatedNorFlash::erase_sector(std::uint32_t sector) noexcept {
+  if (!powered_) return hal::FlashStatus::power_lost;
+  const std::uint32_t size = cells_.geometry().sector_size_bytes;
+  const bool cut = count_and_check_cut({FlashOperation::Kind::erase, sector * size, size});
+  const hal::FlashStatus s = cells_.check_erase(sector);
+  if (s != hal::FlashStatus::ok) return s;
+  ++erase_counts_[sector];
+  if (cut && cut_kind_ == PowerCut::torn) {
+    cells_.erase(sector, size / 2);
+    return hal::FlashStatus::power_lost;
+  }
+  cells_.erase(sector, size);
+  return hal::FlashStatus::ok;
+}
+
+hal::FlashStatus SimulatedNorFlash::program(std::uint32_t address, std::span<const std::uint8_t> data) noexcept {
+  if (!powered_) return hal::FlashStatus::power_lost;
+  const bool cut = count_and_check_cut(
+      {FlashOperation::Kind::program, address, static_cast<std::uint32_t>(data.size())});
+  const hal::FlashStatus s = cells_.check_program(address, data);
+  if (s != hal::FlashStatus::ok) return s;
+  if (cut && cut_kind_ == PowerCut::torn) {
+    cells_.program(address, data, data.empty() ? 0 : data.size() - 1);
+    return hal::FlashStatus::power_lost;
+  }
+  cells_.program(address, data, data.size());
+  return hal::FlashStatus::ok;
+}
+
+}  // namespace pvg::target_host

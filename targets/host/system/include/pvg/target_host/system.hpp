@@ -1,0 +1,69 @@
+// The host target's clock, watchdog and log sinks.
+//   SteadyClock     hal::Clock on std::chrono::steady_clock (real time, for SocketCAN runs)
+//   SimWatchdog     hal::Watchdog on any clock: records expiries instead of resetting
+//   MemoryLog       hal::LogSink that keeps the lines (tests, tools)
+//   StderrLog       hal::LogSink that prints them
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pvg/hal/clock.hpp"
+#include "pvg/hal/log.hpp"
+#include "pvg/hal/watchdog.hpp"
+
+namespace pvg::target_host {
+
+class SteadyClock {
+ public:
+  SteadyClock();
+  hal::Micros now_us() noexcept;
+
+ private:
+  std::int64_t start_ns_;
+};
+
+class SimWatchdog {
+ public:
+  explicit SimWatchdog(hal::ClockRef clock) : clock_(clock) {}
+  void start(std::uint32_t timeout_us) noexcept;
+  void kick() noexcept;
+  // Checks the timeout at the clock's time; counts an expiry once per missed deadline.
+  bool check() noexcept;
+  bool started() const { return started_; }
+  std::uint32_t expiries() const { return expiries_; }
+  std::uint32_t timeout_us() const { return timeout_us_; }
+  hal::Micros longest_gap_us() const { return longest_gap_us_; }
+
+ private:
+  hal::ClockRef clock_;
+  bool started_ = false;
+  bool expired_ = false;
+  std::uint32_t timeout_us_ = 0;
+  hal::Micros last_kick_us_ = 0;
+  hal::Micros longest_gap_us_ = 0;
+  std::uint32_t expiries_ = 0;
+};
+
+class MemoryLog {
+ public:
+  void write(hal::LogLevel level, std::string_view message) noexcept;
+  const std::vector<std::string>& lines() const { return lines_; }
+  bool contains(std::string_view text) const;
+
+ private:
+  std::vector<std::string> lines_;
+};
+
+class StderrLog {
+ public:
+  void write(hal::LogLevel level, std::string_view message) noexcept;
+};
+
+static_assert(hal::Clock<SteadyClock>);
+static_assert(hal::Watchdog<SimWatchdog>);
+static_assert(hal::LogSink<MemoryLog>);
+static_assert(hal::LogSink<StderrLog>);
+
+}  // namespace pvg::target_host

@@ -1,0 +1,6 @@
+# The controller app on the host target with simulated drives.
+pvg_add_gtest(app_test SOURCES app_test.cpp LIBS pvg::host_drives pvg::host_model pvg::host_robot)
+# Eigen at -O0 under ASan makes 10 000 closed-loop ticks slow; -O1 keeps the checks.
+pvg_add_gtest(app_faults_test SOURCES app_faults_test.cpp LIBS pvg::host_drives pvg::host_model pvg::host_robot)
+target_compile_options(app_test PRIVATE $<$<CONFIG:Debug>:-O1>)
+target_compile_options(app_faults_test PRIVATE $<$<CONFIG:Debug>:-O1>)

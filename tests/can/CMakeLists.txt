@@ -1,0 +1,11 @@
+# CAN protocol, bus model, simulated drives and SocketCAN backend tests.
+pvg_add_gtest(can_protocol_test SOURCES protocol_test.cpp bit_timing_test.cpp LIBS pvg::core)
+pvg_add_gtest(can_sim_bus_test SOURCES sim_bus_test.cpp LIBS pvg::target_host)
+pvg_add_gtest(can_drive_test SOURCES drive_test.cpp LIBS pvg::host_drives)
+pvg_add_gtest(can_socketcan_test SOURCES socketcan_test.cpp LIBS pvg::target_host)
+pvg_add_gtest(can_dbc_test SOURCES dbc_test.cpp LIBS pvg::host_drives pvg::host_common)
+
+# `pvg busload`: the default FD configuration passes, classic CAN at 1 kHz is refused.
+add_test(NAME pvg_busload_fd_7_joints_1khz_ok COMMAND pvg busload)
+add_test(NAME pvg_busload_classic_1khz_refused COMMAND pvg busload --bus classic)
+set_tests_properties(pvg_busload_classic_1khz_refused PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,104 @@
+// The protocol table (pvg/can/signals.hpp) against the encoders: every signal decoded
+// generically from a frame the codec built gives back the value that went in; and the
+// committed docs/pvg.dbc is what the table generates.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "pvg/can/emcy.hpp"
+#include "pvg/can/nmt.hpp"
+#include "pvg/can/sdo.hpp"
+#include "pvg/can/sync.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/dbc.hpp"
+
+namespace pvg::host {
+namespace {
+
+const can::SignalSpec& signal(const can::MessageSpec& m, const char* name) {
+  for (int i = 0; i < m.signal_count; ++i) {
+    if (std::strcmp(m.signals[i].name, name) == 0) return m.signals[i];
+  }
+  ADD_FAILURE() << m.name << " has no signal " << name;
+  return m.signals[0];
+}
+
+std::int64_t get(const hal::CanFrame& f, can::BusProfile p, const char* name, int slot = 0) {
+  int node = 0;
+  const can::MessageSpec* m = find_message(f.id, p, 7, node);
+  if (m == nullptr) {
+    ADD_FAILURE() << "no message for id " << f.id;
+    return 0;
+  }
+  EXPECT_EQ(can::message_length(*m, p, 7), f.length) << m->name;
+  EXPECT_EQ(can::message_is_fd(*m, p), f.fd) << m->name;
+  return raw_signal(f, signal(*m, name), slot);
+}
+
+TEST(ProtocolTable, MatchesTheFeedbackAndCommandEncoders) {
+  for (can::BusProfile p : {can::BusProfile::fd, can::BusProfile::classic}) {
+    const can::DriveFeedback fb{0x1627, -7654321, 98765};
+    const can::FeedbackFrames frames = can::encode_feedback(p, 4, 33, fb);
+    EXPECT_EQ(get(frames.frames[0], p, "Counter"), 33);
+    EXPECT_EQ(get(frames.frames[0], p, "CRC"), frames.frames[0].data[0]);
+    EXPECT_EQ(get(frames.frames[0], p, "Statusword"), 0x1627);
+    EXPECT_EQ(get(frames.frames[0], p, "Position"), -7654321);
+    EXPECT_EQ(get(frames.frames[p == can::BusProfile::fd ? 0 : 1], p, "Velocity"), 98765);
+  }
+  can::DriveCommand cmds[7];
+  for (int i = 0; i < 7; ++i) cmds[i] = {static_cast<std::uint16_t>(0x0F + i), static_cast<std::int16_t>(-1000 + 333 * i)};
+  const hal::CanFrame fd = can::encode_fd_command(5, cmds, 7);
+  for (int slot = 0; slot < 7; ++slot) {
+    EXPECT_EQ(get(fd, can::BusProfile::fd, "Controlword", slot), cmds[slot].controlword);
+    EXPECT_EQ(get(fd, can::BusProfile::fd, "TargetTorque", slot), cmds[slot].torque_permille);
+  }
+  const hal::CanFrame cl = can::encode_classic_command(6, 8, cmds[5]);
+  EXPECT_EQ(get(cl, can::BusProfile::classic, "TargetTorque"), cmds[5].torque_permille);
+}
+
+TEST(ProtocolTable, MatchesTheCanopenAndHostLinkEncoders) {
+  const auto p = can::BusProfile::fd;
+  EXPECT_EQ(get(can::encode_nmt(can::NmtCommand::reset_node, 3), p, "Command"), 0x81);
+  EXPECT_EQ(get(can::encode_sync(99), p, "Counter"), 99);
+  can::Emergency e;
+  e.error_code = 0x8250;
+  e.error_register = 0x11;
+  EXPECT_EQ(get(can::encode_emcy(2, e), p, "ErrorCode"), 0x8250);
+  EXPECT_EQ(get(can::encode_sdo_download(3, {0x6060, 0}, 10, 1), p, "Index"), 0x6060);
+  EXPECT_EQ(get(can::encode_sdo_upload_response(3, {0x6076, 0}, 87000, 4), p, "Data"), 87000);
+  EXPECT_EQ(get(can::encode_heartbeat(7, can::NmtState::operational), p, "State"), 5);
+  EXPECT_EQ(get(can::encode_host_command(p, {9, can::HostCommandKind::set_mode, 1}), p, "Argument"), 1);
+  can::HostForce f;
+  f.force_centi_n[1] = -4321;
+  EXPECT_EQ(get(can::encode_host_force(p, 1, f), p, "ForceY"), -4321);
+  EXPECT_EQ(get(can::encode_host_guide(p, 1, {1, 9000, 1234}), p, "Weight"), 1234);
+  EXPECT_EQ(get(can::encode_host_counter(p, 1, {3, 0xCAFEBABE}), p, "Value"), 0xCAFEBABE);
+  EXPECT_EQ(get(can::encode_host_event(p, 1, {can::HostEvent::task_complete, 1, 9001}), p, "Phase"), 9001);
+  can::HostStatus st;
+  st.drives_enabled = 0x55;
+  EXPECT_EQ(get(can::encode_host_status(p, 1, st), p, "DrivesEnabled"), 0x55);
+  EXPECT_EQ(get(can::encode_host_ack(p, 1, {9, can::HostCommandKind::enable, 0}, can::HostResult::not_now), p, "Result"), 3);
+}
+
+TEST(ProtocolTable, IdentifiersOutsideTheProtocolAreNotFound) {
+  int node = 0;
+  EXPECT_EQ(find_message(0x1F0, can::BusProfile::fd, 7, node), nullptr);
+  EXPECT_EQ(find_message(0x188, can::BusProfile::fd, 7, node), nullptr);  // node 8 of 7
+  EXPECT_EQ(find_message(0x283, can::BusProfile::fd, 7, node), nullptr);  // classic-only TPDO2
+  ASSERT_NE(find_message(0x283, can::BusProfile::classic, 7, node), nullptr);
+  EXPECT_EQ(node, 3);
+}
+
+TEST(ProtocolTable, CommittedDbcIsTheGeneratedOne) {
+  std::string committed, err;
+  ASSERT_TRUE(read_file(std::string(PVG_DATA_DIR) + "/../../docs/pvg.dbc", committed, err)) << err;
+  EXPECT_EQ(committed, make_dbc(can::BusProfile::fd, 7)) << "regenerate with: pvg dbc -o docs/pvg.dbc";
+  const std::string classic = make_dbc(can::BusProfile::classic, 7);
+  EXPECT_NE(classic.find("BO_ 643 VELOCITY_3: 6 DRIVE_3"), std::string::npos);
+  EXPECT_NE(classic.find("BO_ 385 FEEDBACK_1: 8 DRIVE_1"), std::string::npos);
+  EXPECT_EQ(classic.find("Velocity : 64|32"), std::string::npos);  // classic TPDO1 has no velocity
+}
+
+}  // namespace
+}  // namespace pvg::host

@@ -1,0 +1,19 @@
+# Training tests (ctest) and benchmarks (built, run by hand: see bench_train.cpp).
+find_package(nlohmann_json 3 REQUIRED)
+pvg_add_gtest(train_tests
+  SOURCES
+    csv_reader_test.cpp
+    dtw_test.cpp
+    clustering_test.cpp
+    gmm_em_test.cpp
+    trainer_test.cpp
+    cupboard_synth_test.cpp
+  LIBS pvg::host_train pvg::host_robot pvg::host_demo pvg::host_sim nlohmann_json::nlohmann_json)
+# The CLI tests run the real `pvg` binary.
+target_compile_definitions(train_tests PRIVATE PVG_CLI="$<TARGET_FILE:pvg>")
+add_dependencies(train_tests pvg)
+
+find_package(benchmark REQUIRED)
+add_executable(bench_train bench_train.cpp)
+target_link_libraries(bench_train PRIVATE pvg::host_train benchmark::benchmark pvg::warnings)
+target_compile_definitions(bench_train PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")

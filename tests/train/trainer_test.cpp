@@ -1,0 +1,231 @@
+// The whole pipeline: guides close to their demonstrations, reproducible bit for bit,
+// outliers reported, limits and bad fits refused; and `pvg train` end to end.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "pvg/gmr/evaluate.hpp"
+#include "pvg/host/guide_set.hpp"
+#include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/cupboard_synth.hpp"
+#include "pvg/host/train/error.hpp"
+#include "pvg/host/train/report.hpp"
+#include "pvg/host/train/resample.hpp"
+#include "pvg/host/train/trainer.hpp"
+#include "temp_dir.hpp"
+
+namespace pvg::host::train {
+namespace {
+
+const std::string kBundled = std::string(PVG_DATA_DIR) + "/demos";
+
+// Cheaper EM settings for the debug (sanitised) build; the pipeline is the same.
+TrainOptions quick_options() {
+  TrainOptions o;
+  o.selection.restarts = 1;
+  o.selection.max_gaussians = 8;
+  o.selection.em.tolerance = 1e-5;
+  return o;
+}
+
+DemoSet synth_set(int per_task, int outliers, std::uint64_t seed) {
+  SynthOptions s;
+  s.per_task = per_task;
+  s.outliers = outliers;
+  s.seed = seed;
+  DemoSet set;
+  set.demos = synthesize_demos(s);
+  return set;
+}
+
+TEST(Trainer, BundledSetGivesTwoGuidesWithinOneCentimetreOfTheirMeanDemo) {
+  const DemoSet demos = read_demonstrations({kBundled});
+  TrainOptions o;  // defaults (BIC over 1..16), but one EM run per count to keep the test quick
+  o.selection.restarts = 1;
+  const TrainResult r = train_guides(demos, o);
+  ASSERT_EQ(r.guides.guides.size(), 2u);
+  EXPECT_EQ(r.guides.guides[0].name, "lower_shelf");
+  EXPECT_EQ(r.guides.guides[1].name, "upper_shelf");
+  EXPECT_TRUE(r.report.outliers.empty());
+
+  // Through the written form, as the firmware will get it.
+  GuideSet read_back;
+  ASSERT_EQ(parse_guide_set(guide_set_to_json(r.guides), "trained", read_back), "");
+  for (std::size_t g = 0; g < 2; ++g) {
+    const ClusterSummary& cluster = r.report.clusters[static_cast<std::size_t>(r.report.guides[g].cluster - 1)];
+    ASSERT_EQ(cluster.members.size(), 8u);
+    std::vector<PhaseSeries> members;
+    for (const std::size_t m : cluster.members) {
+      EXPECT_EQ(demos.demos[m].name.rfind(read_back.guides[g].name, 0), 0u) << demos.demos[m].name;
+      members.push_back(resample_by_phase(demos.demos[m], 200));  // finer than training used
+    }
+    std::vector<const PhaseSeries*> ptrs;
+    for (const auto& m : members) ptrs.push_back(&m);
+    const PhaseSeries mean = mean_series(ptrs);
+    CoreGmr gmr;
+    ASSERT_EQ(precompute_gmr(read_back.guides[g].gmm, gmr), "");
+    double sum = 0;
+    for (std::size_t k = 0; k < mean.position_m.size(); ++k) {
+      sum += (evaluate_gmr(gmr, mean.phase(k), 0.0).mean - mean.position_m[k]).squaredNorm();
+    }
+    const double rms = std::sqrt(sum / static_cast<double>(mean.position_m.size()));
+    EXPECT_LT(rms, 0.01) << read_back.guides[g].name;
+    EXPECT_NEAR(r.report.guides[g].mean_demo_rms_m, rms, 0.002);
+    EXPECT_GE(r.report.guides[g].gaussians, 1);
+    EXPECT_LE(r.report.guides[g].gaussians, config::kMaxGaussians);
+    EXPECT_EQ(r.report.guides[g].bic.size(), static_cast<std::size_t>(config::kMaxGaussians));
+  }
+}
+
+TEST(Trainer, SameSeedSameBytesWhateverTheThreadCount) {
+  const DemoSet demos = synth_set(5, 1, 3);
+  TrainOptions a = quick_options();
+  a.selection.restarts = 2;
+  a.threads = 1;
+  TrainOptions b = a;
+  b.threads = 3;
+  const TrainResult ra = train_guides(demos, a), rb = train_guides(demos, b);
+  EXPECT_EQ(guide_set_to_json(ra.guides), guide_set_to_json(rb.guides));
+  EXPECT_EQ(report_to_json(ra), report_to_json(rb));
+  TrainOptions c = a;
+  c.seed = 99;
+  EXPECT_NE(report_to_json(train_guides(demos, c)), report_to_json(ra));  // the seed does matter
+}
+
+TEST(Trainer, OutlierBecomesItsOwnClusterWithoutAGuide) {
+  const TrainResult r = train_guides(synth_set(6, 1, 4), quick_options());
+  EXPECT_EQ(r.guides.guides.size(), 2u);
+  ASSERT_EQ(r.report.outliers, std::vector<std::string>{"outlier_01"});
+  ASSERT_EQ(r.report.clusters.size(), 3u);
+  EXPECT_TRUE(r.report.clusters[2].outlier);
+  EXPECT_EQ(r.report.clusters[2].guide_id, 0);
+  EXPECT_NE(training_summary(r).find("outliers (own cluster, no guide): outlier_01"), std::string::npos);
+  // With --min-demos 1 it is trained too.
+  TrainOptions o = quick_options();
+  o.min_demos = 1;
+  EXPECT_EQ(train_guides(synth_set(6, 1, 4), o).guides.guides.size(), 3u);
+}
+
+std::string error_of(const DemoSet& demos, const TrainOptions& o) {
+  try {
+    (void)train_guides(demos, o);
+  } catch (const TrainError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(Trainer, RefusesMoreGuidesThanTheCoreHolds) {
+  TrainOptions o = quick_options();
+  o.cut = CutMode::clusters;
+  o.clusters = static_cast<std::size_t>(config::kMaxGuides) + 1;
+  o.min_demos = 1;
+  o.selection.fixed_gaussians = 1;
+  EXPECT_EQ(error_of(synth_set(6, 0, 5), o),
+            std::to_string(config::kMaxGuides + 1) + " clusters to train, but the core holds at most " +
+                std::to_string(config::kMaxGuides) +
+                " guides (PVG_MAX_GUIDES); fix the count with --clusters N or raise --cut-distance");
+}
+
+TEST(Trainer, RefusesBadOptionsNamingThem) {
+  const DemoSet demos = synth_set(2, 0, 6);
+  TrainOptions o = quick_options();
+  o.cut = CutMode::clusters;
+  o.clusters = 5;
+  EXPECT_EQ(error_of(demos, o), "--clusters 5: must be between 1 and the 4 demonstrations given");
+  o = quick_options();
+  o.selection.fixed_gaussians = config::kMaxGaussians + 1;
+  EXPECT_NE(error_of(demos, o).find("--gaussians 17: must be between 1 and 16"), std::string::npos);
+  o = quick_options();
+  o.samples = 5;
+  EXPECT_EQ(error_of(demos, o), "--samples 5: at least 10 samples per demonstration");
+  o = quick_options();
+  o.cut = CutMode::distance;
+  o.cut_distance_m = -1;
+  EXPECT_NE(error_of(demos, o).find("--cut-distance"), std::string::npos);
+  o = quick_options();
+  o.min_demos = 3;
+  EXPECT_NE(error_of(demos, o).find("no cluster has at least 3 demonstrations"), std::string::npos);
+}
+
+TEST(Trainer, ReportsABadFitOnTheHost) {
+  // Two identical straight, noise-free demonstrations and no regularisation: the
+  // covariances are singular, which the host reports instead of the firmware.
+  DemoSet set;
+  for (int d = 0; d < 2; ++d) {
+    Demonstration demo;
+    demo.name = "line_" + std::to_string(d);
+    for (int i = 0; i < 50; ++i) {
+      demo.time_s.push_back(0.02 * i);
+      demo.position_m.emplace_back(0.3 + 0.006 * i, 0.0, 0.4);
+    }
+    set.demos.push_back(demo);
+  }
+  TrainOptions o = quick_options();
+  o.selection.em.regularisation.setZero();
+  o.selection.max_gaussians = 3;
+  const std::string err = error_of(set, o);
+  EXPECT_EQ(err.rfind("cluster 1 (guide 'line', 2 demonstrations): no usable number of Gaussians; E=1: ", 0), 0u) << err;
+  EXPECT_NE(err.find("positive definite"), std::string::npos) << err;
+}
+
+TEST(Trainer, GuideNamesComeFromTheMembersCommonStem) {
+  EXPECT_EQ(guide_name({"lower_shelf_03", "lower_shelf_10"}, 1), "lower_shelf");
+  EXPECT_EQ(guide_name({"all[upper-1]", "all[upper-2]"}, 2), "upper");
+  EXPECT_EQ(guide_name({"a1", "b2"}, 3), "guide 3");
+  EXPECT_EQ(guide_name({"only_one_7"}, 4), "only_one_7");
+}
+
+// ---- `pvg train` end to end ----
+
+int run(const std::string& args, const test::TempDir& dir) {
+  const std::string cmd = std::string(PVG_CLI) + " " + args + " > '" + dir.file("stdout.txt") + "' 2> '" +
+                          dir.file("stderr.txt") + "'";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(PvgTrain, WritesTheGuideSetAndTheReport) {
+  test::TempDir dir;
+  const std::string out = dir.file("guides.json");
+  ASSERT_EQ(run("train '" + kBundled + "' -o '" + out + "' --gaussians 6 --restarts 1 --seed 3", dir), 0)
+      << test::read_text(dir.file("stderr.txt"));
+  GuideSet set;
+  ASSERT_EQ(read_guide_set(out, set), "");
+  EXPECT_EQ(set.guides.size(), 2u);
+  const auto report = nlohmann::json::parse(test::read_text(dir.file("guides.report.json")));
+  EXPECT_EQ(report["format"], "pvg-training-report");
+  EXPECT_EQ(report["settings"]["seed"], 3);
+  EXPECT_EQ(report["clustering"]["clusters"].size(), 2u);
+  EXPECT_EQ(report["guides"][0]["gaussians"], 6);
+  EXPECT_EQ(report["guides"][0]["selection"], "fixed");
+  EXPECT_EQ(report["guides"][1]["residuals"].size(), 8u);
+  const std::string stdout_text = test::read_text(dir.file("stdout.txt"));
+  EXPECT_NE(stdout_text.find("guide 1 'lower_shelf': 8 demos, 6 Gaussians (fixed)"), std::string::npos) << stdout_text;
+  EXPECT_EQ(stdout_text.find('\r'), std::string::npos);  // no progress bar into a file
+}
+
+TEST(PvgTrain, OutputKindFollowsTheExtension) {
+  test::TempDir dir;
+  EXPECT_EQ(run("train '" + kBundled + "' -o '" + dir.file("guides.img") + "'", dir), 1);
+  EXPECT_NE(test::read_text(dir.file("stderr.txt")).find("unknown output kind '.img'; this build writes .json"),
+            std::string::npos)
+      << test::read_text(dir.file("stderr.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("guides.img")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("guides.report.json")));
+}
+
+TEST(PvgDemosSynth, WritesAFolderThatTrainsAndRefusesToMixSets) {
+  test::TempDir dir;
+  ASSERT_EQ(run("demos synth -o '" + dir.file("demos") + "' --per-task 3 --seed 8", dir), 0);
+  const DemoSet set = read_demonstrations({dir.file("demos")});
+  EXPECT_EQ(set.demos.size(), 6u);
+  EXPECT_EQ(run("demos synth -o '" + dir.file("demos") + "' --per-task 3 --seed 9", dir), 1);
+  EXPECT_NE(test::read_text(dir.file("stderr.txt")).find("already holds"), std::string::npos);
+  ASSERT_EQ(run("demos synth -o '" + dir.file("one.csv") + "' --per-task 3 --single-file", dir), 0);
+  EXPECT_EQ(read_demonstrations({dir.file("one.csv")}).demos.size(), 6u);
+}
+
+}  // namespace
+}  // namespace pvg::host::train

@@ -1,0 +1,65 @@
+// `pvg busload`: the worst-case bus load of a configuration, frame by frame, and the
+// verdict the app's configuration check would give (over 70 % is refused).
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "pvg/can/busload.hpp"
+
+namespace {
+// [ns] → [µs] for printing.
+double us(std::uint64_t ns) { return static_cast<double>(ns) / 1e3; }
+}  // namespace
+
+namespace pvg::cli {
+
+void add_busload_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("busload", "Worst-case CAN bus load of a joint/rate/bit-rate configuration");
+  static can::BusLoadConfig cfg;
+  static std::string bus = "fd";
+  cmd->add_option("--joints", cfg.drives, "Drives on the bus (1..15)")->check(CLI::Range(1, 15));
+  cmd->add_option("--rate", cfg.rate_hz, "Control (SYNC) rate [Hz]")->check(CLI::Range(1u, 100000u));
+  cmd->add_option("--bus", bus, "Bus profile")->check(CLI::IsMember({"fd", "classic"}));
+  cmd->add_option("--nominal", cfg.rates.nominal_bps, "Nominal (arbitration) bit rate [bit/s]")
+      ->check(CLI::Range(10'000u, 1'000'000u));
+  cmd->add_option("--data", cfg.rates.data_bps, "CAN FD data-phase bit rate [bit/s]")->check(CLI::Range(10'000u, 12'000'000u));
+  cmd->add_option("--telemetry", cfg.telemetry_hz, "Host-link telemetry rate [Hz]");
+  cmd->add_option("--guides", cfg.guides, "Guides reported in telemetry")->check(CLI::Range(0, 255));
+  cmd->add_option("--heartbeat", cfg.heartbeat_ms, "Drive heartbeat period [ms]")->check(CLI::Range(1u, 65535u));
+  cmd->callback([] {
+    cfg.profile = bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic;
+    if (cfg.profile == can::BusProfile::classic) cfg.rates.data_bps = cfg.rates.nominal_bps;
+    const can::BusLoad load = can::compute_bus_load(cfg);
+    const can::BusLoadCheck verdict = can::check_bus_load(load);
+    if (!load.valid) {
+      std::fprintf(stderr, "pvg busload: %s (data rate must be at least the nominal rate)\n", can::to_string(verdict));
+      throw CLI::RuntimeError(2);
+    }
+    std::printf("%d joints at %u Hz, %s CAN, %u bit/s nominal", cfg.drives, cfg.rate_hz, can::to_string(cfg.profile),
+                cfg.rates.nominal_bps);
+    if (cfg.profile == can::BusProfile::fd) std::printf(", %u bit/s data", cfg.rates.data_bps);
+    std::printf("; telemetry %u Hz x %d guides, heartbeat %u ms\nworst-case stuffing\n\n", cfg.telemetry_hz, cfg.guides,
+                cfg.heartbeat_ms);
+    std::printf("%-26s %7s %5s %6s %6s %9s %10s %7s\n", "frame", "format", "bytes", "nom.b", "data.b", "frame[us]",
+                "us/s", "load");
+    for (int i = 0; i < load.count; ++i) {
+      const can::BusLoadItem& it = load.items[static_cast<std::size_t>(i)];
+      std::printf("%-26s %7s %5d %6u %6u %9.2f %10.1f %6.2f%%\n", it.name,
+                  it.frame.fd ? (it.frame.bit_rate_switch ? "FD+BRS" : "FD") : "classic", it.frame.length,
+                  it.bits.nominal, it.bits.data, us(it.duration_ns), us(it.busy_ns_per_s),
+                  static_cast<double>(it.busy_ns_per_s) / 1e7);
+    }
+    std::printf("\nworst-case bus load        %.2f %% (limit %.0f %%)\n", load.load_ppm / 1e4, can::kMaxBusLoadPpm / 1e4);
+    std::printf("SYNC to last feedback      %.1f us of a %.1f us period (one blocking frame included)\n",
+                us(load.feedback_ns), us(load.period_ns));
+    std::printf("whole cycle exchange       %.1f us\n", us(load.cycle_exchange_ns));
+    if (verdict != can::BusLoadCheck::ok) {
+      std::printf("verdict: refused\n");
+      std::fprintf(stderr, "pvg busload: refused: %s\n", can::to_string(verdict));
+      throw CLI::RuntimeError(2);
+    }
+    std::printf("verdict: ok\n");
+  });
+}
+
+}  // namespace pvg::cli

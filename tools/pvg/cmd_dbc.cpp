@@ -1,0 +1,33 @@
+// `pvg dbc`: the DBC description of every frame of the protocol, generated from the
+// protocol table in core (docs/pvg.dbc is this for the FD profile and 7 drives).
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/dbc.hpp"
+
+namespace pvg::cli {
+
+void add_dbc_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("dbc", "Write the DBC file describing every CAN frame of the protocol");
+  static int drives = 7;
+  static std::string bus = "fd";
+  static std::string out;
+  cmd->add_option("--joints", drives, "Drives on the bus (1..15)")->check(CLI::Range(1, 15));
+  cmd->add_option("--bus", bus, "Bus profile")->check(CLI::IsMember({"fd", "classic"}));
+  cmd->add_option("-o,--output", out, "Output file (default: standard output)");
+  cmd->callback([] {
+    const std::string text = host::make_dbc(bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic, drives);
+    if (out.empty()) {
+      std::fwrite(text.data(), 1, text.size(), stdout);
+      return;
+    }
+    if (const std::string err = host::write_file_atomically(out, text); !err.empty()) {
+      std::fprintf(stderr, "pvg dbc: %s\n", err.c_str());
+      throw CLI::RuntimeError(1);
+    }
+  });
+}
+
+}  // namespace pvg::cli

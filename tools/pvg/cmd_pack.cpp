@@ -1,0 +1,100 @@
+// `pvg pack`: a trained guide set + the robot's URDF + controller parameters → a flash
+// image (docs/image-format.md). Parameters: ControllerParams' defaults, then a params
+// JSON file (--params), then the options given here.
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/guide_set.hpp"
+#include "pvg/host/image_inspect.hpp"
+#include "pvg/host/image_writer.hpp"
+#include "pvg/host/params_json.hpp"
+
+namespace pvg::cli {
+
+namespace {
+struct PackArgs {
+  std::string guides_path;
+  std::string output_path;
+  std::string params_path;
+  host::RobotSource robot;
+  host::PackLimits limits;
+  std::optional<double> stiffness, damping, cov_floor, force_cap, torque_step, phase_reg, phase_rate;
+  std::optional<std::uint32_t> tick_rate, sequence;
+  std::optional<std::uint64_t> created;
+  std::string mode;
+};
+
+[[noreturn]] void fail(const std::string& message) {
+  std::fprintf(stderr, "pvg pack: %s\n", message.c_str());
+  throw CLI::RuntimeError(1);
+}
+}  // namespace
+
+void add_pack_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("pack", "Pack a guide set, a robot URDF and controller parameters into a flash image");
+  static PackArgs a;
+  a.robot.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  cmd->add_option("--guides", a.guides_path, "Trained guide set (JSON)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", a.output_path, "Image file to write (replaced atomically)")->required();
+  cmd->add_option("--urdf", a.robot.urdf_path, "Robot description")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--root", a.robot.root_link, "First link of the chain")->capture_default_str();
+  cmd->add_option("--tip", a.robot.tip_link, "Link carrying the guided point")->capture_default_str();
+  cmd->add_option("--params", a.params_path, "Controller parameters (JSON); options below override it")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--stiffness", a.stiffness, "K, isotropic [N/m]");
+  cmd->add_option("--damping", a.damping, "B, isotropic [N s/m]");
+  cmd->add_option("--cov-floor", a.cov_floor, "Covariance floor added to every guide [m^2]");
+  cmd->add_option("--force-cap", a.force_cap, "Largest guide force at the hand [N]");
+  cmd->add_option("--torque-step", a.torque_step, "Largest torque change per joint per tick [Nm]");
+  cmd->add_option("--phase-regularisation", a.phase_reg, "Phase dynamics regularisation lambda [N s]");
+  cmd->add_option("--max-phase-rate", a.phase_rate, "Largest phase speed [1/s]");
+  cmd->add_option("--tick-rate", a.tick_rate, "Controller tick rate [Hz]");
+  cmd->add_option("--mode", a.mode, "Mode at start")->check(CLI::IsMember({"zero", "soft", "hard"}));
+  cmd->add_option("--sequence", a.sequence, "Sequence number (default: creation time in seconds)");
+  cmd->add_option("--created", a.created, "Creation time [s since 1970 UTC] (default: now)");
+  cmd->add_option("--max-guides", a.limits.max_guides, "Guides the target firmware holds")->capture_default_str();
+  cmd->add_option("--max-gaussians", a.limits.max_gaussians, "Gaussians per guide the target firmware holds")
+      ->capture_default_str();
+  cmd->add_option("--max-dof", a.limits.max_dof, "Joints the target firmware holds")->capture_default_str();
+  cmd->callback([] {
+    host::PackOptions options;
+    options.limits = a.limits;
+    options.sequence = a.sequence;
+    options.created_unix_s = a.created;
+    options.guides_source = a.guides_path;
+    ControllerParams<double>& p = options.params;
+    if (!a.params_path.empty()) {
+      if (std::string e = host::read_params_json(a.params_path, p); !e.empty()) fail(e);
+    }
+    if (a.stiffness) p.stiffness_n_per_m = Mat3<double>::Identity() * *a.stiffness;
+    if (a.damping) p.damping_ns_per_m = Mat3<double>::Identity() * *a.damping;
+    if (a.cov_floor) p.cov_floor_m2 = *a.cov_floor;
+    if (a.force_cap) p.force_cap_n = *a.force_cap;
+    if (a.torque_step) p.torque_step_cap_nm = *a.torque_step;
+    if (a.phase_reg) p.phase_regularisation_ns = *a.phase_reg;
+    if (a.phase_rate) p.max_phase_rate_per_s = *a.phase_rate;
+    if (a.tick_rate) p.tick_rate_hz = *a.tick_rate;
+    if (a.mode == "zero") p.default_mode = GuideMode::zero;
+    if (a.mode == "soft") p.default_mode = GuideMode::soft;
+    if (a.mode == "hard") p.default_mode = GuideMode::hard;
+
+    host::GuideSet set;
+    if (std::string e = host::read_guide_set(a.guides_path, set); !e.empty()) fail(e);
+    std::vector<std::uint8_t> image;
+    if (std::string e = host::build_image(set, a.robot, options, image); !e.empty()) fail(e);
+    const std::string_view bytes(reinterpret_cast<const char*>(image.data()), image.size());
+    if (std::string e = host::write_file_atomically(a.output_path, bytes); !e.empty()) fail(e);
+
+    const host::ImageReport report = host::inspect_image(image);
+    std::printf("wrote %s: %zu bytes, sequence %u, %zu guides, %d joints\n", a.output_path.c_str(), image.size(),
+                report.header.sequence, report.guides.size(), report.chain_head.dof);
+    for (const host::InspectedGuide& g : report.guides) {
+      std::printf("  id %u '%s': %d Gaussians\n", static_cast<unsigned>(g.id), g.name.c_str(), g.gaussians);
+    }
+  });
+}
+
+}  // namespace pvg::cli
