@@ -19,5 +19,9 @@ ctest --preset host-release -j "$jobs" -L vm
 echo "== cortex-m4f: cross build of the core"
 bash tools/build.sh cortex-m4f
 
+echo "== cortex-m3: cross build of the fixed-point core; no soft float on its tick path"
+bash tools/build.sh cortex-m3
+bash tools/check_soft_float.sh build/cortex-m3
+
 echo "== fuzz: image validator, libFuzzer + ASan + UBSan, 60 s"
 bash tools/fuzz.sh 60
