@@ -1,8 +1,15 @@
 // Explicit instantiations of the controller app for the firmware's scalars, so the
 // library carries its code and the cross build compiles it for the target.
 #include "pvg/app/controller_app.hpp"
+#include "pvg/app/image_boot.hpp"
 
 namespace pvg::app {
 template class ControllerApp<float, DefaultLimits>;
 template class ControllerApp<double, DefaultLimits>;
+}  // namespace pvg::app
+
+namespace pvg::app {
+// The board's boot path: the app's engine configured from the newest valid image.
+template BootResult ImageBoot<DefaultLimits>::load<float>(GuideEngine<float, DefaultLimits>&) noexcept;
+static_assert(EngineLoader<ImageBoot<DefaultLimits>, GuideEngine<float, DefaultLimits>>);
 }  // namespace pvg::app

@@ -4,3 +4,6 @@ pvg_add_gtest(app_test SOURCES app_test.cpp LIBS pvg::host_drives pvg::host_mode
 pvg_add_gtest(app_faults_test SOURCES app_faults_test.cpp LIBS pvg::host_drives pvg::host_model pvg::host_robot)
 target_compile_options(app_test PRIVATE $<$<CONFIG:Debug>:-O1>)
 target_compile_options(app_faults_test PRIVATE $<$<CONFIG:Debug>:-O1>)
+pvg_add_gtest(app_image_boot_test SOURCES app_image_boot_test.cpp
+  LIBS pvg::host_drives pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
+target_compile_options(app_image_boot_test PRIVATE $<$<CONFIG:Debug>:-O1>)

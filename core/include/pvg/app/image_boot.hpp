@@ -1,0 +1,48 @@
+// The board's model source for the app: "load the newest valid image from the slots".
+// It runs the A/B slot boot (pvg/image/slots.hpp: commit record + full validation, the
+// highest sequence wins), keeps the loaded model in its own static storage and
+// configures the app's engine from it.
+//
+// On failure BootResult::code says why, for the log and the host:
+//   0x8000 | slot 0 state << 4 | slot 1 state   no slot holds a valid committed image
+//                                               (image::SlotState values; per-slot detail
+//                                               in last_boot())
+//   0x4000 | core Status                        the image loaded but the engine refused it
+#pragma once
+
+#include <cstdint>
+
+#include "pvg/app/boot.hpp"
+#include "pvg/image/slots.hpp"
+
+namespace pvg::app {
+
+template <typename L = DefaultLimits>
+class ImageBoot {
+ public:
+  ImageBoot(hal::Flash& flash, image::SlotLayout layout) noexcept : slots_(flash, layout) {}
+
+  template <typename S>
+  BootResult load(GuideEngine<S, L>& engine) noexcept {
+    last_ = slots_.boot(model_);
+    if (!last_.ok()) {
+      const auto s0 = static_cast<std::uint16_t>(last_.slots[0].state);
+      const auto s1 = static_cast<std::uint16_t>(last_.slots[1].state);
+      return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4) | s1), "no valid committed image in either slot"};
+    }
+    const Status s = model_.configure(engine);
+    if (s != Status::ok) return {false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};
+    return {true, 0, ""};
+  }
+
+  const image::BootResult& last_boot() const noexcept { return last_; }
+  const image::ImageModel<L>& model() const noexcept { return model_; }
+  image::ImageSlots<L>& slots() noexcept { return slots_; }
+
+ private:
+  image::ImageSlots<L> slots_;
+  image::ImageModel<L> model_{};
+  image::BootResult last_{};
+};
+
+}  // namespace pvg::app

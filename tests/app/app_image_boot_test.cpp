@@ -1,0 +1,121 @@
+// Boot from flash: the app takes its model from the newest valid committed image in the
+// A/B slots of a simulated NOR flash (packed from the bundled guides and URDF by the
+// same writer `pvg pack` uses), then brings up the drives on it.
+#include <gtest/gtest.h>
+
+#include "app_rig.hpp"
+#include "pvg/app/image_boot.hpp"
+#include "pvg/host/image_writer.hpp"
+#include "pvg/target_host/simulated_nor_flash.hpp"
+
+namespace pvg::test {
+namespace {
+
+constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 4096, .sector_count = 32, .program_unit_bytes = 8};
+
+std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode) {
+  host::GuideSet set;
+  EXPECT_EQ(host::read_guide_set(std::string(PVG_DATA_DIR) + "/guides/two_guides.json", set), "");
+  host::PackOptions o;
+  o.sequence = sequence;
+  o.created_unix_s = 1'700'000'000;
+  o.params.default_mode = mode;
+  std::vector<std::uint8_t> img;
+  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"}, o, img), "");
+  return img;
+}
+
+struct FlashBootedApp {
+  target_host::SimBus bus{target_host::SimBusConfig{{1'000'000, 5'000'000}}};
+  target_host::SimCanPort& port = bus.attach("app");
+  host::DriveRig drives{bus, test_inputs().robot.chain, ready_pose(), rig_config()};
+  target_host::SimClock clock{bus};
+  target_host::SimWatchdog wd{hal::ClockRef(clock)};
+  target_host::MemoryLog log;
+  app::ImageBoot<> boot;
+  app::ControllerApp<float> app;
+  std::uint64_t t = 0;
+
+  explicit FlashBootedApp(hal::Flash& flash)
+      : boot(flash, image::split_in_halves(kGeometry)),
+        app(app::AppHal{hal::CanRef(port), hal::ClockRef(clock), hal::WatchdogRef(wd), hal::LogRef(log)}, config(),
+            app::ModelSource<GuideEngine<float>>(boot)) {}
+  static host::DriveRigConfig rig_config() {
+    host::DriveRigConfig c;
+    for (const auto& j : test_inputs().robot.joints) c.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
+    return c;
+  }
+  static app::ControllerApp<float>::Config config() {
+    app::ControllerApp<float>::Config c;
+    for (int j = 0; j < 7; ++j) {
+      c.joints[static_cast<std::size_t>(j)].torque_limit_nm =
+          static_cast<float>(test_inputs().robot.joints[static_cast<std::size_t>(j)].effort_nm);
+    }
+    return c;
+  }
+  void run_us(std::uint64_t us) {
+    for (const std::uint64_t end = t + us * 1000; t < end;) {
+      t += 10'000;
+      bus.advance_to(t);
+      drives.advance_to(t);
+      app.poll();
+    }
+  }
+};
+
+TEST(AppImageBoot, RunsOnTheNewestValidImageInTheSlots) {
+  target_host::SimulatedNorFlash flash(kGeometry);
+  {
+    image::ImageSlots<> installer(flash, image::split_in_halves(kGeometry));
+    image::ImageModel<> scratch;
+    (void)installer.boot(scratch);  // empty flash: nothing runs yet
+    ASSERT_TRUE(installer.install(packed_image(10, GuideMode::hard)).ok());
+    (void)installer.boot(scratch);
+    ASSERT_TRUE(installer.install(packed_image(11, GuideMode::soft)).ok());
+  }
+  FlashBootedApp rig(flash);
+  rig.run_us(300'000);
+  ASSERT_EQ(rig.app.state(), app::AppState::running) << app::to_string(rig.app.fault_cause());
+  EXPECT_EQ(rig.boot.last_boot().slot, 1);  // the second install went to the other slot
+  EXPECT_EQ(rig.boot.model().header.sequence, 11u);
+  EXPECT_EQ(rig.app.mode(), GuideMode::soft);  // the newer image's default mode
+  EXPECT_EQ(rig.app.engine().guide_count(), 2);
+  EXPECT_EQ(rig.app.engine().chain().dof, 7);
+  for (int j = 0; j < 7; ++j) EXPECT_EQ(rig.drives.drive(j).state(), can::cia402::PowerState::operation_enabled);
+}
+
+TEST(AppImageBoot, FallsBackToTheOlderImageWhenTheNewerIsDamaged) {
+  target_host::SimulatedNorFlash flash(kGeometry);
+  {
+    image::ImageSlots<> installer(flash, image::split_in_halves(kGeometry));
+    image::ImageModel<> scratch;
+    (void)installer.boot(scratch);
+    ASSERT_TRUE(installer.install(packed_image(10, GuideMode::hard)).ok());
+    (void)installer.boot(scratch);
+    ASSERT_TRUE(installer.install(packed_image(11, GuideMode::soft)).ok());
+  }
+  // Bit rot inside the newer image (slot 1 starts half-way through the flash).
+  flash.flip_bits(kGeometry.sector_size_bytes * kGeometry.sector_count / 2 + 200, 0x10);
+  FlashBootedApp rig(flash);
+  rig.run_us(300'000);
+  ASSERT_EQ(rig.app.state(), app::AppState::running);
+  EXPECT_EQ(rig.boot.last_boot().slot, 0);
+  EXPECT_EQ(rig.boot.last_boot().slots[1].state, image::SlotState::invalid_image);
+  EXPECT_EQ(rig.app.mode(), GuideMode::hard);
+}
+
+TEST(AppImageBoot, NoValidImageLatchesBootFailedWithTheSlotStates) {
+  target_host::SimulatedNorFlash flash(kGeometry);  // erased: both slots empty
+  FlashBootedApp rig(flash);
+  rig.run_us(10'000);
+  EXPECT_EQ(rig.app.state(), app::AppState::fault);
+  EXPECT_EQ(rig.app.fault_cause(), app::FaultCause::boot_failed);
+  const std::uint16_t empty = static_cast<std::uint16_t>(image::SlotState::empty);
+  EXPECT_EQ(rig.app.boot_result().code, 0x8000 | (empty << 4) | empty);
+  EXPECT_TRUE(rig.log.contains("no valid committed image"));
+  // Nothing was sent to the drives: no image, no torque.
+  for (int j = 0; j < 7; ++j) EXPECT_EQ(rig.drives.drive(j).nmt_state(), can::NmtState::pre_operational);
+}
+
+}  // namespace
+}  // namespace pvg::test
