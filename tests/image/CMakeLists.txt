@@ -45,3 +45,7 @@ find_package(benchmark REQUIRED)
 add_executable(pvg_image_bench image_bench.cpp)
 target_link_libraries(pvg_image_bench PRIVATE pvg_image_test_support pvg::core pvg::target_host
                       benchmark::benchmark pvg::warnings)
+
+pvg_add_gtest(pvg_image_no_allocation_tests
+  SOURCES image_no_allocation_test.cpp
+  LIBS pvg_image_test_support pvg::core)
