@@ -226,6 +226,9 @@ std::vector<Case> cases() {
   return c;
 }
 
+// Names the case in test listings instead of dumping its bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name << " → " << image::name(c.reason); }
+
 class ImageReasonCase : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ImageReasonCase, IsRejectedWithItsReason) {

@@ -46,12 +46,18 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+// snprintf rather than string concatenation: GCC 12 at -O3 warns falsely (-Wrestrict)
+// about `"(" + std::string`.
 std::string vec3(const std::array<float, 3>& v) {
-  return "(" + fmt("%.4g", static_cast<double>(v[0])) + ", " + fmt("%.4g", static_cast<double>(v[1])) + ", " +
-         fmt("%.4g", static_cast<double>(v[2])) + ")";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", static_cast<double>(v[0]), static_cast<double>(v[1]),
+                static_cast<double>(v[2]));
+  return buf;
 }
 std::string vec3(const std::array<double, 3>& v) {
-  return "(" + fmt("%.3f", v[0]) + ", " + fmt("%.3f", v[1]) + ", " + fmt("%.3f", v[2]) + ")";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f)", v[0], v[1], v[2]);
+  return buf;
 }
 
 std::string mode_name(std::uint8_t m) {
