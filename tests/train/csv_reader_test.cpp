@@ -42,6 +42,13 @@ TEST(CsvReader, ReadsColumnsInAnyOrderAndReportsExtraOnes) {
   EXPECT_EQ(set.notes[0], f + ": ignored column 'force'");
 }
 
+TEST(CsvReader, SkipsASpreadsheetByteOrderMark) {
+  TempDir dir;
+  const DemoSet set = read_demonstrations({dir.write("bom.csv", "\xEF\xBB\xBFt,x,y,z\n" + rows(12))});
+  ASSERT_EQ(set.demos.size(), 1u);
+  EXPECT_EQ(set.demos[0].time_s.size(), 12u);
+}
+
 TEST(CsvReader, SplitsAFileByItsDemoColumn) {
   TempDir dir;
   std::string text = "demo,t,x,y,z\n";

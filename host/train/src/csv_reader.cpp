@@ -177,6 +177,7 @@ void parse_demo_csv(const std::string& text, const std::string& source, const Cs
   std::map<std::string, std::size_t> by_label;
   int line = 0;
   std::size_t pos = 0;
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) pos = 3;  // UTF-8 byte-order mark, as spreadsheets write
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();

@@ -2,7 +2,8 @@
 // (every *.csv in it, by name). A file has a header naming its columns: t, x, y, z
 // (seconds and metres, any order, names case-insensitive), optionally `demo` to hold
 // several demonstrations told apart by that label; other columns are ignored and
-// listed in DemoSet::notes. Blank lines and lines starting with '#' are skipped.
+// listed in DemoSet::notes. Blank lines, lines starting with '#' and a leading UTF-8
+// byte-order mark are skipped.
 //
 // Every rejection throws TrainError naming the file, line and column:
 //   missing column, repeated column, wrong number of fields, value that is not a number,
