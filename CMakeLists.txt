@@ -30,6 +30,9 @@ if(PVG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Tests exist in both kinds of build: host tests, and QEMU runs of the Cortex-M images.
+enable_testing()
+
 add_subdirectory(hal)
 add_subdirectory(core)
 add_subdirectory(targets)
@@ -38,7 +41,6 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 
 if(PVG_BUILD_HOST)
-  enable_testing()
   add_subdirectory(host)
   add_subdirectory(tools)
   add_subdirectory(tests)

@@ -1,5 +1,8 @@
 # Board targets. The host target (Linux HAL, simulated bus) is built with the host
-# parts; Cortex-M boards are built by their cross presets.
+# parts; the Cortex-M boards by their cross presets (cortex-m4f, cortex-m3).
 if(PVG_BUILD_HOST)
   add_subdirectory(host)
+endif()
+if(CMAKE_CROSSCOMPILING AND PVG_ARM_CPU)
+  add_subdirectory(cortex-m)
 endif()
