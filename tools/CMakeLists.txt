@@ -12,3 +12,15 @@ add_executable(pvg
 target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+
+# pvg-fwdata: tick data (content, joint-state scripts, host-computed expected outputs)
+# for the Cortex-M test images. Cross builds build it in a host sub-build.
+add_executable(pvg-fwdata
+  fwdata/main.cpp
+  fwdata/content.cpp
+  fwdata/scenarios.cpp
+  fwdata/run_on_host.cpp
+  fwdata/emit_header.cpp
+)
+target_link_libraries(pvg-fwdata PRIVATE CLI11::CLI11 pvg::host_robot pvg::host_model pvg::host_demo
+  pvg::host_common pvg::warnings)

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/guide/blend.hpp"

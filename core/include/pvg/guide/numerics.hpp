@@ -53,8 +53,9 @@ struct GuideNumerics {
 
   static Status validate(const Params& params) noexcept { return validate_params(params); }
 
+  // A float board must not need double arithmetic, even here: the rate is an integer ≤ 10⁴.
   static S tick_period_s(std::uint32_t tick_rate_hz) noexcept {
-    return math::reciprocal(math::cst<S>(static_cast<double>(tick_rate_hz)));
+    return S(1) / static_cast<S>(tick_rate_hz);
   }
 
   static Status check_model(const Model& model) noexcept {

@@ -37,14 +37,16 @@ struct ParamRanges {
 };
 
 namespace detail {
+// Bounds come in as S, converted from the constexpr ranges where the call is written
+// (folded at compile time), so no double arithmetic runs on a board.
 template <typename S>
-bool in_open_closed(S v, double lo, double hi) noexcept {
-  return math::is_finite(v) && math::cst<S>(lo) < v && !(math::cst<S>(hi) < v);
+bool in_open_closed(S v, S lo, S hi) noexcept {
+  return math::is_finite(v) && lo < v && !(hi < v);
 }
 template <typename S>
-bool symmetric_with_positive_diagonal(const Mat3<S>& m, double max_diag) noexcept {
+bool symmetric_with_positive_diagonal(const Mat3<S>& m, S max_diag) noexcept {
   for (int i = 0; i < 3; ++i) {
-    if (!in_open_closed(m(i, i), ParamRanges::kMinGain, max_diag)) return false;
+    if (!in_open_closed(m(i, i), math::cst<S>(ParamRanges::kMinGain), max_diag)) return false;
     for (int j = 0; j < 3; ++j) {
       if (!math::is_finite(m(i, j)) || !(m(i, j) == m(j, i))) return false;
     }
@@ -57,13 +59,14 @@ bool symmetric_with_positive_diagonal(const Mat3<S>& m, double max_diag) noexcep
 template <typename S>
 Status validate_params(const ControllerParams<S>& p) noexcept {
   using detail::in_open_closed;
-  if (!detail::symmetric_with_positive_diagonal(p.stiffness_n_per_m, ParamRanges::kMaxStiffness) ||
-      !detail::symmetric_with_positive_diagonal(p.damping_ns_per_m, ParamRanges::kMaxDamping) ||
-      !in_open_closed(p.cov_floor_m2, ParamRanges::kMinCovFloor, ParamRanges::kMaxCovFloor) ||
-      !in_open_closed(p.force_cap_n, 0.0, ParamRanges::kMaxForceCap) ||
-      !in_open_closed(p.torque_step_cap_nm, 0.0, ParamRanges::kMaxTorqueStep) ||
-      !in_open_closed(p.phase_regularisation_ns, 0.0, 1e3) ||
-      !in_open_closed(p.max_phase_rate_per_s, 0.0, 1e3) ||
+  const auto c = [](double v) { return math::cst<S>(v); };
+  if (!detail::symmetric_with_positive_diagonal(p.stiffness_n_per_m, c(ParamRanges::kMaxStiffness)) ||
+      !detail::symmetric_with_positive_diagonal(p.damping_ns_per_m, c(ParamRanges::kMaxDamping)) ||
+      !in_open_closed(p.cov_floor_m2, c(ParamRanges::kMinCovFloor), c(ParamRanges::kMaxCovFloor)) ||
+      !in_open_closed(p.force_cap_n, c(0.0), c(ParamRanges::kMaxForceCap)) ||
+      !in_open_closed(p.torque_step_cap_nm, c(0.0), c(ParamRanges::kMaxTorqueStep)) ||
+      !in_open_closed(p.phase_regularisation_ns, c(0.0), c(1e3)) ||
+      !in_open_closed(p.max_phase_rate_per_s, c(0.0), c(1e3)) ||
       p.tick_rate_hz < ParamRanges::kMinTickRate || p.tick_rate_hz > ParamRanges::kMaxTickRate ||
       static_cast<std::uint8_t>(p.default_mode) > static_cast<std::uint8_t>(GuideMode::hard)) {
     return Status::invalid_parameter;
