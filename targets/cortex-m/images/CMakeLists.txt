@@ -44,3 +44,4 @@ add_dependencies(pvg_fwdata pvg_fwdata_header)
 
 add_subdirectory(bringup)
 add_subdirectory(selftest)
+add_subdirectory(timing)

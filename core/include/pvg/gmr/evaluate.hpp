@@ -18,8 +18,10 @@ struct GmrSample {
 template <typename S, int MaxGaussians>
 GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_floor_m2) noexcept {
   const int n = model.count;
-  std::array<S, MaxGaussians> log_w{};
-  std::array<S, MaxGaussians> gamma{};  // γ_e = d log N_e / ds = −(s − μ_S)/σ_S²
+  // Scratch arrays are left uninitialised (every entry below n is written before it is
+  // read): zeroing them cost a memset each, ~190 instructions per guide on a Cortex-M4.
+  std::array<S, MaxGaussians> log_w;
+  std::array<S, MaxGaussians> gamma;  // γ_e = d log N_e / ds = −(s − μ_S)/σ_S²
 
   S log_w_max = math::Math<S>::lowest();
   for (int e = 0; e < n; ++e) {
@@ -32,7 +34,7 @@ GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_flo
   }
 
   // β_e = exp(lw_e − max) / Σ exp(lw_l − max): every exp argument is ≤ 0.
-  std::array<S, MaxGaussians> beta{};
+  std::array<S, MaxGaussians> beta;
   S sum = S(0);
   for (int e = 0; e < n; ++e) {
     const S b = math::exp(log_w[static_cast<std::size_t>(e)] - log_w_max);
@@ -46,18 +48,26 @@ GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_flo
     mean_gamma += beta[static_cast<std::size_t>(e)] * gamma[static_cast<std::size_t>(e)];
   }
 
-  GmrSample<S> out;
+  // Accumulate in locals, not in `out`: the compiler cannot rule out that `out` aliases
+  // the model, and stored all 15 sums after every Gaussian (~290 instructions per guide).
+  Vec3<S> mean = Vec3<S>::Zero();
+  Vec3<S> d_mean_ds = Vec3<S>::Zero();
+  Mat3<S> cov = Mat3<S>::Zero();
   for (int e = 0; e < n; ++e) {
     const auto idx = static_cast<std::size_t>(e);
     const auto& g = model.components[idx];
     const S b = beta[idx];
     const Vec3<S> local = g.mean_x + g.slope * (s - g.mean_s);  // conditional mean of e
     const S d_beta = b * (gamma[idx] - mean_gamma);              // dβ_e/ds
-    out.mean += b * local;
-    out.d_mean_ds += d_beta * local + b * g.slope;
-    out.cov += (b * b) * g.cond_cov;
+    mean += b * local;
+    d_mean_ds += d_beta * local + b * g.slope;
+    cov += (b * b) * g.cond_cov;
   }
-  out.cov.diagonal().array() += cov_floor_m2;
+  cov.diagonal().array() += cov_floor_m2;
+  GmrSample<S> out;
+  out.mean = mean;
+  out.d_mean_ds = d_mean_ds;
+  out.cov = cov;
   return out;
 }
 

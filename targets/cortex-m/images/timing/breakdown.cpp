@@ -1,0 +1,166 @@
+#include "breakdown.hpp"
+
+#include <cmath>
+
+#include "pvg/cortexm/console.hpp"
+
+namespace pvg::image_test {
+namespace {
+
+using cortexm::console;
+constexpr int kStates = 100;  // averaged over the scenario's first states
+
+// Keeps a result alive without letting the compiler see through it.
+template <typename T>
+void keep(const T& value) noexcept {
+  asm volatile("" ::"r"(&value) : "memory");
+}
+
+struct Stage {
+  const char* name;
+  std::uint64_t total = 0;
+};
+
+__attribute__((noipa)) float call_expf(float x) noexcept { return std::exp(x); }
+__attribute__((noipa)) float call_logf(float x) noexcept { return std::log(x); }
+__attribute__((noipa)) float call_sinf(float x) noexcept { return std::sin(x); }
+__attribute__((noipa)) float call_cosf(float x) noexcept { return std::cos(x); }
+__attribute__((noipa)) float call_sqrtf(float x) noexcept { return std::sqrt(x); }
+__attribute__((noipa)) float call_nothing(float x) noexcept { return x; }
+
+}  // namespace
+
+void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept {
+  using S = float;
+  constexpr int D = Engine::kMaxDof;
+  Stage fk{"forward_kinematics (7 joints, 14 sinf/cosf)"}, jacobian{"geometric_jacobian + ẋ_r = J q̇"},
+      gravity{"gravity_torques"}, gmr{"evaluate_gmr, all guides (16 expf each)"},
+      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (3 logf), all guides"},
+      blend{"blend_weights"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
+  const Engine::Params& p = engine.params();
+  const int states = kStates < sc.step_count ? kStates : sc.step_count;
+  for (int k = 0; k < states; ++k) {
+    const fwdata::Input& in = sc.inputs[k];
+    prepare_step(engine, in, k == 0);
+    const Engine::JointVector q = joint_positions(in);
+    const Engine::JointVector qd = joint_velocities(in);
+    keep(q);
+    keep(qd);
+    std::uint32_t m = counter.begin();
+    const ChainPose<S, D> pose = forward_kinematics(engine.chain(), q);
+    fk.total += counter.instructions_since(m);
+    keep(pose);
+    m = counter.begin();
+    const Eigen::Matrix<S, 6, D> jac = geometric_jacobian(engine.chain(), pose);
+    const Eigen::Matrix<S, 3, D> jac_lin = jac.template topRows<3>();
+    const Vec3<S> hand_vel = jac_lin * qd;
+    jacobian.total += counter.instructions_since(m);
+    keep(jac_lin);
+    keep(hand_vel);
+    m = counter.begin();
+    const VecN<S, D> g = gravity_torques(engine.chain(), pose);
+    gravity.total += counter.instructions_since(m);
+    keep(g);
+
+    std::array<GmrSample<S>, Engine::kMaxGuides> rails{};
+    std::array<CartStep<S>, Engine::kMaxGuides> steps{};
+    std::array<GuideLikelihood<S>, Engine::kMaxGuides> lik{};
+    const int guides = engine.guide_count();
+    const S dt = engine.tick_period_s();
+    m = counter.begin();
+    for (int n = 0; n < guides; ++n) {
+      rails[static_cast<std::size_t>(n)] = evaluate_gmr(engine.guide(n), in.phase[n], p.cov_floor_m2);
+    }
+    gmr.total += counter.instructions_since(m);
+    keep(rails);
+    m = counter.begin();
+    for (int n = 0; n < guides; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      steps[i] = step_cart(rails[i], in.phase[n], pose.tool_position, hand_vel, p.stiffness_n_per_m,
+                           p.damping_ns_per_m, p.phase_regularisation_ns, p.max_phase_rate_per_s, dt);
+    }
+    cart.total += counter.instructions_since(m);
+    keep(steps);
+    m = counter.begin();
+    for (int n = 0; n < guides; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      const Cholesky3<S> chol = Cholesky3<S>::factor(rails[i].cov, S(0));
+      const Vec3<S> y = chol.solve_lower(Vec3<S>(pose.tool_position - rails[i].mean));
+      lik[i] = {y.squaredNorm(), chol.log_det(), chol.ok};
+    }
+    likelihood.total += counter.instructions_since(m);
+    keep(lik);
+    m = counter.begin();
+    const auto w = blend_weights<S, Engine::kMaxGuides>(lik, guides, static_cast<GuideMode>(in.mode));
+    blend.total += counter.instructions_since(m);
+    keep(w);
+    m = counter.begin();
+    Vec3<S> force = Vec3<S>::Zero();
+    for (int n = 0; n < guides; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      if (w[i] == S(0)) continue;
+      force += w[i] * steps[i].force_n;
+    }
+    TickFaults faults;
+    force = cap_force(force, p.force_cap_n, faults);
+    const Engine::JointVector wanted = g + jac_lin.transpose() * force;
+    const Engine::JointVector tau = limit_torque_step(wanted, g, D, p.torque_step_cap_nm, faults);
+    resultant.total += counter.instructions_since(m);
+    keep(tau);
+    m = counter.begin();
+    const Engine::Output& out = engine.tick(q, qd);
+    whole.total += counter.instructions_since(m);
+    keep(out);
+  }
+  auto& c = console();
+  c.text("breakdown ").text(sc.name).text(" (mean of ").dec(states).text(" states, instructions per tick)").endl();
+  std::uint64_t sum = 0;
+  for (const Stage* s : {&fk, &jacobian, &gravity, &gmr, &cart, &likelihood, &blend, &resultant}) {
+    c.text("  ").udec(s->total / static_cast<std::uint64_t>(states)).text("  ").text(s->name).endl();
+    sum += s->total;
+  }
+  c.text("  ").udec(sum / static_cast<std::uint64_t>(states)).text("  sum of the stages").endl();
+  c.text("  ").udec(whole.total / static_cast<std::uint64_t>(states)).text("  ").text(whole.name).endl();
+}
+
+void print_math_costs(const TickCounter& counter) noexcept {
+  const auto cost = [&](float (*f)(float) noexcept, float x) {
+    std::uint32_t m = counter.begin();
+    keep(f(x));
+    const std::uint32_t with = counter.instructions_since(m);
+    m = counter.begin();
+    keep(call_nothing(x));
+    const std::uint32_t without = counter.instructions_since(m);
+    return with > without ? with - without : 0u;
+  };
+  struct Probe {
+    const char* name;
+    float (*f)(float) noexcept;
+    float x;
+    const char* path;
+  };
+  static constexpr Probe kProbes[] = {
+      {"expf", call_expf, 0.0f, "|x| < 2^-28: 1 + x"},
+      {"expf", call_expf, -0.3f, "|x| <= ln2/2: no reduction"},
+      {"expf", call_expf, -5.0f, "reduced, normal result"},
+      {"expf", call_expf, -90.0f, "reduced, subnormal result (slowest)"},
+      {"expf", call_expf, -110.0f, "underflow to 0"},
+      {"logf", call_logf, 1.0f, "x = 1"},
+      {"logf", call_logf, 9.0e-3f, "normal x (the tick's pivots)"},
+      {"logf", call_logf, 1.0e-39f, "subnormal x (slowest)"},
+      {"sinf", call_sinf, 0.5f, "|x| < pi/4"},
+      {"sinf", call_sinf, 2.9f, "|x| < ~200: Cody-Waite reduction"},
+      {"sinf", call_sinf, 6283.0f, "large |x|: Payne-Hanek reduction"},
+      {"cosf", call_cosf, 0.5f, "|x| < pi/4"},
+      {"cosf", call_cosf, 2.9f, "|x| < ~200: Cody-Waite reduction"},
+      {"cosf", call_cosf, 6283.0f, "large |x|: Payne-Hanek reduction"},
+      {"sqrtf", call_sqrtf, 2.0f, "VSQRT (FPU) or soft"},
+  };
+  auto& c = console();
+  c.text("libm costs (instructions per call, call overhead excluded)").endl();
+  for (const Probe& p : kProbes) {
+    c.text("  ").text(p.name).text("(").real(p.x).text(") ").udec(cost(p.f, p.x)).text("  ").text(p.path).endl();
+  }
+}
+
+}  // namespace pvg::image_test

@@ -1,0 +1,15 @@
+#pragma once
+
+#include "pvg_fwdata.hpp"
+#include "test_content.hpp"
+#include "tick_counter.hpp"
+
+namespace pvg::image_test {
+
+// Instructions of each stage of the tick, measured by calling the core's stage
+// functions one at a time on the engine's data, and of the libm calls on the paths
+// the tick uses. Prints one line per stage; the sum is compared with the whole tick.
+void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept;
+void print_math_costs(const TickCounter& counter) noexcept;
+
+}  // namespace pvg::image_test

@@ -1,0 +1,145 @@
+// Timing image: instructions per GuideEngine<float>::tick on this board, counted with
+// SysTick under QEMU's -icount shift=6 (deterministic: the same image gives the same
+// counts on every run). Arguments (semihosting command line):
+//   SCENARIO TICKS BUDGET   time one scenario; fail if any tick exceeds BUDGET instructions
+//   all TICKS               time every scenario, no budget (the table in docs/timing.md)
+//   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
+// A scenario's joint states are replayed cyclically; engine resets happen on the first
+// pass only, so the carts keep running. Prints the distribution of each scenario, then
+// "N passed, N failed" (budget and sanity checks) and exits with the failed count.
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "breakdown.hpp"
+#include "checks.hpp"
+#include "distribution.hpp"
+#include "pvg/board/board.hpp"
+#include "pvg/cortexm/console.hpp"
+#include "pvg/cortexm/runtime.hpp"
+#include "pvg/cortexm/semihosting.hpp"
+#include "test_content.hpp"
+#include "tick_counter.hpp"
+
+namespace {
+
+using namespace pvg;
+using cortexm::console;
+using image_test::Engine;
+
+constexpr int kMaxTicks = 20000;
+std::array<std::uint32_t, kMaxTicks> g_samples;
+Engine g_engine;
+
+struct Args {
+  char scenario[48] = "";
+  int ticks = 10000;
+  std::uint32_t budget = 0;  // 0: none
+  bool breakdown = false;
+  bool ok = false;
+};
+
+// Next space-separated word of `line` from `pos`, zero-terminated in place; nullptr at the end.
+char* next_word(char* line, std::size_t& pos) noexcept {
+  while (line[pos] == ' ') ++pos;
+  if (line[pos] == '\0') return nullptr;
+  char* word = line + pos;
+  while (line[pos] != ' ' && line[pos] != '\0') ++pos;
+  if (line[pos] == ' ') line[pos++] = '\0';
+  return word;
+}
+
+std::uint32_t to_number(const char* s) noexcept {
+  std::uint32_t v = 0;
+  for (; *s >= '0' && *s <= '9'; ++s) v = v * 10 + static_cast<std::uint32_t>(*s - '0');
+  return *s == '\0' ? v : 0;
+}
+
+Args parse(char* line) noexcept {
+  Args a;
+  std::size_t pos = 0;
+  const char* name = next_word(line, pos);
+  const char* ticks = next_word(line, pos);
+  const char* budget = next_word(line, pos);
+  if (name != nullptr && std::strcmp(name, "breakdown") == 0 && ticks != nullptr) {
+    std::strncpy(a.scenario, ticks, sizeof a.scenario - 1);
+    a.breakdown = true;
+    a.ok = true;
+    return a;
+  }
+  if (name == nullptr || ticks == nullptr) return a;
+  std::strncpy(a.scenario, name, sizeof a.scenario - 1);
+  a.ticks = static_cast<int>(to_number(ticks));
+  a.budget = budget != nullptr ? to_number(budget) : 0;
+  const bool all = std::strcmp(name, "all") == 0;
+  a.ok = a.ticks > 0 && a.ticks <= kMaxTicks && (all || a.budget > 0);
+  return a;
+}
+
+// Runs `ticks` ticks of the scenario; fills g_samples[0..ticks) with instruction counts.
+// Returns false if any output was not finite (the tick must compute, not bail out).
+bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& counter) noexcept {
+  bool finite = true;
+  for (int k = 0; k < ticks; ++k) {
+    const fwdata::Input& in = sc.inputs[k % sc.step_count];
+    image_test::prepare_step(g_engine, in, k < sc.step_count);
+    const Engine::JointVector q = image_test::joint_positions(in);
+    const Engine::JointVector qd = image_test::joint_velocities(in);
+    asm volatile("" ::"r"(&q), "r"(&qd) : "memory");  // the inputs are ready before the mark
+    const std::uint32_t mark = counter.begin();
+    const Engine::Output& out = g_engine.tick(q, qd);
+    g_samples[static_cast<std::size_t>(k)] = counter.instructions_since(mark);
+    for (int j = 0; j < Engine::kMaxDof; ++j) finite = finite && std::isfinite(out.torque_nm(j));
+  }
+  return finite;
+}
+
+}  // namespace
+
+int main() {
+  char line[128];
+  cortexm::semihost::command_line(line, sizeof line);
+  const Args args = parse(line);
+  auto& c = console();
+  if (!args.ok) {
+    c.text("usage: SCENARIO TICKS BUDGET | all TICKS | breakdown SCENARIO (TICKS <= ").dec(kMaxTicks).text(")").endl();
+    return 1;
+  }
+  image_test::TickCounter counter;
+  counter.start();
+  c.text("timing on ").text(board::kName).text(" (").text(board::kCore).text("), GuideEngine<float>::tick, limits ")
+      .dec(Engine::kMaxGuides).text("x").dec(Engine::kMaxGaussians).text("x").dec(Engine::kMaxDof)
+      .text("; markers cost ").udec(counter.marker_overhead_counts()).text(" SysTick counts (subtracted)").endl();
+
+  image_test::Checks checks(true);
+  bool found = false;
+  for (const fwdata::Scenario* sc : fwdata::kScenarios) {
+    const bool all = std::strcmp(args.scenario, "all") == 0;
+    if (!all && std::strcmp(args.scenario, sc->name) != 0) continue;
+    found = true;
+    const Status s = image_test::configure_engine(g_engine, *sc->content);
+    if (!checks.check(s == Status::ok, "configure")) continue;
+    if (args.breakdown) {
+      image_test::print_breakdown(*sc, g_engine, counter);
+      image_test::print_math_costs(counter);
+      continue;
+    }
+    const bool finite = run(*sc, args.ticks, counter);
+    checks.check(finite, "every tick's torques finite");
+    const std::span<std::uint32_t> samples(g_samples.data(), static_cast<std::size_t>(args.ticks));
+    const image_test::Distribution d = image_test::summarise(samples);
+    c.text("timing ").text(sc->name).text(" ticks=").dec(args.ticks).text(" states=").dec(sc->step_count)
+        .text(" min=").udec(d.min).text(" median=").udec(d.median).text(" mean=").udec(d.mean)
+        .text(" p99=").udec(d.p99).text(" p99.99=").udec(d.p9999).text(" max=").udec(d.max).endl();
+    c.text("  ").text(sc->summary).endl();
+    image_test::print_histogram(samples, c);
+    if (args.budget != 0) {
+      c.text("  budget ").udec(args.budget).text(" instructions, worst tick ").udec(d.max).text(" (")
+          .udec(100u * d.max / args.budget).text(" %)").endl();
+      checks.check(d.max <= args.budget, "worst tick within the instruction budget");
+    }
+  }
+  checks.check(found, "scenario exists");
+  c.text("main stack used: ").udec(cortexm::main_stack_used_bytes()).text(" B").endl();
+  return checks.summary();
+}
