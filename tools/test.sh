@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: unit and property tests under ASan + UBSan, the release
-# build's tests, the SocketCAN tests in a VM, and the Cortex-M cross builds of the core.
+# build's tests, the SocketCAN tests in a VM, the Cortex-M boards (cross builds whose
+# test images — bring-up, fault reports, the float core against the host, tick
+# instruction budgets, footprint and forbidden-symbol checks — ctest runs under QEMU),
+# and a time-boxed fuzz run of the image validator.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -16,11 +19,17 @@ ctest --preset host-release -j "$jobs" -LE vm
 echo "== SocketCAN on a real Linux CAN stack: Debian's kernel with vcan under QEMU (docs/socketcan-vm.md)"
 ctest --preset host-release -j "$jobs" -L vm
 
-echo "== cortex-m4f: cross build of the core"
-bash tools/build.sh cortex-m4f
+# The cross builds take the test-data generator from the host-release build just made
+# (instead of each building its own host sub-build).
+fwdata="$PWD/build/host-release/tools/pvg-fwdata"
+for preset in cortex-m4f cortex-m3; do
+  echo "== $preset: cross build, QEMU test images"
+  cmake --preset "$preset" -DPVG_FWDATA_TOOL="$fwdata" >/dev/null
+  cmake --build --preset "$preset" -j "$jobs"
+  ctest --preset "$preset" -j "$jobs"
+done
 
-echo "== cortex-m3: cross build of the fixed-point core; no soft float on its tick path"
-bash tools/build.sh cortex-m3
+echo "== cortex-m3: no soft float on the fixed-point core's tick path"
 bash tools/check_soft_float.sh build/cortex-m3
 
 echo "== fuzz: image validator, libFuzzer + ASan + UBSan, 60 s"

@@ -81,6 +81,11 @@ std::size_t main_stack_used_bytes() noexcept {
   return static_cast<std::size_t>(__main_stack_top - w) * sizeof(std::uint32_t);
 }
 
+void main_stack_repaint() noexcept {
+  std::uint32_t* const paint_end = stack_pointer() - kPaintMarginWords;
+  for (std::uint32_t* w = __main_stack_limit; w < paint_end; ++w) *w = kStackPaint;
+}
+
 std::size_t main_stack_size_bytes() noexcept {
   return static_cast<std::size_t>(__main_stack_top - __main_stack_limit) * sizeof(std::uint32_t);
 }

@@ -13,6 +13,9 @@ namespace pvg::cortexm {
 // Bytes of the main stack used so far: the stack is painted at reset and this finds
 // the deepest word that no longer holds the paint.
 std::size_t main_stack_used_bytes() noexcept;
+// Paints the unused part of the main stack again, so that the next
+// main_stack_used_bytes() reports the depth reached from here on.
+void main_stack_repaint() noexcept;
 std::size_t main_stack_size_bytes() noexcept;
 
 }  // namespace pvg::cortexm
