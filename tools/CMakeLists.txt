@@ -14,13 +14,16 @@ target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::host_image pv
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 
 # pvg-fwdata: tick data (content, joint-state scripts, host-computed expected outputs)
-# for the Cortex-M test images. Cross builds build it in a host sub-build.
-add_executable(pvg-fwdata
-  fwdata/main.cpp
+# for the Cortex-M test images. Cross builds build it in a host sub-build. The content
+# and scenario builders are a library, also used by the host tick-latency benchmark.
+add_library(pvg_fwdata_scenarios STATIC
   fwdata/content.cpp
   fwdata/scenarios.cpp
   fwdata/run_on_host.cpp
-  fwdata/emit_header.cpp
 )
-target_link_libraries(pvg-fwdata PRIVATE CLI11::CLI11 pvg::host_robot pvg::host_model pvg::host_demo
-  pvg::host_common pvg::warnings)
+target_include_directories(pvg_fwdata_scenarios PUBLIC fwdata)
+target_link_libraries(pvg_fwdata_scenarios PUBLIC pvg::core pvg::host_robot
+  PRIVATE pvg::host_model pvg::host_demo pvg::warnings)
+
+add_executable(pvg-fwdata fwdata/main.cpp fwdata/emit_header.cpp)
+target_link_libraries(pvg-fwdata PRIVATE pvg_fwdata_scenarios CLI11::CLI11 pvg::host_common pvg::warnings)
