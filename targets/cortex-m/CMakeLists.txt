@@ -66,4 +66,18 @@ function(pvg_add_qemu_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "qemu;${PVG_BOARD};${ARG_LABELS}")
 endfunction()
 
+# The insn_mix QEMU plugin is a host shared library: built with the host's C compiler.
+find_program(PVG_HOST_CC NAMES cc gcc)
+if(PVG_HOST_CC)
+  set(PVG_QEMU_INSN_MIX ${CMAKE_BINARY_DIR}/qemu-plugins/libpvg_qemu_insn_mix.so)
+  add_custom_command(OUTPUT ${PVG_QEMU_INSN_MIX}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/qemu-plugins
+    COMMAND ${PVG_HOST_CC} -shared -fPIC -O2 -Wall -Wextra -Werror -fvisibility=hidden
+            -o ${PVG_QEMU_INSN_MIX} ${CMAKE_CURRENT_SOURCE_DIR}/qemu-insn-mix/insn_mix.c
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qemu-insn-mix/insn_mix.c
+    COMMENT "insn_mix QEMU plugin (host)"
+    VERBATIM)
+  add_custom_target(pvg_qemu_insn_mix ALL DEPENDS ${PVG_QEMU_INSN_MIX})
+endif()
+
 add_subdirectory(images)

@@ -23,9 +23,8 @@ set(CMAKE_CXX_FLAGS_INIT
   "${_pvg_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
 set(CMAKE_ASM_FLAGS_INIT "${_pvg_arch}")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-Wl,--gc-sections")
-# Release is -O2 here, not CMake's -O3 (see docs/timing.md for the two compared).
-set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Flags for Release builds")
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Flags for Release builds")
+# Release keeps CMake's -O3: on the worst-case tick it runs 9 % fewer instructions than
+# -O2 for 6.7 KiB more flash, and -Os is 3.1x slower (docs/timing.md compares them).
 
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)

@@ -28,7 +28,10 @@ using cortexm::console;
 // - torque: Jᵀ·ΔF with |J| ≲ 1 m;
 // - weight: softmax of −½(d² + log|Σ|) with d² up to ~200 in the worst case: a relative
 //   rounding of ~1e-6 in d² shifts a weight by ~1e-4·w.
-// A real defect (a wrong formula or branch, a lost term) is orders of magnitude outside.
+// What this catches is what differs between board and host: code generation, the FPU
+// and libm, the runtime (.data/.bss, constructors, stack, alignment), the data as linked
+// in (a transposed matrix fails every tick by ~10⁴ tolerances). The equations themselves
+// are checked on the host (tests/core: against double and KDL references).
 struct Tolerance {
   float relative = 1e-4f;    // of the expected value
   float torque_nm = 1e-2f;   // absolute floor [Nm]

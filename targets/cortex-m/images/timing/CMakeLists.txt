@@ -13,20 +13,25 @@ target_include_directories(pvg_timing PRIVATE ../common)
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 34000)          # worst_soft measured 32811 (GuideEngine<float>, VFP)
-  set(_absurd_default 61000)         # worst_soft_absurd_angles measured 58533
+  set(_worst_default 31000)          # worst_soft measured 29736 (GuideEngine<float>, VFP, -O3)
+  set(_absurd_default 58000)         # worst_soft_absurd_angles measured 55458
   set(_ticks 10000)
 else()
-  set(_worst_default 640000)         # worst_soft measured 615579 (float in software)
-  set(_absurd_default 1050000)
+  set(_worst_default 635000)         # worst_soft measured 609513 (float in software, -O3)
+  set(_absurd_default 845000)        # worst_soft_absurd_angles measured 810074
   # Every worst-case tick is fixed by its inputs (phases are set before each tick), so one
   # pass over the 1000 distinct states has the same maximum as ten; software float is slow.
   set(_ticks 1000)
 endif()
-set(PVG_TICK_BUDGET_INSTRUCTIONS ${_worst_default} CACHE STRING
-  "Most instructions one tick may take with every limit full and joint angles within the arm's range")
-set(PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS ${_absurd_default} CACHE STRING
-  "Most instructions one tick may take with joint angles of ~1000 turns (sinf/cosf's slowest path)")
+# Not cached, so a new default here takes effect in existing build trees; -D overrides.
+# Every limit full and joint angles within the arm's range:
+if(NOT DEFINED PVG_TICK_BUDGET_INSTRUCTIONS)
+  set(PVG_TICK_BUDGET_INSTRUCTIONS ${_worst_default})
+endif()
+# The same with joint angles of ~1000 turns (sinf/cosf's slowest path):
+if(NOT DEFINED PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS)
+  set(PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS ${_absurd_default})
+endif()
 
 foreach(_scenario worst_soft worst_hard typical_worst_case typical_bundled)
   pvg_add_qemu_test(timing.${_scenario} IMAGE pvg_timing ICOUNT 6
@@ -34,3 +39,12 @@ foreach(_scenario worst_soft worst_hard typical_worst_case typical_bundled)
 endforeach()
 pvg_add_qemu_test(timing.worst_soft_absurd_angles IMAGE pvg_timing ICOUNT 6
   ARGS "worst_soft_absurd_angles ${_ticks} ${PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS}" TIMEOUT 300 LABELS timing)
+
+# Two independent counts must agree: the image's SysTick count and the insn_mix plugin's
+# exact count (QEMU TCG plugin), on the worst case.
+if(PVG_QEMU_INSN_MIX)
+  add_test(NAME timing.counts_agree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../../tick-mix.sh -c ${PVG_QEMU_INSN_MIX} $<TARGET_FILE:pvg_timing>
+            ${PVG_QEMU_MACHINE} ${PVG_QEMU_CPU} worst_soft 50)
+  set_tests_properties(timing.counts_agree PROPERTIES TIMEOUT 300 LABELS "qemu;${PVG_BOARD};timing")
+endif()
