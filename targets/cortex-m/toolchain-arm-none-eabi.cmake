@@ -24,7 +24,7 @@ set(CMAKE_CXX_FLAGS_INIT
 set(CMAKE_ASM_FLAGS_INIT "${_pvg_arch}")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-Wl,--gc-sections")
 # Release keeps CMake's -O3: on the worst-case tick it runs 9 % fewer instructions than
-# -O2 for 6.7 KiB more flash, and -Os is 3.1x slower (docs/timing.md compares them).
+# -O2 for 6.5 KiB more flash, and -Os runs 3.4x as many (docs/timing.md compares them).
 
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
