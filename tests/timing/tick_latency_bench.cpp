@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.c_str());
     return 1;
   }
-  const fwdata::Scenario sc = fwdata::worst_case_script(robot, layout, 0, GuideMode::soft, 1000, false);
+  const fwdata::Scenario sc = fwdata::worst_case_script(layout, 0, GuideMode::soft, 1000, false);
   std::vector<GmrModel<double, config::kMaxGaussians>> models;
   for (const auto& g : content.guides) models.push_back(convert_model<double>(g));
 
@@ -146,8 +146,8 @@ int main(int argc, char** argv) {
   // scenario and on two where the guide forces are large (hard mode; moving along a guide).
   double worst_torque_nm = 0, worst_force_n = 0, largest_force_n = 0;
   for (const fwdata::Scenario& check :
-       {sc, fwdata::worst_case_script(robot, layout, 0, GuideMode::hard, 1000, false),
-        fwdata::typical_script(robot, content, 0, 1000)}) {
+       {sc, fwdata::worst_case_script(layout, 0, GuideMode::hard, 1000, false),
+        fwdata::typical_script(robot, content, 0, 1000, fwdata::worst_case_pose(layout))}) {
     CoreRunner<double> core(content);
     NaiveRunner naive(content, models);
     for (long k = 0; k < static_cast<long>(check.inputs.size()); ++k) {

@@ -1,5 +1,6 @@
 #include "content.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -36,6 +37,16 @@ host::Gmm4 rail_gmm(const Vec3<double>& start, const Vec3<double>& direction, co
 
 }  // namespace
 
+VecN<double, config::kMaxDof> worst_case_pose(const WorstCaseLayout& layout) {
+  VecN<double, config::kMaxDof> q = VecN<double, config::kMaxDof>::Zero();
+  for (int j = 0; j < config::kMaxDof && j < 7; ++j) q(j) = layout.joint_angles_rad[static_cast<std::size_t>(j)];
+  return q;
+}
+
+Vec3<double> worst_case_hand_m(const host::UrdfChain& robot, const WorstCaseLayout& layout) {
+  return forward_kinematics(robot.chain, worst_case_pose(layout)).tool_position;
+}
+
 std::string bundled_content(const host::UrdfChain& robot, const std::string& guides_path, Content& out) {
   host::GuideSet set;
   if (std::string e = host::read_guide_set(guides_path, set); !e.empty()) return e;
@@ -62,21 +73,23 @@ std::string worst_case_content(const host::UrdfChain& robot, const WorstCaseLayo
   out.params.default_mode = GuideMode::soft;
   out.guides.clear();
   const double floor_m2 = static_cast<double>(out.params.cov_floor_m2);
+  const Vec3<double> hand = worst_case_hand_m(robot, l);
   for (int n = 0; n < config::kMaxGuides; ++n) {
     // Rails in different directions, each passing the hand at its mid phase at a
     // distance chosen so that the hand's d² there is first + n·step.
     const double angle = 2 * std::numbers::pi * n / config::kMaxGuides;
     const Vec3<double> offset_dir = Vec3<double>(std::cos(angle), std::sin(angle), n % 2 == 0 ? 0.3 : -0.3).normalized();
     const Vec3<double> rail_dir = cross(offset_dir, Vec3<double>(Vec3<double>::UnitZ())).normalized();
-    // Σ_vm at mid phase does not depend on where the rail is: measure it on a rail through the hand.
+    // Σ_vm where the carts sit does not depend on where the rail is: measure it on a
+    // rail through the hand (the grid of Gaussians is symmetric about mid phase).
     host::CoreGmr probe;
-    if (std::string e = host::precompute_gmr(rail_gmm(l.hand_m - 0.5 * l.rail_length_m * rail_dir, rail_dir, l), probe);
+    if (std::string e = host::precompute_gmr(rail_gmm(hand - 0.5 * l.rail_length_m * rail_dir, rail_dir, l), probe);
         !e.empty()) {
       return "worst-case guide " + std::to_string(n) + ": " + e;
     }
-    const double var_m2 = evaluate_gmr(probe, 0.5, floor_m2).cov(0, 0);
+    const double var_m2 = evaluate_gmr(probe, 0.5 + l.phase_offset, floor_m2).cov(0, 0);
     const double d2 = l.first_mahalanobis_sq + l.mahalanobis_step * n;
-    const Vec3<double> mid = l.hand_m + std::sqrt(d2 * var_m2) * offset_dir;
+    const Vec3<double> mid = hand + std::sqrt(d2 * var_m2) * offset_dir;
     host::CoreGmr m;
     if (std::string e = host::precompute_gmr(rail_gmm(mid - 0.5 * l.rail_length_m * rail_dir, rail_dir, l), m);
         !e.empty()) {

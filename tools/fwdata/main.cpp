@@ -8,6 +8,7 @@
 #include "content.hpp"
 #include "emit_header.hpp"
 #include "pvg/host/atomic_write.hpp"
+#include "pvg/host/scripted_hand.hpp"
 #include "scenarios.hpp"
 
 int main(int argc, char** argv) {
@@ -48,11 +49,11 @@ int main(int argc, char** argv) {
     s.expected = run_on_host(contents[static_cast<std::size_t>(s.content)], s.inputs, checked);
     scenarios.push_back(std::move(s));
   };
-  add(worst_case_script(robot, layout, 1, pvg::GuideMode::soft, scenario_ticks, false));
-  add(worst_case_script(robot, layout, 1, pvg::GuideMode::hard, scenario_ticks, false));
-  add(worst_case_script(robot, layout, 1, pvg::GuideMode::soft, scenario_ticks, true));
-  add(typical_script(robot, contents[1], 1, scenario_ticks));
-  add(typical_script(robot, contents[0], 0, scenario_ticks));
+  add(worst_case_script(layout, 1, pvg::GuideMode::soft, scenario_ticks, false));
+  add(worst_case_script(layout, 1, pvg::GuideMode::hard, scenario_ticks, false));
+  add(worst_case_script(layout, 1, pvg::GuideMode::soft, scenario_ticks, true));
+  add(typical_script(robot, contents[1], 1, scenario_ticks, worst_case_pose(layout)));
+  add(typical_script(robot, contents[0], 0, scenario_ticks, pvg::host::panda_ready_pose()));
   for (const Scenario& s : scenarios) {
     if (s.expected.empty()) {
       std::cerr << "pvg-fwdata: the host engine refused the content of scenario " << s.name << "\n";

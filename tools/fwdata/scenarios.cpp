@@ -80,23 +80,21 @@ Scenario bundled_script(const host::UrdfChain& robot, const Content& bundled, in
   return sc;
 }
 
-Scenario worst_case_script(const host::UrdfChain& robot, const WorstCaseLayout& layout,
+Scenario worst_case_script(const WorstCaseLayout& layout,
                            int content_index, GuideMode mode, int ticks, bool absurd_angles) {
   Scenario sc;
   sc.name = std::string("worst_") + to_string(mode) + (absurd_angles ? "_absurd_angles" : "");
   sc.content = content_index;
   sc.summary = std::string("every limit full, ") + to_string(mode) +
-               " mode, hand held where every guide is 13-14 sigma away, carts set near mid phase" +
+               " mode, hand held 13.3-14.4 sigma from every guide, carts set at mid phase +-0.018" +
                (absurd_angles ? ", joint angles offset by 1000 turns (sinf/cosf's slowest path)" : "");
-  host::ScriptedHand hand(robot.chain, host::panda_ready_pose());
-  for (int i = 0; i < 50; ++i) hand.move_to(layout.hand_m);
-  const Joints centre = hand.q();
+  const Joints centre = worst_case_pose(layout);
   const double dt = 1e-3;
   Joints q_prev = centre;
   for (int k = 0; k < ticks; ++k) {
-    // A tremor of ±0.5 mrad per joint keeps every state different.
+    // A tremor of ±0.2 mrad per joint keeps every state different (d² moves by < ±0.5).
     Joints q = centre;
-    for (int j = 0; j < kMaxDof; ++j) q(j) += 5e-4 * std::sin(0.013 * k * (j + 1) + j);
+    for (int j = 0; j < kMaxDof; ++j) q(j) += 2e-4 * std::sin(0.013 * k * (j + 1) + j);
     StepInput in = joint_state(q, q_prev, dt, mode, static_cast<std::uint8_t>(kSetPhasesBefore | (k == 0 ? kResetBefore : 0)));
     q_prev = q;
     if (absurd_angles) {
@@ -105,21 +103,27 @@ Scenario worst_case_script(const host::UrdfChain& robot, const WorstCaseLayout& 
         in.q_rad[i] = static_cast<float>(q(j) + 2000 * std::numbers::pi);
       }
     }
+    // Mid phase ± 0.018, off the midpoint between the two nearest Gaussians (spacing
+    // 1/15): there the runner-up's log-weight trails the maximum by 41.7 × 0.018 = 0.75
+    // > ln2/2, so its expf reduces its argument too. The grid is symmetric about mid
+    // phase, so Σ_vm, and with it d², is the same on either side.
     for (int n = 0; n < kMaxGuides; ++n) {
-      in.phase[static_cast<std::size_t>(n)] = static_cast<float>(0.5 + 0.01 * std::sin(0.37 * k + n));
+      const double offset = (k + n) % 2 == 0 ? layout.phase_offset : -layout.phase_offset;
+      in.phase[static_cast<std::size_t>(n)] = static_cast<float>(0.5 + offset);
     }
     sc.inputs.push_back(in);
   }
   return sc;
 }
 
-Scenario typical_script(const host::UrdfChain& robot, const Content& content, int content_index, int ticks) {
+Scenario typical_script(const host::UrdfChain& robot, const Content& content, int content_index, int ticks,
+                        const VecN<double, config::kMaxDof>& start_pose) {
   Scenario sc;
   sc.name = "typical_" + content.name;
   sc.content = content_index;
   sc.summary = "hand moving along guide 1 of " + content.name + " and back, carts free, hard mode";
   const double dt = 1.0 / content.params.tick_rate_hz;
-  host::ScriptedHand hand(robot.chain, host::panda_ready_pose());
+  host::ScriptedHand hand(robot.chain, start_pose);
   const auto target = [&](int k) {
     // There and back once every `ticks` ticks, between phases 0.1 and 0.9.
     const double u = static_cast<double>(k) / (ticks - 1);

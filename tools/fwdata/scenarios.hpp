@@ -12,12 +12,15 @@ namespace pvg::fwdata {
 Scenario bundled_script(const host::UrdfChain& robot, const Content& bundled, int content_index,
                         int ticks_per_segment);
 
-// The hand held at the worst-case layout's point (tiny joint motion), every cart set to
-// about mid phase before each tick: every exp argument lands in expf's slow range.
-Scenario worst_case_script(const host::UrdfChain& robot, const WorstCaseLayout& layout,
+// The arm held at the worst-case layout's pose (a ±0.2 mrad tremor), every cart set to
+// mid phase ± 0.018 before each tick: every expf argument but the softmax maxima lands
+// on a reduced-argument path, the soft factors on the subnormal one (the slowest).
+Scenario worst_case_script(const WorstCaseLayout& layout,
                            int content_index, GuideMode mode, int ticks, bool absurd_angles);
 
-// The hand moving along guide 1 of `content` and back, carts running free, hard mode.
-Scenario typical_script(const host::UrdfChain& robot, const Content& content, int content_index, int ticks);
+// The hand moving along guide 1 of `content` and back, carts running free, hard mode;
+// the scripted hand starts from, and is pulled towards, `start_pose`.
+Scenario typical_script(const host::UrdfChain& robot, const Content& content, int content_index, int ticks,
+                        const VecN<double, config::kMaxDof>& start_pose);
 
 }  // namespace pvg::fwdata

@@ -8,17 +8,30 @@ pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp breakdown.cpp ../c
   LIBS pvg::core pvg_fwdata ${_soft_float})
 target_include_directories(pvg_timing PRIVATE ../common)
 
+# The same image with every libm call from the core routed through census.cpp, to show
+# which paths the scenarios drive (not used for counting: the wrappers cost instructions).
+pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp breakdown.cpp census.cpp
+  ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float})
+target_include_directories(pvg_timing_census PRIVATE ../common)
+target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS)
+target_link_options(pvg_timing_census PRIVATE
+  -Wl,--wrap=expf -Wl,--wrap=logf -Wl,--wrap=sinf -Wl,--wrap=cosf)
+foreach(_scenario worst_soft worst_hard worst_soft_absurd_angles)
+  pvg_add_qemu_test(timing.paths.${_scenario} IMAGE pvg_timing_census ARGS "census ${_scenario} 1000"
+    TIMEOUT 300 LABELS timing)
+endforeach()
+
 # The asserted budgets: no tick of the scenario may exceed this many instructions.
 # Deterministic under -icount, so a failure is a real regression (or a deliberate
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 31000)          # worst_soft measured 29736 (GuideEngine<float>, VFP, -O3)
-  set(_absurd_default 58000)         # worst_soft_absurd_angles measured 55458
+  set(_worst_default 31500)          # worst_soft measured 30421 (GuideEngine<float>, VFP, -O3)
+  set(_absurd_default 55500)         # worst_soft_absurd_angles measured 53319
   set(_ticks 10000)
 else()
-  set(_worst_default 635000)         # worst_soft measured 609513 (float in software, -O3)
-  set(_absurd_default 845000)        # worst_soft_absurd_angles measured 810074
+  set(_worst_default 640000)         # worst_soft measured 616574 (float in software, -O3)
+  set(_absurd_default 825000)        # worst_soft_absurd_angles measured 795274
   # Every worst-case tick is fixed by its inputs (phases are set before each tick), so one
   # pass over the 1000 distinct states has the same maximum as ten; software float is slow.
   set(_ticks 1000)

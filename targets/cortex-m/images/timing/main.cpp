@@ -4,6 +4,9 @@
 //   SCENARIO TICKS BUDGET   time one scenario; fail if any tick exceeds BUDGET instructions
 //   all TICKS               time every scenario, no budget (the table in docs/timing.md)
 //   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
+//   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
+//                           if a worst_* tick takes expf's fast paths more than once per
+//                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
 // A scenario's joint states are replayed cyclically; engine resets happen on the first
 // pass only, so the carts keep running. Prints the distribution of each scenario, then
 // "N passed, N failed" (budget and sanity checks) and exits with the failed count.
@@ -12,6 +15,7 @@
 #include <cstring>
 
 #include "breakdown.hpp"
+#include "census.hpp"
 #include "checks.hpp"
 #include "distribution.hpp"
 #include "pvg/board/board.hpp"
@@ -36,6 +40,7 @@ struct Args {
   int ticks = 10000;
   std::uint32_t budget = 0;  // 0: none
   bool breakdown = false;
+  bool census = false;
   bool ok = false;
 };
 
@@ -67,6 +72,13 @@ Args parse(char* line) noexcept {
     a.ok = true;
     return a;
   }
+  if (name != nullptr && std::strcmp(name, "census") == 0 && ticks != nullptr && budget != nullptr) {
+    std::strncpy(a.scenario, ticks, sizeof a.scenario - 1);
+    a.ticks = static_cast<int>(to_number(budget));
+    a.census = true;
+    a.ok = a.ticks > 0;
+    return a;
+  }
   if (name == nullptr || ticks == nullptr) return a;
   std::strncpy(a.scenario, name, sizeof a.scenario - 1);
   a.ticks = static_cast<int>(to_number(ticks));
@@ -75,6 +87,73 @@ Args parse(char* line) noexcept {
   a.ok = a.ticks > 0 && a.ticks <= kMaxTicks && (all || a.budget > 0);
   return a;
 }
+
+#if defined(PVG_TIMING_CENSUS)
+// Runs `ticks` ticks, counting libm paths per tick; prints the mean per tick and checks
+// the worst-case construction: every expf but the softmax maxima reduces its argument.
+void run_census(const fwdata::Scenario& sc, int ticks, image_test::Checks& checks) noexcept {
+  const int softmaxes = sc.content->guide_count + 1;  // one per guide's GMR, one blend
+  image_test::PathCensus total;
+  std::uint32_t most_fast = 0, fewest_calls = ~0u;
+  for (int k = 0; k < ticks; ++k) {
+    const fwdata::Input& in = sc.inputs[k % sc.step_count];
+    image_test::prepare_step(g_engine, in, k < sc.step_count);
+    const Engine::JointVector q = image_test::joint_positions(in);
+    const Engine::JointVector qd = image_test::joint_velocities(in);
+    image_test::census_start();
+    g_engine.tick(q, qd);
+    const image_test::PathCensus c = image_test::census_stop();
+    most_fast = c.exp_fast() > most_fast ? c.exp_fast() : most_fast;
+    fewest_calls = c.exp_calls() < fewest_calls ? c.exp_calls() : fewest_calls;
+    total.exp_tiny += c.exp_tiny;
+    total.exp_unreduced += c.exp_unreduced;
+    total.exp_reduced += c.exp_reduced;
+    total.exp_subnormal += c.exp_subnormal;
+    total.exp_underflow += c.exp_underflow;
+    total.log_one += c.log_one;
+    total.log_normal += c.log_normal;
+    total.log_subnormal += c.log_subnormal;
+    total.trig_small += c.trig_small;
+    total.trig_quick += c.trig_quick;
+    total.trig_medium += c.trig_medium;
+    total.trig_huge += c.trig_huge;
+  }
+  auto& c = console();
+  const auto per_tick = [&](std::uint32_t n) -> cortexm::Console& {
+    return c.udec(n / static_cast<std::uint32_t>(ticks)).text(".").udec(n * 10u / static_cast<std::uint32_t>(ticks) % 10u);
+  };
+  c.text("census ").text(sc.name).text(" ticks=").dec(ticks).text(", per tick:").endl();
+  c.text("  expf: tiny ");
+  per_tick(total.exp_tiny).text(", unreduced ");
+  per_tick(total.exp_unreduced).text(", reduced ");
+  per_tick(total.exp_reduced).text(", reduced subnormal ");
+  per_tick(total.exp_subnormal).text(", underflow ");
+  per_tick(total.exp_underflow).endl();
+  c.text("  logf: x=1 ");
+  per_tick(total.log_one).text(", normal ");
+  per_tick(total.log_normal).text(", subnormal ");
+  per_tick(total.log_subnormal).endl();
+  c.text("  sinf+cosf: |x|<=pi/4 ");
+  per_tick(total.trig_small).text(", <3pi/4 ");
+  per_tick(total.trig_quick).text(", Cody-Waite ");
+  per_tick(total.trig_medium).text(", Payne-Hanek ");
+  per_tick(total.trig_huge).endl();
+  c.text("  expf fast paths: at most ").udec(most_fast).text(" per tick (softmax maxima: ").dec(softmaxes)
+      .text("); expf calls: at least ").udec(fewest_calls).text(" per tick").endl();
+  if (std::strncmp(sc.name, "worst_", 6) == 0) {
+    const int guides = sc.content->guide_count;
+    const int gaussians = sc.content->guides[0].count;
+    const std::uint32_t calls = static_cast<std::uint32_t>(guides * gaussians + guides * (sc.inputs[0].mode == 1 ? 2 : 1));
+    checks.check(fewest_calls == calls, "every tick calls expf for every Gaussian and guide");
+    checks.check(most_fast <= static_cast<std::uint32_t>(softmaxes), "expf's fast paths only for the softmax maxima");
+    // 7 joints: sin and cos each; joint 2's range stays below 3π/4, the others do not.
+    const bool absurd = std::strstr(sc.name, "absurd") != nullptr;
+    const std::uint32_t slow_trig = absurd ? total.trig_huge : total.trig_medium;
+    checks.check(slow_trig >= 12u * static_cast<std::uint32_t>(ticks),
+                 absurd ? "every sinf/cosf through Payne-Hanek" : "sinf/cosf through Cody-Waite for 6 of 7 joints");
+  }
+}
+#endif
 
 // Runs `ticks` ticks of the scenario; fills g_samples[0..ticks) with instruction counts.
 // Returns false if any output was not finite (the tick must compute, not bail out).
@@ -119,6 +198,14 @@ int main() {
     found = true;
     const Status s = image_test::configure_engine(g_engine, *sc->content);
     if (!checks.check(s == Status::ok, "configure")) continue;
+    if (args.census) {
+#if defined(PVG_TIMING_CENSUS)
+      run_census(*sc, args.ticks, checks);
+#else
+      checks.check(false, "census needs the census image (pvg_timing_census)");
+#endif
+      continue;
+    }
     if (args.breakdown) {
       image_test::print_breakdown(*sc, g_engine, counter);
       image_test::print_math_costs(counter);
