@@ -278,26 +278,28 @@ class Validator {
     const ControllerParams<float> p = params_from_record(rec);
     using pvg::detail::in_open_closed;
     using pvg::detail::symmetric_with_positive_diagonal;
-    if (!symmetric_with_positive_diagonal(p.stiffness_n_per_m, ParamRanges::kMaxStiffness)) {
+    // Bounds folded to float at compile time: no double arithmetic on the board.
+    const auto c = [](double v) { return math::cst<float>(v); };
+    if (!symmetric_with_positive_diagonal(p.stiffness_n_per_m, c(ParamRanges::kMaxStiffness))) {
       return fail(Reason::stiffness_out_of_range, field(&Params::stiffness_n_per_m));
     }
-    if (!symmetric_with_positive_diagonal(p.damping_ns_per_m, ParamRanges::kMaxDamping)) {
+    if (!symmetric_with_positive_diagonal(p.damping_ns_per_m, c(ParamRanges::kMaxDamping))) {
       return fail(Reason::damping_out_of_range, field(&Params::damping_ns_per_m));
     }
-    if (!in_open_closed(p.cov_floor_m2, ParamRanges::kMinCovFloor, ParamRanges::kMaxCovFloor)) {
+    if (!in_open_closed(p.cov_floor_m2, c(ParamRanges::kMinCovFloor), c(ParamRanges::kMaxCovFloor))) {
       return fail(Reason::cov_floor_out_of_range, field(&Params::cov_floor_m2));
     }
-    if (!in_open_closed(p.force_cap_n, 0.0, ParamRanges::kMaxForceCap)) {
+    if (!in_open_closed(p.force_cap_n, c(0.0), c(ParamRanges::kMaxForceCap))) {
       return fail(Reason::force_cap_out_of_range, field(&Params::force_cap_n));
     }
-    if (!in_open_closed(p.torque_step_cap_nm, 0.0, ParamRanges::kMaxTorqueStep)) {
+    if (!in_open_closed(p.torque_step_cap_nm, c(0.0), c(ParamRanges::kMaxTorqueStep))) {
       return fail(Reason::torque_step_out_of_range, field(&Params::torque_step_cap_nm));
     }
     // (0, 1e3]: the bounds validate_params() applies to these two.
-    if (!in_open_closed(p.phase_regularisation_ns, 0.0, 1e3)) {
+    if (!in_open_closed(p.phase_regularisation_ns, c(0.0), c(1e3))) {
       return fail(Reason::phase_regularisation_out_of_range, field(&Params::phase_regularisation_ns));
     }
-    if (!in_open_closed(p.max_phase_rate_per_s, 0.0, 1e3)) {
+    if (!in_open_closed(p.max_phase_rate_per_s, c(0.0), c(1e3))) {
       return fail(Reason::phase_rate_out_of_range, field(&Params::max_phase_rate_per_s));
     }
     if (p.tick_rate_hz < ParamRanges::kMinTickRate || p.tick_rate_hz > ParamRanges::kMaxTickRate) {
