@@ -8,7 +8,7 @@ pvg_add_gtest(train_tests
     gmm_em_test.cpp
     trainer_test.cpp
     cupboard_synth_test.cpp
-  LIBS pvg::host_train pvg::host_robot pvg::host_demo pvg::host_sim nlohmann_json::nlohmann_json)
+  LIBS pvg::host_train pvg::host_image pvg::host_robot pvg::host_demo pvg::host_sim nlohmann_json::nlohmann_json)
 # The CLI tests run the real `pvg` binary.
 target_compile_definitions(train_tests PRIVATE PVG_CLI="$<TARGET_FILE:pvg>")
 add_dependencies(train_tests pvg)

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/host/guide_set.hpp"
+#include "pvg/host/image_inspect.hpp"
 #include "pvg/host/train/csv_reader.hpp"
 #include "pvg/host/train/cupboard_synth.hpp"
 #include "pvg/host/train/error.hpp"
@@ -206,12 +208,56 @@ TEST(PvgTrain, WritesTheGuideSetAndTheReport) {
   EXPECT_EQ(stdout_text.find('\r'), std::string::npos);  // no progress bar into a file
 }
 
-TEST(PvgTrain, OutputKindFollowsTheExtension) {
+TEST(PvgTrain, RefusesAnUnknownOutputKindBeforeTraining) {
   test::TempDir dir;
-  EXPECT_EQ(run("train '" + kBundled + "' -o '" + dir.file("guides.img") + "'", dir), 1);
-  EXPECT_NE(test::read_text(dir.file("stderr.txt")).find("unknown output kind '.img'; this build writes .json"),
+  EXPECT_EQ(run("train '" + kBundled + "' -o '" + dir.file("guides.json") + "' -o '" + dir.file("guides.txt") + "'", dir),
+            1);
+  EXPECT_NE(test::read_text(dir.file("stderr.txt")).find("unknown output kind '.txt'; this build writes .json"),
             std::string::npos)
       << test::read_text(dir.file("stderr.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("guides.json")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("guides.report.json")));
+}
+
+// -o guides.img: the same guides as the JSON, in an image the firmware's validator accepts,
+// reproducible byte for byte when the creation time and sequence are pinned.
+TEST(PvgTrain, WritesAFlashImageTheFirmwareAccepts) {
+  test::TempDir dir;
+  const std::string args = "train '" + kBundled + "' --gaussians 4 --restarts 1 --seed 5 --no-progress" +
+                           " --created 1700000000 --sequence 9 -o '" + dir.file("guides.json") + "' -o '";
+  ASSERT_EQ(run(args + dir.file("a.img") + "'", dir), 0) << test::read_text(dir.file("stderr.txt"));
+  ASSERT_EQ(run(args + dir.file("b.img") + "'", dir), 0) << test::read_text(dir.file("stderr.txt"));
+  const std::string a = test::read_text(dir.file("a.img"));
+  EXPECT_EQ(a, test::read_text(dir.file("b.img")));
+  const std::vector<std::uint8_t> bytes(a.begin(), a.end());
+  const ImageReport report = inspect_image(bytes);
+  ASSERT_TRUE(report.ok()) << report_text(report, "a.img");
+  EXPECT_EQ(report.header.sequence, 9u);
+  GuideSet set;
+  ASSERT_EQ(read_guide_set(dir.file("guides.json"), set), "");
+  ASSERT_EQ(report.guides.size(), set.guides.size());
+  for (std::size_t g = 0; g < set.guides.size(); ++g) {
+    EXPECT_EQ(report.guides[g].name, set.guides[g].name);
+    EXPECT_EQ(report.guides[g].gaussians, 4);
+  }
+  EXPECT_EQ(report.chain_head.dof, 7);
+}
+
+TEST(PvgTrain, ImageContentTheWriterRefusesWritesNothing) {
+  test::TempDir dir;
+  {
+    std::ofstream params(dir.file("params.json"));
+    params << R"({"format": "pvg-controller-params", "force_cap_n": 1000})";
+  }
+  EXPECT_EQ(run("train '" + kBundled + "' --gaussians 2 --restarts 1 --params '" + dir.file("params.json") + "' -o '" +
+                    dir.file("guides.json") + "' -o '" + dir.file("guides.img") + "'",
+                dir),
+            1);
+  const std::string err = test::read_text(dir.file("stderr.txt"));
+  EXPECT_NE(err.find("guides.img"), std::string::npos) << err;
+  EXPECT_NE(err.find("force_cap_n"), std::string::npos) << err;
+  EXPECT_NE(err.find("nothing written"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("guides.json")));
   EXPECT_FALSE(std::filesystem::exists(dir.file("guides.img")));
   EXPECT_FALSE(std::filesystem::exists(dir.file("guides.report.json")));
 }

@@ -2,12 +2,15 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/guide_set.hpp"
+#include "pvg/host/image_writer.hpp"
+#include "pvg/host/params_json.hpp"
 #include "pvg/host/train/csv_reader.hpp"
 #include "pvg/host/train/error.hpp"
 #include "pvg/host/train/report.hpp"
@@ -18,20 +21,44 @@ namespace {
 
 namespace train = host::train;
 
-// The output kind follows the extension of -o. The flash-image writer (`.img`) plugs in
-// as one more row here: {".img", "flash image", &write_image}.
+// Image content besides the guides: the robot and the controller parameters (as `pvg pack`).
+struct ImageArgs {
+  host::RobotSource robot;
+  std::string params_path;
+  std::optional<std::uint32_t> sequence;
+  std::optional<std::uint64_t> created_unix_s;  // pinned, the image is reproducible byte for byte
+};
+
+// Each -o is one output; its kind follows the extension. Every output is rendered in
+// memory first, so a guide set the image writer refuses (limits, numerics) writes nothing.
 struct OutputKind {
   const char* extension;
   const char* description;
-  std::string (*write)(const std::string& path, const host::GuideSet& set);
+  std::string (*render)(const host::GuideSet& set, const ImageArgs& image, std::string& bytes);
 };
 
-std::string write_guide_json(const std::string& path, const host::GuideSet& set) {
-  return host::write_guide_set(path, set);
+std::string render_guide_json(const host::GuideSet& set, const ImageArgs&, std::string& bytes) {
+  bytes = host::guide_set_to_json(set);
+  return {};
+}
+
+std::string render_image(const host::GuideSet& set, const ImageArgs& image, std::string& bytes) {
+  host::PackOptions options;
+  options.guides_source = "the trained guide set";
+  options.sequence = image.sequence;
+  options.created_unix_s = image.created_unix_s;
+  if (!image.params_path.empty()) {
+    if (std::string e = host::read_params_json(image.params_path, options.params); !e.empty()) return e;
+  }
+  std::vector<std::uint8_t> raw;
+  if (std::string e = host::build_image(set, image.robot, options, raw); !e.empty()) return e;
+  bytes.assign(raw.begin(), raw.end());
+  return {};
 }
 
 constexpr OutputKind kOutputs[] = {
-    {".json", "guide-set JSON (docs/guide-set-format.md)", &write_guide_json},
+    {".json", "guide-set JSON (docs/guide-set-format.md)", &render_guide_json},
+    {".img", "flash image (docs/image-format.md)", &render_image},
 };
 
 const OutputKind* output_kind(const std::string& path) {
@@ -50,7 +77,9 @@ std::string default_report_path(const std::string& out) {
 
 struct TrainArgs {
   std::vector<std::string> inputs;
-  std::string output, report;
+  std::vector<std::string> outputs;
+  std::string report;
+  ImageArgs image;
   std::size_t clusters = 0;
   double cut_distance_m = 0;
   int gaussians = 0;
@@ -69,16 +98,25 @@ struct TrainArgs {
 
 void run(TrainArgs& a) {
   const auto started = std::chrono::steady_clock::now();
-  const OutputKind* kind = output_kind(a.output);
-  if (kind == nullptr) {
-    std::string known;
-    for (const OutputKind& k : kOutputs) known += std::string(known.empty() ? "" : ", ") + k.extension + " (" + k.description + ")";
-    fail("-o " + a.output + ": unknown output kind '" + std::filesystem::path(a.output).extension().string() +
-         "'; this build writes " + known);
+  std::vector<const OutputKind*> kinds;
+  for (const std::string& out : a.outputs) {
+    const OutputKind* kind = output_kind(out);
+    if (kind == nullptr) {
+      std::string known;
+      for (const OutputKind& k : kOutputs) known += std::string(known.empty() ? "" : ", ") + k.extension + " (" + k.description + ")";
+      fail("-o " + out + ": unknown output kind '" + std::filesystem::path(out).extension().string() +
+           "'; this build writes " + known);
+    }
+    for (std::size_t i = 0; i < kinds.size(); ++i) {
+      if (std::filesystem::absolute(a.outputs[i]) == std::filesystem::absolute(out)) fail("-o " + out + ": given twice");
+    }
+    kinds.push_back(kind);
   }
-  if (a.report.empty()) a.report = default_report_path(a.output);
-  if (std::filesystem::absolute(a.report) == std::filesystem::absolute(a.output)) {
-    fail("--report " + a.report + ": same file as the guide set");
+  if (a.report.empty()) a.report = default_report_path(a.outputs.front());
+  for (const std::string& out : a.outputs) {
+    if (std::filesystem::absolute(a.report) == std::filesystem::absolute(out)) {
+      fail("--report " + a.report + ": same file as the output " + out);
+    }
   }
   train::TrainOptions& o = a.options;
   if (a.clusters_given->count() > 0) {
@@ -104,14 +142,28 @@ void run(TrainArgs& a) {
     fail(std::string(e.what()) + " (nothing written)");
   }
   const std::string report = train::report_to_json(result);
-  if (const std::string err = kind->write(a.output, result.guides); !err.empty()) fail(err + " (nothing written)");
+  std::vector<std::string> rendered(a.outputs.size());
+  for (std::size_t i = 0; i < a.outputs.size(); ++i) {
+    if (const std::string err = kinds[i]->render(result.guides, a.image, rendered[i]); !err.empty()) {
+      fail("-o " + a.outputs[i] + ": " + err + " (nothing written)");
+    }
+  }
+  std::string written;
+  for (std::size_t i = 0; i < a.outputs.size(); ++i) {
+    if (const std::string err = host::write_file_atomically(a.outputs[i], rendered[i]); !err.empty()) {
+      fail(err + (written.empty() ? " (nothing written)" : " (written before it:" + written + ")"));
+    }
+    written += " " + a.outputs[i];
+  }
   if (const std::string err = host::write_file_atomically(a.report, report); !err.empty()) {
-    fail(err + " (the guide set " + a.output + " was written, the report was not)");
+    fail(err + " (written:" + written + "; the report was not)");
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::printf("%s", train::training_summary(result).c_str());
-  std::printf("wrote %s (%zu guides, %s) and %s in %.2f s\n", a.output.c_str(), result.guides.guides.size(),
-              kind->description, a.report.c_str(), seconds);
+  for (std::size_t i = 0; i < a.outputs.size(); ++i) {
+    std::printf("wrote %s (%zu guides, %s)\n", a.outputs[i].c_str(), result.guides.guides.size(), kinds[i]->description);
+  }
+  std::printf("wrote %s in %.2f s\n", a.report.c_str(), seconds);
 }
 
 }  // namespace
@@ -122,8 +174,20 @@ void add_train_command(CLI::App& app) {
   train::TrainOptions& o = a.options;
   cmd->add_option("demos", a.inputs, "Demonstration CSV files (t,x,y,z), folders of them, or a file with a demo column")
       ->required();
-  cmd->add_option("-o,--output", a.output, "Guide set to write; the kind follows the extension (.json)")->required();
+  cmd->add_option("-o,--output", a.outputs,
+                  "Output to write (repeatable); the kind follows the extension: .json guide set, .img flash image")
+      ->required();
+  a.image.robot.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  cmd->add_option("--urdf", a.image.robot.urdf_path, "Robot description (for .img)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_option("--root", a.image.robot.root_link, "First link of the chain (for .img)")->capture_default_str();
+  cmd->add_option("--tip", a.image.robot.tip_link, "Link carrying the guided point (for .img)")->capture_default_str();
+  cmd->add_option("--params", a.image.params_path, "Controller parameters JSON (for .img; default: the defaults)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--report", a.report, "Training report (JSON); default: OUT with .report.json");
+  cmd->add_option("--sequence", a.image.sequence, "Image sequence number (for .img; default: creation time in s)");
+  cmd->add_option("--created", a.image.created_unix_s, "Image creation time [s since 1970 UTC] (for .img; default: now)");
   cmd->add_option("--seed", o.seed, "Seed of the EM restarts; same seed, same bytes")->capture_default_str();
   a.clusters_given = cmd->add_option("--clusters", a.clusters, "Cut the tree into exactly N clusters");
   a.cut_given = cmd->add_option("--cut-distance", a.cut_distance_m, "Cut the tree at this DTW distance [m]");
