@@ -14,6 +14,8 @@ else()
 endif()
 option(PVG_BUILD_HOST "Build host tools, simulation and tests" ${_pvg_host_default})
 option(PVG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Benchmarks print numbers and are run by hand; the sanitised build leaves them out.
+option(PVG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PVG_FUZZ "Build the libFuzzer targets (clang; see tools/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -14,7 +14,9 @@ pvg_add_gtest(fixed_budget_test SOURCES fixed_budget_test.cpp LIBS pvg_test_rand
 pvg_add_gtest(fixed_engine_test SOURCES fixed_engine_test.cpp LIBS pvg_test_random_guides pvg::core)
 
 # Benchmark of one tick per scalar: built, not registered with ctest (see the file).
-find_package(benchmark REQUIRED)
-add_executable(fixed_tick_benchmark tick_benchmark.cpp)
-target_link_libraries(fixed_tick_benchmark PRIVATE pvg_test_random_guides pvg::core benchmark::benchmark GTest::gtest pvg::warnings)
-target_compile_definitions(fixed_tick_benchmark PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+if(PVG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(fixed_tick_benchmark tick_benchmark.cpp)
+  target_link_libraries(fixed_tick_benchmark PRIVATE pvg_test_random_guides pvg::core benchmark::benchmark GTest::gtest pvg::warnings)
+  target_compile_definitions(fixed_tick_benchmark PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+endif()

@@ -41,10 +41,12 @@ add_test(NAME pvg_cli_pack_refuses_over_limit
 set_tests_properties(pvg_cli_pack_refuses_over_limit PROPERTIES WILL_FAIL TRUE)
 
 # Benchmark (prints numbers; not a test).
-find_package(benchmark REQUIRED)
-add_executable(pvg_image_bench image_bench.cpp)
-target_link_libraries(pvg_image_bench PRIVATE pvg_image_test_support pvg::core pvg::target_host
-                      benchmark::benchmark pvg::warnings)
+if(PVG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(pvg_image_bench image_bench.cpp)
+  target_link_libraries(pvg_image_bench PRIVATE pvg_image_test_support pvg::core pvg::target_host
+                        benchmark::benchmark pvg::warnings)
+endif()
 
 pvg_add_gtest(pvg_image_no_allocation_tests
   SOURCES image_no_allocation_test.cpp

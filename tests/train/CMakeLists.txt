@@ -13,7 +13,9 @@ pvg_add_gtest(train_tests
 target_compile_definitions(train_tests PRIVATE PVG_CLI="$<TARGET_FILE:pvg>")
 add_dependencies(train_tests pvg)
 
-find_package(benchmark REQUIRED)
-add_executable(bench_train bench_train.cpp)
-target_link_libraries(bench_train PRIVATE pvg::host_train benchmark::benchmark pvg::warnings)
-target_compile_definitions(bench_train PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+if(PVG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_train bench_train.cpp)
+  target_link_libraries(bench_train PRIVATE pvg::host_train benchmark::benchmark pvg::warnings)
+  target_compile_definitions(bench_train PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+endif()
