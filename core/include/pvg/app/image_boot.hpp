@@ -26,9 +26,9 @@ class ImageBoot {
   BootResult load(GuideEngine<S, L>& engine) noexcept {
     last_ = slots_.boot(model_);
     if (!last_.ok()) {
-      const auto s0 = static_cast<std::uint16_t>(last_.slots[0].state);
-      const auto s1 = static_cast<std::uint16_t>(last_.slots[1].state);
-      return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4) | s1), "no valid committed image in either slot"};
+      const auto s0 = static_cast<unsigned>(last_.slots[0].state);
+      const auto s1 = static_cast<unsigned>(last_.slots[1].state);
+      return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4u) | s1), "no valid committed image in either slot"};
     }
     const Status s = model_.configure(engine);
     if (s != Status::ok) return {false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};

@@ -19,7 +19,8 @@ inline constexpr std::uint8_t kE2eHeaderBytes = 2;  // [crc][counter]
 constexpr std::uint8_t crc8_j1850_update(std::uint8_t crc, std::uint8_t byte) noexcept {
   crc = static_cast<std::uint8_t>(crc ^ byte);
   for (int i = 0; i < 8; ++i) {
-    crc = (crc & 0x80u) ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du) : static_cast<std::uint8_t>(crc << 1);
+    const unsigned shifted = static_cast<unsigned>(crc) << 1u;  // unsigned: no sign change on promotion
+    crc = static_cast<std::uint8_t>((crc & 0x80u) ? (shifted ^ 0x1Du) : shifted);
   }
   return crc;
 }

@@ -62,7 +62,7 @@ constexpr std::uint32_t mask_bytes(std::uint32_t v, std::uint8_t size) noexcept 
   return size >= 4 ? v : (v & ((1u << (8u * size)) - 1u));
 }
 constexpr std::uint8_t expedited(std::uint8_t ccs, std::uint8_t size) noexcept {
-  return static_cast<std::uint8_t>((ccs << 5) | ((4u - size) << 2) | 0x3u);
+  return static_cast<std::uint8_t>((static_cast<unsigned>(ccs) << 5u) | ((4u - size) << 2u) | 0x3u);
 }
 }  // namespace detail
 
