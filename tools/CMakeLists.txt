@@ -25,5 +25,6 @@ target_include_directories(pvg_fwdata_scenarios PUBLIC fwdata)
 target_link_libraries(pvg_fwdata_scenarios PUBLIC pvg::core pvg::host_robot
   PRIVATE pvg::host_model pvg::host_demo pvg::warnings)
 
-add_executable(pvg-fwdata fwdata/main.cpp fwdata/emit_header.cpp)
-target_link_libraries(pvg-fwdata PRIVATE pvg_fwdata_scenarios CLI11::CLI11 pvg::host_demo pvg::host_common pvg::warnings)
+add_executable(pvg-fwdata fwdata/main.cpp fwdata/emit_header.cpp fwdata/app_trace.cpp)
+target_link_libraries(pvg-fwdata PRIVATE pvg_fwdata_scenarios CLI11::CLI11 pvg::host_demo pvg::host_common pvg::warnings
+  pvg::host_drives pvg::target_host)

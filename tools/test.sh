@@ -22,9 +22,10 @@ ctest --preset host-release -j "$jobs" -L vm
 # The cross builds take the test-data generator from the host-release build just made
 # (instead of each building its own host sub-build).
 fwdata="$PWD/build/host-release/tools/pvg-fwdata"
+pack="$PWD/build/host-release/tools/pvg"
 for preset in cortex-m4f cortex-m3; do
   echo "== $preset: cross build, QEMU test images"
-  cmake --preset "$preset" -DPVG_FWDATA_TOOL="$fwdata" >/dev/null
+  cmake --preset "$preset" -DPVG_FWDATA_TOOL="$fwdata" -DPVG_PACK_TOOL="$pack" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
   ctest --preset "$preset" -j "$jobs"
 done

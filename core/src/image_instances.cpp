@@ -9,5 +9,6 @@ template ImageCheck check_image<DefaultLimits, SpanSource>(const SpanSource&, Le
 template ImageCheck load_image<DefaultLimits, SpanSource>(const SpanSource&, ImageModel<DefaultLimits>&,
                                                           LengthRule) noexcept;
 template Status ImageModel<DefaultLimits>::configure<float>(GuideEngine<float, DefaultLimits>&) const noexcept;
+template Status ImageModel<DefaultLimits>::configure<fixed::Scalar>(GuideEngine<fixed::Scalar, DefaultLimits>&) const noexcept;
 template class ImageSlots<DefaultLimits>;
 }  // namespace pvg::image

@@ -18,21 +18,26 @@ set(PVG_QEMU_RUN ${CMAKE_CURRENT_SOURCE_DIR}/qemu-run.sh)
 set(PVG_FOOTPRINT_CHECK ${PROJECT_SOURCE_DIR}/tools/firmware-footprint.sh)
 
 add_subdirectory(runtime)
+add_subdirectory(hal)
 add_subdirectory(boards/${PVG_BOARD})
 
-# pvg_add_firmware(NAME SOURCES src... [LIBS lib...] [ALLOW_SOFT_FLOAT]): a firmware
-# image NAME.elf for this board. After linking, its size is printed and the footprint
-# check runs: the build fails if the image holds heap, new, C++ runtime, printf or soft
-# double (and soft float, unless ALLOW_SOFT_FLOAT).
+# pvg_add_firmware(NAME SOURCES src... [LIBS lib...] [ALLOW_SOFT_FLOAT] [ALLOW_SOFT_DOUBLE]):
+# a firmware image NAME.elf for this board. After linking, its size is printed and the
+# footprint check runs: the build fails if the image holds heap, new, C++ runtime,
+# printf, soft double (unless ALLOW_SOFT_DOUBLE: the fixed-point loader at boot) or soft
+# float (unless ALLOW_SOFT_FLOAT).
 function(pvg_add_firmware name)
-  cmake_parse_arguments(ARG "ALLOW_SOFT_FLOAT" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "ALLOW_SOFT_FLOAT;ALLOW_SOFT_DOUBLE" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE pvg::board ${ARG_LIBS} pvg::warnings)
   target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map)
   set(_flags "")
   if(ARG_ALLOW_SOFT_FLOAT)
-    set(_flags --allow-soft-float)
+    list(APPEND _flags --allow-soft-float)
+  endif()
+  if(ARG_ALLOW_SOFT_DOUBLE)
+    list(APPEND _flags --allow-soft-double)
   endif()
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${PVG_FOOTPRINT_CHECK} ${_flags} $<TARGET_FILE:${name}>

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app_trace.hpp"
 #include "content.hpp"
 #include "emit_header.hpp"
 #include "pvg/host/atomic_write.hpp"
@@ -13,6 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace pvg::fwdata;
+  if (argc > 1 && std::string(argv[1]) == "app") return app_trace_main(argc - 1, argv + 1);
   CLI::App app{"pvg-fwdata - tick data for the firmware test images"};
   std::string urdf, guides, out;
   int segment_ticks = 400, scenario_ticks = 1000, checked = 200;

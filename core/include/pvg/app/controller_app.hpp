@@ -115,7 +115,11 @@ class ControllerApp {
   std::uint16_t last_emcy(int j) const noexcept { return drives_[idx(j)].last_emcy; }
   // Torque in N m that a command in ‰ means for joint j.
   S permille_to_nm(int j, std::int32_t permille) const noexcept {
-    return from_int<S>(permille) * from_int<S>(drives_[idx(j)].rated_mnm) * math::cst<S>(1e-6);
+    if constexpr (kIsFixed<S>) {
+      return ratio<S>(std::int64_t{permille} * drives_[idx(j)].rated_mnm, 1'000'000);
+    } else {
+      return from_int<S>(permille) * from_int<S>(drives_[idx(j)].rated_mnm) * math::cst<S>(1e-6);
+    }
   }
 
  private:
@@ -233,7 +237,7 @@ class ControllerApp {
         v.heartbeat_ms = config_.drive_heartbeat_ms;
         v.command_timeout_ms = config_.drive_command_timeout_ms;
         v.torque_limit_mnm = static_cast<std::uint32_t>(
-            round_clamped(config_.joints[idx(j)].torque_limit_nm * math::cst<S>(1000.0), 1, 2'000'000'000));
+            round_scaled(config_.joints[idx(j)].torque_limit_nm, 1000, 1, 1, 2'000'000'000));
         drives_[idx(j)].setup.start(static_cast<can::NodeId>(j + 1), v, config_.sdo_timeout_us);
       }
       set_state(AppState::configuring_drives, now);
@@ -272,11 +276,16 @@ class ControllerApp {
     for (int j = 0; j < config_.drives; ++j) {
       DriveSlot& d = drives_[idx(j)];
       d.rated_mnm = d.setup.rated_torque_mnm();
-      d.limit_permille = static_cast<std::int16_t>(round_clamped(
-          config_.joints[idx(j)].torque_limit_nm * math::cst<S>(1e6) / from_int<S>(d.rated_mnm), 0, 32767));
+      d.limit_permille = static_cast<std::int16_t>(
+          round_scaled(config_.joints[idx(j)].torque_limit_nm, 1'000'000, d.rated_mnm, 0, 32767));
       // Rounded down: a step in ‰ never exceeds the rate limit in N m.
-      const S step = engine_.params().torque_step_cap_nm * math::cst<S>(1e6) / from_int<S>(d.rated_mnm);
-      const std::int32_t down = round_clamped(step - math::cst<S>(0.5), 1, 32767);
+      std::int32_t down = 1;
+      if constexpr (kIsFixed<S>) {
+        down = floor_scaled(engine_.params().torque_step_cap_nm, 1'000'000, d.rated_mnm, 1, 32767);
+      } else {
+        const S step = engine_.params().torque_step_cap_nm * math::cst<S>(1e6) / from_int<S>(d.rated_mnm);
+        down = round_clamped(step - math::cst<S>(0.5), 1, 32767);
+      }
       d.step_permille = static_cast<std::int16_t>(down);
       d.last_heartbeat_us = now;
     }
@@ -558,8 +567,9 @@ class ControllerApp {
     JointVector q = JointVector::Zero(), qd = JointVector::Zero();
     for (int j = 0; j < config_.drives; ++j) {
       const DriveSlot& d = drives_[idx(j)];
-      q(j) = from_int<S>(d.feedback.position_counts) * d.rad_per_count;
-      qd(j) = from_int<S>(d.feedback.velocity_counts_per_s) * d.rad_per_count;
+      const std::int32_t cpr = config_.joints[idx(j)].counts_per_rev;
+      q(j) = angle_from_counts<S>(d.feedback.position_counts, cpr, d.rad_per_count);
+      qd(j) = angle_from_counts<S>(d.feedback.velocity_counts_per_s, cpr, d.rad_per_count);
     }
     if (pending_mode_ != engine_.mode()) {
       engine_.set_mode(pending_mode_);  // at this tick boundary; the step limits smooth it
@@ -638,9 +648,10 @@ class ControllerApp {
     if (complete) {
       JointVector q = JointVector::Zero();
       for (int j = 0; j < config_.drives; ++j) {
-        q(j) = from_int<S>(drives_[idx(j)].feedback.position_counts) * drives_[idx(j)].rad_per_count;
+        q(j) = angle_from_counts<S>(drives_[idx(j)].feedback.position_counts, config_.joints[idx(j)].counts_per_rev,
+                                    drives_[idx(j)].rad_per_count);
       }
-      hold = gravity_torques(engine_.chain(), forward_kinematics(engine_.chain(), q));
+      hold = Engine::Numerics::arm_state(engine_.chain(), q, JointVector::Zero()).gravity_nm;
     }
     bool all_enabled = complete;
     for (int j = 0; j < config_.drives; ++j) {
@@ -689,6 +700,10 @@ class ControllerApp {
 
   std::int32_t to_permille(int j, S torque_nm, std::int16_t fallback) noexcept {
     const DriveSlot& d = drives_[idx(j)];
+    if constexpr (kIsFixed<S>) {
+      (void)fallback;  // a fixed-point value is always finite
+      return round_scaled(torque_nm, 1'000'000, d.rated_mnm, -32767, 32767);
+    }
     const S p = torque_nm * math::cst<S>(1e6) / from_int<S>(d.rated_mnm);
     if (!math::is_finite(p)) {
       count(Counter::non_finite);
@@ -722,7 +737,7 @@ class ControllerApp {
         can::HostEventMessage e;
         e.event = can::HostEvent::task_complete;
         e.guide = static_cast<std::uint8_t>(n);
-        e.phase = static_cast<std::uint16_t>(round_clamped(s * math::cst<S>(1e4), 0, 65535));
+        e.phase = static_cast<std::uint16_t>(round_scaled(s, 10'000, 1, 0, 65535));
         send(can::encode_host_event(config_.profile, host_tx_counter_++, e));
       } else if (!armed_[idx(n)] && s < config_.task_rearm_phase) {
         armed_[idx(n)] = true;
@@ -750,14 +765,14 @@ class ControllerApp {
     send(can::encode_host_status(config_.profile, host_tx_counter_++, st));
     can::HostForce fo;
     for (int a = 0; a < 3; ++a) {
-      fo.force_centi_n[a] = static_cast<std::int16_t>(round_clamped(out.force_n(a) * math::cst<S>(100.0), -32767, 32767));
+      fo.force_centi_n[a] = static_cast<std::int16_t>(round_scaled(out.force_n(a), 100, 1, -32767, 32767));
     }
     send(can::encode_host_force(config_.profile, host_tx_counter_++, fo));
     for (int n = 0; n < engine_.guide_count(); ++n) {
       can::HostGuide g;
       g.guide = static_cast<std::uint8_t>(n);
-      g.phase = static_cast<std::uint16_t>(round_clamped(out.phase[idx(n)] * math::cst<S>(1e4), 0, 65535));
-      g.weight = static_cast<std::uint16_t>(round_clamped(out.weight[idx(n)] * math::cst<S>(1e4), 0, 65535));
+      g.phase = static_cast<std::uint16_t>(round_scaled(out.phase[idx(n)], 10'000, 1, 0, 65535));
+      g.weight = static_cast<std::uint16_t>(round_scaled(out.weight[idx(n)], 10'000, 1, 0, 65535));
       send(can::encode_host_guide(config_.profile, host_tx_counter_++, g));
     }
   }

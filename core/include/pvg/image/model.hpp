@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "pvg/fixed/engine.hpp"
+#include "pvg/fixed/load.hpp"
 #include "pvg/guide/engine.hpp"
 #include "pvg/image/format.hpp"
 
@@ -34,25 +36,56 @@ struct ImageModel {
   }
 
   // Sets the engine's robot, parameters and guides (engine guide n = guides[n]).
-  // Any scalar: float is copied as is; others are converted once, here.
+  // Any scalar: float is copied as is; others are converted once, here. The fixed-point
+  // scalar goes through its loader (pvg/fixed/load.hpp, in double: soft double on an
+  // FPU-less part, at boot only); a refusal there is Status::non_finite_value or
+  // Status::invalid_parameter (a value outside the fixed-point ranges, docs/fixed-point.md).
   template <typename S>
   Status configure(GuideEngine<S, L>& engine) const noexcept {
-    Status s;
-    if constexpr (std::is_same_v<S, float>) {
-      s = engine.configure(params, chain);
+    if constexpr (std::is_same_v<S, fixed::Scalar>) {
+      return configure_fixed(engine);
     } else {
-      s = engine.configure(convert_params<S>(params), convert_chain<S>(chain));
-    }
-    if (s != Status::ok) return s;
-    engine.clear_guides();
-    for (int n = 0; n < guide_count; ++n) {
-      const auto& g = guides[static_cast<std::size_t>(n)].gmr;
+      Status s;
       if constexpr (std::is_same_v<S, float>) {
-        s = engine.add_guide(g);
+        s = engine.configure(params, chain);
       } else {
-        s = engine.add_guide(convert_model<S>(g));
+        s = engine.configure(convert_params<S>(params), convert_chain<S>(chain));
       }
       if (s != Status::ok) return s;
+      engine.clear_guides();
+      for (int n = 0; n < guide_count; ++n) {
+        const auto& g = guides[static_cast<std::size_t>(n)].gmr;
+        if constexpr (std::is_same_v<S, float>) {
+          s = engine.add_guide(g);
+        } else {
+          s = engine.add_guide(convert_model<S>(g));
+        }
+        if (s != Status::ok) return s;
+      }
+      return Status::ok;
+    }
+  }
+
+ private:
+  static Status load_status(fixed::LoadError e) noexcept {
+    if (e == fixed::LoadError::ok) return Status::ok;
+    return e == fixed::LoadError::non_finite ? Status::non_finite_value : Status::invalid_parameter;
+  }
+
+  Status configure_fixed(GuideEngine<fixed::Scalar, L>& engine) const noexcept {
+    const ControllerParams<double> pd = convert_params<double>(params);
+    fixed::Params p;
+    if (const Status s = load_status(fixed::to_fixed_params(pd, p)); s != Status::ok) return s;
+    fixed::Chain<L::kMaxDof> c;
+    if (const Status s = load_status(fixed::to_fixed_chain(convert_chain<double>(chain), c)); s != Status::ok) return s;
+    if (const Status s = engine.configure(p, c); s != Status::ok) return s;
+    engine.clear_guides();
+    for (int n = 0; n < guide_count; ++n) {
+      fixed::GuideModel<L::kMaxGaussians> m;
+      const Status s = load_status(
+          fixed::to_fixed_model(convert_model<double>(guides[static_cast<std::size_t>(n)].gmr), pd.cov_floor_m2, m));
+      if (s != Status::ok) return s;
+      if (const Status a = engine.add_guide(m); a != Status::ok) return a;
     }
     return Status::ok;
   }

@@ -50,6 +50,15 @@ SECTIONS
     __init_array_end = .;
   } > CODE
 
+  /* The image flash: A/B guide-image slots (pvg/image/slots.hpp) behind the HAL flash
+   * (targets/cortex-m/hal, MemoryFlash). Sector-aligned; empty in images without one. */
+  .pvg_image_flash : ALIGN(8K)
+  {
+    __pvg_image_flash_start = .;
+    KEEP(*(.pvg_image_flash))
+    __pvg_image_flash_end = .;
+  } > CODE
+
   .main_stack (NOLOAD) :
   {
     . = ALIGN(PVG_STACK_GUARD_BYTES);

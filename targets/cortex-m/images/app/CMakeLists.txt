@@ -1,0 +1,36 @@
+# The controller app against the host's recorded drive feedback, booted from a packed
+# image in the board's flash slots (see main.cpp). The fixed-point core on the board
+# without FPU, the float core on the other; the host runs the same app with the same
+# scalar for the expected frames.
+if(PVG_BOARD_HAS_FPU)
+  set(_scalar float)
+  set(_fixed 0)
+  set(_soft "")
+else()
+  set(_scalar fixed)
+  set(_fixed 1)
+  # Soft double in the loader only (fixed/load.hpp converts the image once at boot);
+  # tools/check_soft_float.sh proves the fixed tick path has none.
+  set(_soft ALLOW_SOFT_DOUBLE)
+endif()
+
+set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(PVG_IMAGE_FLASH_BIN ${_gen}/image_flash.bin)
+add_custom_command(OUTPUT ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
+  COMMAND ${PVG_FWDATA_TOOL_PATH} app --image ${PVG_PACKED_IMAGE} --urdf ${PVG_TEST_URDF} --scalar ${_scalar}
+          --flash-out ${PVG_IMAGE_FLASH_BIN} -o ${_gen}/pvg_fwapp.hpp
+  DEPENDS ${PVG_FWDATA_TOOL_PATH} ${PVG_HOST_TOOLS_TARGET} ${PVG_PACKED_IMAGE} ${PVG_TEST_URDF}
+  COMMENT "pvg-fwdata app: the host app's trace and the image flash (${_scalar})"
+  VERBATIM)
+add_custom_target(pvg_fwapp_data DEPENDS ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN})
+configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
+set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
+
+pvg_add_firmware(pvg_app_test SOURCES main.cpp ${_gen}/image_flash.S LIBS pvg::core pvg::cortexm_hal ${_soft})
+add_dependencies(pvg_app_test pvg_fwapp_data)
+target_include_directories(pvg_app_test PRIVATE ../common ${_gen})
+target_compile_definitions(pvg_app_test PRIVATE PVG_APP_FIXED=${_fixed})
+# -icount: virtual time follows the instruction count, so the watchdog (on the virtual
+# clock) cannot fire because the host machine was busy.
+pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 4 TIMEOUT 300)

@@ -1,0 +1,208 @@
+// The controller app test: the real ControllerApp, booted from the board's image flash
+// (a packed image `pvg pack` made at build time, placed in slot 0), run against the
+// CiA 402 drive feedback the host recorded (pvg-fwdata app): the feedback frames go in
+// through the CAN frame queue at the times they reached the host's app; every frame the
+// app sends and its state after every poll are checked against the host's.
+//
+// Tolerances. The fixed-point core (mps2-an385) computes in integers: the host and the
+// board must agree bit for bit, every byte of every frame. The float core (mps2-an386)
+// differs from the host's only by newlib's float libm against glibc's (a few ulp in
+// expf/sinf/cosf): a command's torque may then round to the neighbouring ‰, so command
+// torques are compared within kTorqueTolerancePermille and telemetry frames (forces,
+// phases, weights rounded to their wire units) by identifier and length; all other
+// frames (NMT, SYNC, SDO, controlwords, acks, events) byte for byte.
+//
+// Clock: the app sees the recorded poll times (a replay clock), not SysTick, so that its
+// deadlines fall exactly where the host's did; the board clock itself is checked by the
+// bring-up image.
+#include <cstdint>
+#include <span>
+
+#include "checks.hpp"
+#include "pvg/app/controller_app.hpp"
+#include "pvg/app/image_boot.hpp"
+#include "pvg/board/board.hpp"
+#include "pvg/can/pdo.hpp"
+#include "pvg/cortexm/board_hal.hpp"
+#include "pvg/cortexm/console.hpp"
+#include "pvg/fixed/engine.hpp"
+#include "pvg_fwapp.hpp"
+
+namespace {
+
+using namespace pvg;
+#if PVG_APP_FIXED
+using Scalar = fixed::Scalar;
+constexpr int kTorqueTolerancePermille = 0;
+constexpr bool kExactFrames = true;
+#else
+using Scalar = float;
+constexpr int kTorqueTolerancePermille = 2;
+constexpr bool kExactFrames = false;
+#endif
+using App = app::ControllerApp<Scalar>;
+
+// The replay clock: the time of the recorded poll.
+class ReplayClock {
+ public:
+  hal::Micros now_us() noexcept { return t_us_; }
+  void set(hal::Micros t) noexcept { t_us_ = t; }
+
+ private:
+  hal::Micros t_us_ = 0;
+};
+
+hal::CanFrame frame_of(const pvg_fwapp::Frame& f) noexcept {
+  hal::CanFrame c;
+  c.id = f.id;
+  c.extended = (f.flags & 1u) != 0;
+  c.fd = (f.flags & 2u) != 0;
+  c.bit_rate_switch = (f.flags & 4u) != 0;
+  c.length = f.length;
+  for (std::uint8_t i = 0; i < f.length; ++i) c.data[i] = pvg_fwapp::kBytes[f.data_at + i];
+  return c;
+}
+
+bool same_bytes(const hal::CanFrame& a, const hal::CanFrame& b) noexcept {
+  if (a.id != b.id || a.extended != b.extended || a.fd != b.fd || a.bit_rate_switch != b.bit_rate_switch ||
+      a.length != b.length) {
+    return false;
+  }
+  for (std::uint8_t i = 0; i < a.length; ++i) {
+    if (a.data[i] != b.data[i]) return false;
+  }
+  return true;
+}
+
+bool is_telemetry(std::uint32_t id) noexcept {
+  return id == can::id::kHostStatus || id == can::id::kHostForce || id == can::id::kHostGuide;
+}
+
+struct Tally {
+  std::uint32_t commands = 0, frames = 0, exact = 0, telemetry_differing = 0, state_mismatches = 0;
+  int max_torque_diff = 0;
+  std::uint32_t first_bad_step = 0xFFFFFFFFu;
+};
+
+// Compares one sent frame with the host's; false on a mismatch beyond the tolerance.
+bool compare(const hal::CanFrame& got, const hal::CanFrame& want, Tally& t) noexcept {
+  ++t.frames;
+  if (same_bytes(got, want)) {
+    ++t.exact;
+    if (got.id == can::id::kCommandFd) ++t.commands;
+    return true;
+  }
+  if (kExactFrames || got.id != want.id || got.length != want.length || got.fd != want.fd) return false;
+  if (is_telemetry(got.id)) {
+    ++t.telemetry_differing;
+    return true;
+  }
+  if (got.id != can::id::kCommandFd) return false;
+  ++t.commands;
+  for (int n = 1; n <= pvg_fwapp::kDrives; ++n) {
+    can::DriveCommand a, b;
+    std::uint8_t ca = 0, cb = 0;
+    if (can::decode_command(got, can::BusProfile::fd, static_cast<can::NodeId>(n), pvg_fwapp::kDrives, a, ca) !=
+            can::PdoDecode::ok ||
+        can::decode_command(want, can::BusProfile::fd, static_cast<can::NodeId>(n), pvg_fwapp::kDrives, b, cb) !=
+            can::PdoDecode::ok) {
+      return false;
+    }
+    if (a.controlword != b.controlword || ca != cb) return false;
+    const int d = a.torque_permille > b.torque_permille ? a.torque_permille - b.torque_permille
+                                                        : b.torque_permille - a.torque_permille;
+    if (d > t.max_torque_diff) t.max_torque_diff = d;
+    if (d > kTorqueTolerancePermille) return false;
+  }
+  return true;
+}
+
+App::Config app_config() noexcept {
+  App::Config c;
+  c.drives = pvg_fwapp::kDrives;
+  c.profile = can::BusProfile::fd;
+  c.rates = {pvg_fwapp::kNominalBps, pvg_fwapp::kDataBps};
+  for (int j = 0; j < c.drives; ++j) {
+    c.joints[static_cast<std::size_t>(j)].torque_limit_nm = math::cst<Scalar>(pvg_fwapp::kTorqueLimitNm[j]);
+  }
+  return c;
+}
+
+constexpr hal::FlashGeometry kGeometry = cortexm::kImageFlashGeometry;
+static_assert(kGeometry.sector_size_bytes == pvg_fwapp::kSectorBytes && kGeometry.sector_count == pvg_fwapp::kSectors &&
+                  kGeometry.program_unit_bytes == pvg_fwapp::kProgramUnit,
+              "the host wrote the image flash with another geometry");
+
+cortexm::MemoryFlash g_flash(cortexm::image_flash_region(), kGeometry);
+cortexm::FrameQueuePort<64, 32> g_port;
+ReplayClock g_clock;
+cortexm::CmsdkWatchdog g_watchdog(board::kCoreClockHz);
+cortexm::ConsoleLog g_log;
+app::ImageBoot<> g_boot(g_flash, image::split_in_halves(kGeometry));
+App g_app(app::AppHal{hal::CanRef(g_port), hal::ClockRef(g_clock), hal::WatchdogRef(g_watchdog), hal::LogRef(g_log)},
+          app_config(), app::ModelSource<GuideEngine<Scalar>>(g_boot));
+
+}  // namespace
+
+int main() {
+  using pvg::image_test::Checks;
+  auto& out = cortexm::console();
+  Checks checks(false);
+  out.text("app test on ").text(board::kName).text(" (").text(board::kCore).text(", ").text(pvg_fwapp::kScalar)
+      .text(" core): ").udec(sizeof(pvg_fwapp::kSteps) / sizeof(pvg_fwapp::kSteps[0])).text(" recorded polls").endl();
+  checks.check(g_flash.fits(), "the image-flash region holds the slot geometry");
+
+  Tally tally;
+  std::uint32_t bad_steps = 0, step_index = 0;
+  bool reached_running = false;
+  for (const pvg_fwapp::Step& s : pvg_fwapp::kSteps) {
+    g_clock.set(s.t_us);
+    for (std::uint32_t k = 0; k < s.rx_count; ++k) g_port.inject(frame_of(pvg_fwapp::kRx[s.rx_first + k]));
+    g_app.poll();
+    bool ok = true;
+    std::uint32_t sent = 0;
+    hal::CanFrame f;
+    while (g_port.take_sent(f)) {
+      if (sent < s.tx_count) {
+        ok = compare(f, frame_of(pvg_fwapp::kTx[s.tx_first + sent]), tally) && ok;
+      } else {
+        ok = false;  // more frames than the host sent
+      }
+      ++sent;
+    }
+    ok = ok && sent == s.tx_count;
+    if (static_cast<std::uint8_t>(g_app.state()) != s.state) {
+      ++tally.state_mismatches;
+      ok = false;
+    }
+    reached_running = reached_running || g_app.state() == app::AppState::running;
+    if (!ok) {
+      if (bad_steps < 5) {
+        out.text("poll ").udec(step_index).text(" at ").udec(s.t_us).text(" us: sent ").udec(sent).text(" frames (host ")
+            .udec(s.tx_count).text("), state ").udec(static_cast<std::uint8_t>(g_app.state())).text(" (host ")
+            .udec(s.state).text(")").endl();
+      }
+      ++bad_steps;
+    }
+    ++step_index;
+  }
+  g_watchdog.stop();
+
+  checks.check(g_boot.last_boot().ok() && g_boot.last_boot().slot == 0, "booted the packed image from slot 0");
+  checks.check(g_app.boot_result().ok, "the engine took the image's model");
+  checks.check(g_app.engine().guide_count() >= 1, "the image's guides are loaded");
+  checks.check(reached_running, "every drive reached Operation Enabled and the app ran");
+  checks.check(bad_steps == 0, "every poll sent the host's frames and ended in the host's state");
+  checks.check(tally.state_mismatches == 0, "the app's state after every poll is the host's");
+  checks.check(tally.commands >= pvg_fwapp::kRunningCycles, "a command frame every cycle");
+  checks.check(g_app.mode() == GuideMode::soft, "the host's mode change (soft) took effect");
+  checks.check(g_app.state() == app::AppState::running, "still running at the end (no fault latched)");
+  checks.check(g_watchdog.kicks() >= pvg_fwapp::kRunningCycles, "the watchdog was kicked every cycle");
+  checks.check(g_port.rx_overruns() == 0, "no receive-queue overrun");
+  out.text("polls ").udec(step_index).text(", bad ").udec(bad_steps).text("; frames sent ").udec(tally.frames)
+      .text(", byte-exact ").udec(tally.exact).text(", commands ").udec(tally.commands).text(", telemetry rounding ")
+      .udec(tally.telemetry_differing).text(", max torque difference ").udec(static_cast<std::uint32_t>(tally.max_torque_diff))
+      .text(" permille; watchdog kicks ").udec(g_watchdog.kicks()).text("; cycles ").udec(g_app.last_cycle().index)
+      .endl();
+  return checks.summary();
+}

@@ -1,0 +1,246 @@
+#include "app_trace.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pvg/app/controller_app.hpp"
+#include "pvg/app/image_boot.hpp"
+#include "pvg/fixed/engine.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/drive_rig.hpp"
+#include "pvg/host/scripted_hand.hpp"
+#include "pvg/host/urdf_chain.hpp"
+#include "pvg/target_host/file_flash.hpp"
+#include "pvg/target_host/sim_bus.hpp"
+#include "pvg/target_host/system.hpp"
+
+namespace pvg::fwdata {
+
+namespace {
+
+struct TraceFrame {
+  hal::CanFrame frame;
+};
+
+struct TraceStep {
+  hal::Micros t_us = 0;
+  std::vector<hal::CanFrame> rx, tx;
+  std::uint8_t state = 0;
+};
+
+// The app's CAN port, recording what passes through it.
+class RecordingPort {
+ public:
+  explicit RecordingPort(target_host::SimCanPort& port) : port_(&port) {}
+  hal::SendResult send(const hal::CanFrame& f) noexcept {
+    const hal::SendResult r = port_->send(f);
+    if (r == hal::SendResult::ok) tx.push_back(f);
+    return r;
+  }
+  bool receive(hal::CanFrame& f) noexcept {
+    if (!port_->receive(f)) return false;
+    rx.push_back(f);
+    return true;
+  }
+  hal::ErrorState error_state() noexcept { return port_->error_state(); }
+  std::vector<hal::CanFrame> rx, tx;
+
+ private:
+  target_host::SimCanPort* port_;
+};
+
+struct Options {
+  std::string image, flash_out, urdf, output, scalar = "float";
+  std::uint32_t sector_bytes = 8192, sectors = 16, program_unit = 4;
+  std::uint32_t cycles = 300;          // running cycles recorded
+  std::uint32_t mode_change_at = 150;  // running cycle at which the host asks for soft mode
+};
+
+std::string frames_text(const std::vector<TraceStep>& steps, bool rx, std::string& bytes, std::size_t& at) {
+  std::ostringstream o;
+  for (const TraceStep& s : steps) {
+    for (const hal::CanFrame& f : rx ? s.rx : s.tx) {
+      const unsigned flags = (f.extended ? 1u : 0u) | (f.fd ? 2u : 0u) | (f.bit_rate_switch ? 4u : 0u);
+      o << "  {0x" << std::hex << f.id << std::dec << ", " << flags << ", " << unsigned(f.length) << ", " << at << "},\n";
+      for (int i = 0; i < f.length; ++i) {
+        bytes += std::to_string(unsigned(f.data[static_cast<std::size_t>(i)]));
+        bytes += (at + 1) % 24 == 0 ? ",\n" : ",";
+        ++at;
+      }
+    }
+  }
+  return o.str();
+}
+
+template <typename S>
+int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::uint8_t>& image_bytes) {
+  const hal::FlashGeometry geometry{o.sector_bytes, o.sectors, o.program_unit, 0xFF};
+  std::remove(o.flash_out.c_str());
+  std::string error;
+  auto flash = target_host::FileFlash::open(o.flash_out, geometry, error);
+  if (!flash) {
+    std::cerr << "pvg-fwdata app: " << error << "\n";
+    return 1;
+  }
+  const image::SlotLayout layout = image::split_in_halves(geometry);
+  {
+    image::ImageSlots<> slots(*flash, layout);
+    image::ImageModel<> scratch;
+    (void)slots.boot(scratch);  // both slots empty: nothing runs, slot 0 is the target
+    const image::UpdateResult r = slots.install(image_bytes);
+    if (!r.ok()) {
+      std::cerr << "pvg-fwdata app: " << o.image << ": install into slot 0 failed: " << image::to_string(r.status)
+                << "\n";
+      return 1;
+    }
+  }
+
+  using App = app::ControllerApp<S>;
+  target_host::SimBus bus(target_host::SimBusConfig{can::BitRates{1'000'000, 5'000'000}});
+  target_host::SimCanPort& app_port = bus.attach("app");
+  host::DriveRigConfig rig;
+  rig.profile = can::BusProfile::fd;
+  rig.plant_step_s = 2.5e-4;
+  for (const auto& j : robot.joints) rig.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
+  host::DriveRig drives(bus, robot.chain, host::panda_ready_pose(), rig);
+  target_host::SimCanPort& host_port = bus.attach("host");
+  target_host::SimClock clock(bus);
+  target_host::SimWatchdog watchdog{hal::ClockRef(clock)};
+  target_host::MemoryLog log;
+  RecordingPort port(app_port);
+  app::ImageBoot<> boot(*flash, layout);
+  typename App::Config config;
+  config.drives = robot.chain.dof;
+  config.profile = can::BusProfile::fd;
+  config.rates = {1'000'000, 5'000'000};
+  for (int j = 0; j < config.drives; ++j) {
+    config.joints[static_cast<std::size_t>(j)].torque_limit_nm =
+        math::cst<S>(robot.joints[static_cast<std::size_t>(j)].effort_nm);
+  }
+  App app(app::AppHal{hal::CanRef(port), hal::ClockRef(clock), hal::WatchdogRef(watchdog), hal::LogRef(log)}, config,
+          app::ModelSource<GuideEngine<S>>(boot));
+
+  std::vector<TraceStep> steps;
+  std::uint64_t now_ns = 0;
+  std::uint8_t last_state = 0xFF;
+  std::uint32_t running_from = 0;
+  bool sent_mode = false;
+  const std::uint64_t limit_ns = 5'000'000'000ull;
+  while (now_ns < limit_ns) {
+    now_ns += 10'000;
+    bus.advance_to(now_ns);
+    drives.advance_to(now_ns);
+    port.rx.clear();
+    port.tx.clear();
+    app.poll();
+    hal::CanFrame f;
+    while (host_port.receive(f)) {
+    }
+    watchdog.check();
+    const auto state = static_cast<std::uint8_t>(app.state());
+    if (!port.rx.empty() || !port.tx.empty() || state != last_state) {
+      steps.push_back({now_ns / 1000, port.rx, port.tx, state});
+      last_state = state;
+    }
+    if (app.state() == app::AppState::fault) {
+      std::cerr << "pvg-fwdata app: the host app latched a fault: " << app::to_string(app.fault_cause()) << "\n";
+      return 1;
+    }
+    if (app.state() == app::AppState::running && running_from == 0) running_from = app.last_cycle().index;
+    if (running_from != 0) {
+      const std::uint32_t ran = app.last_cycle().index - running_from;
+      if (!sent_mode && ran >= o.mode_change_at) {
+        const can::HostCommand c{1, can::HostCommandKind::set_mode, static_cast<std::uint8_t>(GuideMode::soft)};
+        if (host_port.send(can::encode_host_command(config.profile, c)) != hal::SendResult::ok) return 1;
+        sent_mode = true;
+      }
+      if (ran >= o.cycles) break;
+    }
+  }
+  if (running_from == 0) {
+    std::cerr << "pvg-fwdata app: the host app never reached running\n";
+    return 1;
+  }
+
+  std::string bytes;
+  std::size_t at = 0;
+  const std::string rx = frames_text(steps, true, bytes, at);
+  const std::string tx = frames_text(steps, false, bytes, at);
+  std::ostringstream h;
+  h << "// Generated by pvg-fwdata app (tools/fwdata/app_trace.cpp): do not edit.\n"
+    << "// The controller app on the host (" << o.scalar << " scalar) booted from " << o.image << "\n"
+    << "// against simulated CiA 402 drives; every poll at which frames moved or the state changed.\n"
+    << "#pragma once\n#include <cstdint>\n\nnamespace pvg_fwapp {\n\n"
+    << "struct Frame { std::uint32_t id; std::uint8_t flags; std::uint8_t length; std::uint32_t data_at; };\n"
+    << "struct Step { std::uint64_t t_us; std::uint32_t rx_first; std::uint16_t rx_count; std::uint32_t tx_first; "
+       "std::uint16_t tx_count; std::uint8_t state; };\n\n"
+    << "inline constexpr const char* kScalar = \"" << o.scalar << "\";\n"
+    << "inline constexpr int kDrives = " << config.drives << ";\n"
+    << "inline constexpr std::uint32_t kNominalBps = 1000000, kDataBps = 5000000;\n"
+    << "inline constexpr std::uint32_t kRunningCycles = " << o.cycles << ", kModeChangeAt = " << o.mode_change_at
+    << ";\n"
+    << "inline constexpr std::uint32_t kSectorBytes = " << o.sector_bytes << ", kSectors = " << o.sectors
+    << ", kProgramUnit = " << o.program_unit << ";\n"
+    << "inline constexpr double kTorqueLimitNm[] = {";
+  h.precision(17);
+  for (int j = 0; j < config.drives; ++j) h << robot.joints[static_cast<std::size_t>(j)].effort_nm << ", ";
+  h << "};\n\ninline constexpr Step kSteps[] = {\n";
+  std::size_t rx_first = 0, tx_first = 0;
+  for (const TraceStep& s : steps) {
+    h << "  {" << s.t_us << ", " << rx_first << ", " << s.rx.size() << ", " << tx_first << ", " << s.tx.size() << ", "
+      << unsigned(s.state) << "},\n";
+    rx_first += s.rx.size();
+    tx_first += s.tx.size();
+  }
+  h << "};\n\ninline constexpr Frame kRx[] = {\n" << rx << "};\n\ninline constexpr Frame kTx[] = {\n" << tx
+    << "};\n\ninline constexpr std::uint8_t kBytes[] = {\n" << bytes << "0};\n\n}  // namespace pvg_fwapp\n";
+  if (std::string e = host::write_file_atomically(o.output, h.str()); !e.empty()) {
+    std::cerr << "pvg-fwdata app: " << e << "\n";
+    return 1;
+  }
+  std::cout << "pvg-fwdata app: " << steps.size() << " steps, " << rx_first << " frames in, " << tx_first
+            << " frames out\n";
+  return 0;
+}
+
+}  // namespace
+
+int app_trace_main(int argc, char** argv) {
+  CLI::App cli{"pvg-fwdata app - the controller app's trace for the firmware app test"};
+  Options o;
+  cli.add_option("--image", o.image, "packed guide image (pvg pack)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--urdf", o.urdf, "robot URDF of the simulated drives (root panda_link0, tip panda_tcp)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cli.add_option("--flash-out", o.flash_out, "image-flash region to write (slot 0 holds the image)")->required();
+  cli.add_option("-o,--output", o.output, "header to write")->required();
+  cli.add_option("--scalar", o.scalar, "the firmware's core scalar")->check(CLI::IsMember({"float", "fixed"}));
+  cli.add_option("--sector-bytes", o.sector_bytes, "flash sector size [bytes]");
+  cli.add_option("--sectors", o.sectors, "flash sectors (two slots of half each)");
+  cli.add_option("--program-unit", o.program_unit, "flash program unit [bytes]");
+  cli.add_option("--cycles", o.cycles, "running cycles to record")->check(CLI::Range(10, 5000));
+  CLI11_PARSE(cli, argc, argv);
+  o.mode_change_at = o.cycles / 2;
+
+  std::ifstream in(o.image, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) {
+    std::cerr << "pvg-fwdata app: " << o.image << ": cannot read\n";
+    return 1;
+  }
+  host::UrdfChain robot;
+  host::UrdfError urdf_error;
+  if (!host::load_urdf_chain(o.urdf, "panda_link0", "panda_tcp", robot, urdf_error)) {
+    std::cerr << "pvg-fwdata app: " << urdf_error.message << "\n";
+    return 1;
+  }
+  return o.scalar == "fixed" ? run<fixed::Scalar>(o, robot, bytes) : run<float>(o, robot, bytes);
+}
+
+}  // namespace pvg::fwdata
