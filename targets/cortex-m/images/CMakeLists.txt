@@ -54,6 +54,7 @@ add_custom_command(OUTPUT ${PVG_PACKED_IMAGE}
   DEPENDS ${_pack_tool} ${_fwdata_tool_target} ${_urdf} ${_guides}
   COMMENT "pvg pack: the guide image for the app test"
   VERBATIM)
+add_custom_target(pvg_packed_image DEPENDS ${PVG_PACKED_IMAGE})
 set(PVG_FWDATA_TOOL_PATH ${_fwdata_tool})
 set(PVG_HOST_TOOLS_TARGET ${_fwdata_tool_target})
 set(PVG_TEST_URDF ${_urdf})

@@ -34,7 +34,13 @@ inline constexpr bool kIsFixed = detail::IsFixed<S>::value;
 template <typename S>
 S from_int(std::int64_t v) noexcept {
   if constexpr (std::is_floating_point_v<S>) {
-    return static_cast<S>(v);
+    // Through 32 bits: a float-only FPU converts int32 in one instruction, while a 64-bit
+    // conversion is a libgcc soft-float routine. Beyond 32 bits (no bus value is): two
+    // exact halves.
+    if (v >= INT32_MIN && v <= INT32_MAX) return static_cast<S>(static_cast<std::int32_t>(v));
+    const auto high = static_cast<std::int32_t>(v >> 32);
+    const auto low = static_cast<std::uint32_t>(v & 0xFFFFFFFF);
+    return static_cast<S>(high) * static_cast<S>(4294967296.0) + static_cast<S>(low);
   } else if constexpr (kIsFixed<S>) {
     constexpr std::int64_t kMax = std::int64_t{1} << 40;  // beyond any Fixed range: saturates
     return S::from_wide((v > kMax ? kMax : (v < -kMax ? -kMax : v)) * (std::int64_t{1} << S::kFracBits));

@@ -24,6 +24,7 @@ add_custom_command(OUTPUT ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN}
   COMMENT "pvg-fwdata app: the host app's trace and the image flash (${_scalar})"
   VERBATIM)
 add_custom_target(pvg_fwapp_data DEPENDS ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN})
+add_dependencies(pvg_fwapp_data pvg_packed_image)
 configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
 set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
 

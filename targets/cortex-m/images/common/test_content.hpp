@@ -1,16 +1,24 @@
-// The seam between test data and the engine. Today the content (robot, parameters,
-// guides) is compiled in from the generated aggregates of pvg-fwdata. When the flash
-// image format lands, configure_engine() gives way to: validate the packed image linked
-// into the test image, load it into the static runtime model, configure the engine from
-// that — and only this file and its .cpp change; the scenarios and checks stay.
+// The seam between tick test data and the engine: the content (robot, parameters,
+// guides) of the tick-level images (selftest, timing) is compiled in from the generated
+// aggregates of pvg-fwdata, so that the synthetic worst-case set (8 × 16, beyond what a
+// trained set gives) can be timed; the app test boots from a real packed image in the
+// image flash instead (images/app). With PVG_CORE_FIXED (the Cortex-M3 board) the engine
+// is the fixed-point one, loaded through the core's fixed-point loader.
 #pragma once
 
+#include "pvg/fixed/engine.hpp"
 #include "pvg/guide/engine.hpp"
 #include "pvg_fwdata.hpp"
 
 namespace pvg::image_test {
 
+#if PVG_CORE_FIXED
+using Engine = GuideEngine<fixed::Scalar>;
+inline constexpr const char* kEngineName = "GuideEngine<fixed::Scalar>";
+#else
 using Engine = GuideEngine<float>;
+inline constexpr const char* kEngineName = "GuideEngine<float>";
+#endif
 
 static_assert(fwdata::kMaxGuides == Engine::kMaxGuides && fwdata::kMaxGaussians == Engine::kMaxGaussians &&
                   fwdata::kMaxDof == Engine::kMaxDof,

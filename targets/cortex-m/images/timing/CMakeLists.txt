@@ -1,25 +1,34 @@
-# Instructions per tick under -icount shift=6 (deterministic), per scenario.
+# Instructions per tick under -icount shift=6 (deterministic), per scenario. The M4F
+# board times the float core, the M3 board the fixed-point core (PVG_CORE_FIXED; its
+# loader converts the content in double once, before the timed ticks).
 if(PVG_BOARD_HAS_FPU)
   set(_soft_float "")
+  set(_fixed 0)
+  set(_breakdown breakdown.cpp)
 else()
-  set(_soft_float ALLOW_SOFT_FLOAT)  # the float core in software float, until fixed point lands
+  set(_soft_float ALLOW_SOFT_DOUBLE)
+  set(_fixed 1)
+  set(_breakdown "")
 endif()
-pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp breakdown.cpp ../common/test_content.cpp
+pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp ${_breakdown} ../common/test_content.cpp
   LIBS pvg::core pvg_fwdata ${_soft_float})
 target_include_directories(pvg_timing PRIVATE ../common)
+target_compile_definitions(pvg_timing PRIVATE PVG_CORE_FIXED=${_fixed})
 
+if(PVG_BOARD_HAS_FPU)
 # The same image with every libm call from the core routed through census.cpp, to show
 # which paths the scenarios drive (not used for counting: the wrappers cost instructions).
 pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp breakdown.cpp census.cpp
   ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float})
 target_include_directories(pvg_timing_census PRIVATE ../common)
-target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS)
+target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS PVG_CORE_FIXED=0)
 target_link_options(pvg_timing_census PRIVATE
   -Wl,--wrap=expf -Wl,--wrap=logf -Wl,--wrap=sinf -Wl,--wrap=cosf)
 foreach(_scenario worst_soft worst_hard worst_soft_absurd_angles)
   pvg_add_qemu_test(timing.paths.${_scenario} IMAGE pvg_timing_census ARGS "census ${_scenario} 1000"
     TIMEOUT 300 LABELS timing)
 endforeach()
+endif()
 
 # The asserted budgets: no tick of the scenario may exceed this many instructions.
 # Deterministic under -icount, so a failure is a real regression (or a deliberate
@@ -30,11 +39,9 @@ if(PVG_BOARD STREQUAL "mps2-an386")
   set(_absurd_default 55500)         # worst_soft_absurd_angles measured 53319
   set(_ticks 10000)
 else()
-  set(_worst_default 640000)         # worst_soft measured 616574 (float in software, -O3)
-  set(_absurd_default 825000)        # worst_soft_absurd_angles measured 795274
-  # Every worst-case tick is fixed by its inputs (phases are set before each tick), so one
-  # pass over the 1000 distinct states has the same maximum as ten; software float is slow.
-  set(_ticks 1000)
+  set(_worst_default 999999)         # worst_soft: to be measured (GuideEngine<fixed::Scalar>, -O3)
+  set(_absurd_default 999999)        # worst_soft_absurd_angles
+  set(_ticks 10000)
 endif()
 # Not cached, so a new default here takes effect in existing build trees; -D overrides.
 # Every limit full and joint angles within the arm's range:

@@ -1,9 +1,11 @@
-// Timing image: instructions per GuideEngine<float>::tick on this board, counted with
+// Timing image: instructions per GuideEngine<float>::tick (mps2-an386) or
+// GuideEngine<fixed::Scalar>::tick (mps2-an385, built with PVG_CORE_FIXED) on this board, counted with
 // SysTick under QEMU's -icount shift=6 (deterministic: the same image gives the same
 // counts on every run). Arguments (semihosting command line):
 //   SCENARIO TICKS BUDGET   time one scenario; fail if any tick exceeds BUDGET instructions
 //   all TICKS               time every scenario, no budget (the table in docs/timing.md)
 //   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
+//                           (float core only)
 //   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
 //                           if a worst_* tick takes expf's fast paths more than once per
 //                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
@@ -14,7 +16,9 @@
 #include <cmath>
 #include <cstring>
 
+#if !PVG_CORE_FIXED
 #include "breakdown.hpp"
+#endif
 #include "census.hpp"
 #include "checks.hpp"
 #include "distribution.hpp"
@@ -168,7 +172,7 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
     const std::uint32_t mark = counter.begin();
     const Engine::Output& out = g_engine.tick(q, qd);
     g_samples[static_cast<std::size_t>(k)] = counter.instructions_since(mark);
-    for (int j = 0; j < Engine::kMaxDof; ++j) finite = finite && std::isfinite(out.torque_nm(j));
+    for (int j = 0; j < Engine::kMaxDof; ++j) finite = finite && math::is_finite(out.torque_nm(j));
   }
   return finite;
 }
@@ -186,7 +190,8 @@ int main() {
   }
   image_test::TickCounter counter;
   counter.start();
-  c.text("timing on ").text(board::kName).text(" (").text(board::kCore).text("), GuideEngine<float>::tick, limits ")
+  c.text("timing on ").text(board::kName).text(" (").text(board::kCore).text("), ").text(image_test::kEngineName)
+      .text("::tick, limits ")
       .dec(Engine::kMaxGuides).text("x").dec(Engine::kMaxGaussians).text("x").dec(Engine::kMaxDof)
       .text("; markers cost ").udec(counter.marker_overhead_counts()).text(" SysTick counts (subtracted)").endl();
 
@@ -207,8 +212,12 @@ int main() {
       continue;
     }
     if (args.breakdown) {
+#if PVG_CORE_FIXED
+      checks.check(false, "breakdown is written for the float core's stages");
+#else
       image_test::print_breakdown(*sc, g_engine, counter);
       image_test::print_math_costs(counter);
+#endif
       continue;
     }
     const bool finite = run(*sc, args.ticks, counter);
