@@ -1,6 +1,8 @@
 #include "app_trace.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -60,6 +62,8 @@ struct Options {
   std::uint32_t sector_bytes = 8192, sectors = 16, program_unit = 4;
   std::uint32_t cycles = 300;          // running cycles recorded
   std::uint32_t mode_change_at = 150;  // running cycle at which the host asks for soft mode
+  double push_n = 15.0;                // amplitude of the scripted hand push at the tool [N]
+  double push_hz = 2.0;                // its frequency [Hz]
 };
 
 std::string frames_text(const std::vector<TraceStep>& steps, bool rx, std::string& bytes, std::size_t& at) {
@@ -130,11 +134,19 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
   std::uint64_t now_ns = 0;
   std::uint8_t last_state = 0xFF;
   std::uint32_t running_from = 0;
+  std::uint64_t running_ns = 0;
   bool sent_mode = false;
   const std::uint64_t limit_ns = 5'000'000'000ull;
   while (now_ns < limit_ns) {
     now_ns += 10'000;
     bus.advance_to(now_ns);
+    if (running_from != 0) {
+      // The user's hand: a scripted push at the tool that moves the arm through the
+      // guides' field, so the torques carry the guide forces, not only gravity.
+      const double t = static_cast<double>(now_ns - running_ns) * 1e-9;
+      const double w = 2 * 3.141592653589793 * o.push_hz;
+      drives.plant().set_tool_force(o.push_n * Vec3<double>(std::sin(w * t), std::cos(w * t) - 1, 0.5 * std::sin(2 * w * t)));
+    }
     drives.advance_to(now_ns);
     port.rx.clear();
     port.tx.clear();
@@ -152,7 +164,10 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
       std::cerr << "pvg-fwdata app: the host app latched a fault: " << app::to_string(app.fault_cause()) << "\n";
       return 1;
     }
-    if (app.state() == app::AppState::running && running_from == 0) running_from = app.last_cycle().index;
+    if (app.state() == app::AppState::running && running_from == 0) {
+      running_from = app.last_cycle().index;
+      running_ns = now_ns;
+    }
     if (running_from != 0) {
       const std::uint32_t ran = app.last_cycle().index - running_from;
       if (!sent_mode && ran >= o.mode_change_at) {
@@ -204,8 +219,22 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     std::cerr << "pvg-fwdata app: " << e << "\n";
     return 1;
   }
+  int low = 0, high = 0;
+  for (const TraceStep& st : steps) {
+    for (const hal::CanFrame& f : st.tx) {
+      can::DriveCommand c;
+      std::uint8_t counter = 0;
+      for (int n = 1; n <= config.drives; ++n) {
+        if (can::decode_command(f, config.profile, static_cast<can::NodeId>(n), config.drives, c, counter) ==
+            can::PdoDecode::ok) {
+          low = std::min<int>(low, c.torque_permille);
+          high = std::max<int>(high, c.torque_permille);
+        }
+      }
+    }
+  }
   std::cout << "pvg-fwdata app: " << steps.size() << " steps, " << rx_first << " frames in, " << tx_first
-            << " frames out\n";
+            << " frames out; commanded torques " << low << " .. " << high << " permille\n";
   return 0;
 }
 
@@ -225,6 +254,7 @@ int app_trace_main(int argc, char** argv) {
   cli.add_option("--sectors", o.sectors, "flash sectors (two slots of half each)");
   cli.add_option("--program-unit", o.program_unit, "flash program unit [bytes]");
   cli.add_option("--cycles", o.cycles, "running cycles to record")->check(CLI::Range(10, 5000));
+  cli.add_option("--push", o.push_n, "amplitude of the scripted push at the tool [N]")->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(cli, argc, argv);
   o.mode_change_at = o.cycles / 2;
 

@@ -9,9 +9,10 @@ if(PVG_BOARD_HAS_FPU)
 else()
   set(_scalar fixed)
   set(_fixed 1)
-  # Soft double in the loader only (fixed/load.hpp converts the image once at boot);
-  # tools/check_soft_float.sh proves the fixed tick path has none.
-  set(_soft ALLOW_SOFT_DOUBLE)
+  # Boot-time only: the validator checks the image's float32 values (soft float) and
+  # fixed/load.hpp converts them once in double (soft double); tools/check_soft_float.sh
+  # proves that the fixed-point tick path calls neither.
+  set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
 endif()
 
 set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -35,3 +36,4 @@ target_compile_definitions(pvg_app_test PRIVATE PVG_APP_FIXED=${_fixed})
 # -icount: virtual time follows the instruction count, so the watchdog (on the virtual
 # clock) cannot fire because the host machine was busy.
 pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 4 TIMEOUT 300)
+pvg_add_qemu_test(app.corrupt_image IMAGE pvg_app_test ICOUNT 4 ARGS corrupt TIMEOUT 60)

@@ -12,10 +12,15 @@
 // phases, weights rounded to their wire units) by identifier and length; all other
 // frames (NMT, SYNC, SDO, controlwords, acks, events) byte for byte.
 //
+// With the argument `corrupt` the image test instead flips one bit of the packed image in
+// slot 0 (bit rot in flash) before boot: the firmware's validator must refuse it, the app
+// must latch boot_failed and send nothing.
+//
 // Clock: the app sees the recorded poll times (a replay clock), not SysTick, so that its
 // deadlines fall exactly where the host's did; the board clock itself is checked by the
 // bring-up image.
 #include <cstdint>
+#include <cstring>
 #include <span>
 
 #include "checks.hpp"
@@ -25,6 +30,7 @@
 #include "pvg/can/pdo.hpp"
 #include "pvg/cortexm/board_hal.hpp"
 #include "pvg/cortexm/console.hpp"
+#include "pvg/cortexm/semihosting.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg_fwapp.hpp"
 
@@ -144,9 +150,43 @@ App g_app(app::AppHal{hal::CanRef(g_port), hal::ClockRef(g_clock), hal::Watchdog
 
 }  // namespace
 
+namespace {
+// Bit rot in slot 0: one bit of the image's guide data flipped, as the flash could hold
+// it (a direct store: programming can only clear bits, and rot is no programming).
+int run_corrupted() noexcept {
+  using pvg::image_test::Checks;
+  Checks checks(true);
+  std::span<std::uint8_t> region = cortexm::image_flash_region();
+  constexpr std::size_t kByte = 700;  // inside the first guide's Gaussians (image ≈ 1.6 KB)
+  region[kByte] = static_cast<std::uint8_t>(region[kByte] ^ 0x10u);
+  std::uint32_t sent = 0;
+  for (int k = 0; k < 100; ++k) {
+    g_clock.set(static_cast<hal::Micros>(k) * 100);
+    g_app.poll();
+    hal::CanFrame f;
+    while (g_port.take_sent(f)) ++sent;
+  }
+  const image::SlotState s0 = g_boot.last_boot().slots[0].state;
+  cortexm::console().text("slot 0: ").text(image::to_string(s0)).text("; slot 1: ")
+      .text(image::to_string(g_boot.last_boot().slots[1].state)).endl();
+  checks.check(!g_boot.last_boot().ok(), "no slot boots");
+  checks.check(s0 == image::SlotState::invalid_image || s0 == image::SlotState::commit_mismatch,
+               "slot 0 refused: its image no longer matches its digest");
+  checks.check(g_app.state() == app::AppState::fault && g_app.fault_cause() == app::FaultCause::boot_failed,
+               "the app latched boot_failed");
+  checks.check(!g_app.boot_result().ok && (g_app.boot_result().code & 0x8000u) != 0, "boot result names the slots");
+  checks.check(sent == 0, "nothing sent on the bus");
+  checks.check(!g_watchdog.started(), "the watchdog was never started (no cyclic operation)");
+  return checks.summary();
+}
+}  // namespace
+
 int main() {
   using pvg::image_test::Checks;
   auto& out = cortexm::console();
+  char line[32] = "";
+  cortexm::semihost::command_line(line, sizeof line);
+  if (std::strcmp(line, "corrupt") == 0) return run_corrupted();
   Checks checks(false);
   out.text("app test on ").text(board::kName).text(" (").text(board::kCore).text(", ").text(pvg_fwapp::kScalar)
       .text(" core): ").udec(sizeof(pvg_fwapp::kSteps) / sizeof(pvg_fwapp::kSteps[0])).text(" recorded polls").endl();
