@@ -4,7 +4,7 @@ if(PVG_BOARD_HAS_FPU)
 else()
   set(_soft_float ALLOW_SOFT_FLOAT)
 endif()
-pvg_add_firmware(pvg_bringup SOURCES main.cpp fault_probes.cpp LIBS pvg::eigen ${_soft_float})
+pvg_add_firmware(pvg_bringup SOURCES main.cpp fault_probes.cpp LIBS pvg::eigen pvg::cortexm_hal ${_soft_float})
 target_include_directories(pvg_bringup PRIVATE ../common)
 
 pvg_add_qemu_test(bringup IMAGE pvg_bringup TIMEOUT 60)
@@ -23,3 +23,5 @@ pvg_add_qemu_test(fault.assert IMAGE pvg_bringup ARGS fault=assert EXPECT_STATUS
   EXPECT_OUTPUT "FATAL: g_zero == 1 && \"the probe's assertion\" at .*fault_probes.cpp:[0-9]+" TIMEOUT 30)
 pvg_add_qemu_test(fault.eigen_assert IMAGE pvg_bringup ARGS fault=eigen-assert EXPECT_STATUS 255
   EXPECT_OUTPUT "FATAL: .*index >= 0 && index < size\\(\\).* at .*Eigen" TIMEOUT 30)
+pvg_add_qemu_test(fault.watchdog IMAGE pvg_bringup ARGS fault=watchdog EXPECT_STATUS 255
+  EXPECT_OUTPUT "watchdog counting" "FAULT: NMI" TIMEOUT 30)

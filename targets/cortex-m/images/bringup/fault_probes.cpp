@@ -3,6 +3,9 @@
 #undef NDEBUG
 #include "fault_probes.hpp"
 
+#include "pvg/board/board.hpp"
+#include "pvg/cortexm/cmsdk_watchdog.hpp"
+
 #include <Eigen/Core>
 #include <cassert>
 #include <cstdint>
@@ -47,6 +50,15 @@ int trigger_fault(const char* kind) noexcept {
     Eigen::Matrix<float, 3, 1> v = Eigen::Matrix<float, 3, 1>::Zero();
     v(g_index) = 1.0f;  // index 5 of 3: eigen_assert → assert → __assert_func
     cortexm::console().real(v(0)).endl();
+  } else if (std::strcmp(kind, "watchdog") == 0) {
+    // The board's watchdog armed for 1 ms and never kicked: its expiry is the NMI.
+    static cortexm::CmsdkWatchdog watchdog(board::kCoreClockHz);
+    watchdog.start(1000);
+    const std::uint32_t first = watchdog.counter();
+    for (std::uint32_t spin = 0; spin < 200'000'000u; ++spin) {
+      asm volatile("" ::: "memory");  // a real loop, not optimised away
+      if (spin == 1000) cortexm::console().text("watchdog counting: ").udec(first).text(" -> ").udec(watchdog.counter()).endl();
+    }
   } else {
     cortexm::console().text("unknown fault kind").endl();
     return 2;
