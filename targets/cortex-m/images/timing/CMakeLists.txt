@@ -6,7 +6,7 @@ if(PVG_BOARD_HAS_FPU)
   set(_fixed 0)
   set(_breakdown breakdown.cpp)
 else()
-  set(_soft_float ALLOW_SOFT_DOUBLE)
+  set(_soft_float ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)  # load-time conversion of the float content; tick: tools/check_soft_float.sh
   set(_fixed 1)
   set(_breakdown "")
 endif()
@@ -39,8 +39,8 @@ if(PVG_BOARD STREQUAL "mps2-an386")
   set(_absurd_default 55500)         # worst_soft_absurd_angles measured 53319
   set(_ticks 10000)
 else()
-  set(_worst_default 999999)         # worst_soft: to be measured (GuideEngine<fixed::Scalar>, -O3)
-  set(_absurd_default 999999)        # worst_soft_absurd_angles
+  set(_worst_default 140000)         # worst_hard measured 134368 (GuideEngine<fixed::Scalar>, -O3)
+  set(_absurd_default 140000)        # worst_soft_absurd_angles measured 133891 (exact angle reduction)
   set(_ticks 10000)
 endif()
 # Not cached, so a new default here takes effect in existing build trees; -D overrides.
