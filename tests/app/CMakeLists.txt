@@ -7,3 +7,4 @@ target_compile_options(app_faults_test PRIVATE $<$<CONFIG:Debug>:-O1>)
 pvg_add_gtest(app_image_boot_test SOURCES app_image_boot_test.cpp
   LIBS pvg::host_drives pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
 target_compile_options(app_image_boot_test PRIVATE $<$<CONFIG:Debug>:-O1>)
+pvg_add_gtest(app_scalar_io_test SOURCES scalar_io_test.cpp LIBS pvg::core)

@@ -115,16 +115,21 @@ S ratio(std::int64_t num, std::int64_t den) noexcept {
 }
 
 // An encoder reading in radians: 2π · counts / counts_per_rev (counts_per_rev > 0).
-// Fixed point: whole turns and the remainder apart, 2π carried with 8 guard bits, one
-// rounding: within ½ LSB + 2⁻⁹ LSB per turn of the exact angle, for any counts.
+// Fixed point: whole turns and the remainder apart, 2π carried with 11 guard bits, one
+// rounding: within ½ LSB + 2⁻¹² LSB per turn of the exact angle, for any counts
+// (readings beyond the scalar's range saturate).
 template <typename S>
 S angle_from_counts(std::int32_t counts, std::int32_t counts_per_rev, S rad_per_count) noexcept {
   if constexpr (kIsFixed<S>) {
-    static_assert(S::kFracBits <= 22, "2π · 2^(F+8) must leave room for the remainder product");
-    constexpr int kGuard = 8;
+    static_assert(S::kFracBits <= 18, "rest · 2π · 2^(F+11) must fit 63 bits for any 31-bit rest");
+    constexpr int kGuard = 11;
     constexpr double kTwoPi = 6.283185307179586;
     constexpr std::int64_t kTwoPiQ = static_cast<std::int64_t>(kTwoPi * double(std::int64_t{1} << (S::kFracBits + kGuard)) + 0.5);
-    const std::int64_t whole = counts / counts_per_rev, rest = counts % counts_per_rev;
+    constexpr std::int64_t kMaxTurns = std::int64_t{1} << 20;  // far beyond any Fixed range
+    if (counts_per_rev <= 0) return S(0);
+    std::int64_t whole = counts / counts_per_rev;
+    const std::int64_t rest = counts % counts_per_rev;
+    whole = whole > kMaxTurns ? kMaxTurns : (whole < -kMaxTurns ? -kMaxTurns : whole);
     const std::int64_t wide = whole * kTwoPiQ + detail::round_div_pos(rest * kTwoPiQ, counts_per_rev);
     return S::from_wide(fixed_detail::round_shift(wide, kGuard));
   } else {
