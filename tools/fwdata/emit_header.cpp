@@ -111,6 +111,14 @@ struct Expected {
   float weight[kMaxGuides];
   std::uint16_t faults;  // pvg::TickFaults bits
 };
+// The fixed-point engine's outputs for the same steps, raw (Q13.18): bit for bit.
+struct ExpectedFixed {
+  std::int32_t torque_raw[kMaxDof];
+  std::int32_t force_raw[3];
+  std::int32_t phase_raw[kMaxGuides];
+  std::int32_t weight_raw[kMaxGuides];
+  std::uint16_t faults;
+};
 struct Scenario {
   const char* name;
   const char* summary;
@@ -119,6 +127,7 @@ struct Scenario {
   const Input* inputs;
   int expected_count;
   const Expected* expected;
+  const ExpectedFixed* expected_fixed;  // expected_count entries, or nullptr
 };
 
 )";
@@ -160,6 +169,13 @@ void emit_content(std::ostringstream& o, const Content& c) {
   o << "  }};\n\n";
 }
 
+template <std::size_t N>
+std::string ints(const std::array<std::int32_t, N>& a) {
+  std::string t = "{";
+  for (std::size_t i = 0; i < N; ++i) t += (i ? ", " : "") + std::to_string(a[i]);
+  return t + "}";
+}
+
 void emit_scenario(std::ostringstream& o, const Scenario& s, const Content& c) {
   o << "// " << s.summary << "\n";
   o << "inline constexpr Input k_" << s.name << "_inputs[] = {\n";
@@ -176,9 +192,19 @@ void emit_scenario(std::ostringstream& o, const Scenario& s, const Content& c) {
     }
     o << "};\n";
   }
+  const bool fixed = !s.expected_fixed.empty() && s.expected_fixed.size() == s.expected.size();
+  if (fixed) {
+    o << "inline constexpr ExpectedFixed k_" << s.name << "_expected_fixed[] = {\n";
+    for (const StepExpectedFixed& e : s.expected_fixed) {
+      o << " {" << ints(e.torque_raw) << ", " << ints(e.force_raw) << ", " << ints(e.phase_raw) << ", "
+        << ints(e.weight_raw) << ", " << e.faults << "},\n";
+    }
+    o << "};\n";
+  }
   o << "inline constexpr Scenario k_scenario_" << s.name << " = {\"" << s.name << "\", \"" << s.summary
     << "\", &k_content_" << c.name << ", " << s.inputs.size() << ", k_" << s.name << "_inputs, " << s.expected.size() << ", "
-    << (s.expected.empty() ? std::string("nullptr") : "k_" + s.name + "_expected") << "};\n\n";
+    << (s.expected.empty() ? std::string("nullptr") : "k_" + s.name + "_expected") << ", "
+    << (fixed ? "k_" + s.name + "_expected_fixed" : std::string("nullptr")) << "};\n\n";
 }
 
 }  // namespace

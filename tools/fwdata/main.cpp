@@ -47,8 +47,10 @@ int main(int argc, char** argv) {
   std::vector<Scenario> scenarios;
   scenarios.push_back(bundled_script(robot, contents[0], 0, segment_ticks));
   scenarios.back().expected = run_on_host(contents[0], scenarios.back().inputs, -1);
+  scenarios.back().expected_fixed = run_on_host_fixed(contents[0], scenarios.back().inputs, -1);
   const auto add = [&](Scenario s) {
     s.expected = run_on_host(contents[static_cast<std::size_t>(s.content)], s.inputs, checked);
+    s.expected_fixed = run_on_host_fixed(contents[static_cast<std::size_t>(s.content)], s.inputs, checked);
     scenarios.push_back(std::move(s));
   };
   add(worst_case_script(layout, 1, pvg::GuideMode::soft, scenario_ticks, false));
@@ -59,6 +61,10 @@ int main(int argc, char** argv) {
   for (const Scenario& s : scenarios) {
     if (s.expected.empty()) {
       std::cerr << "pvg-fwdata: the host engine refused the content of scenario " << s.name << "\n";
+      return 1;
+    }
+    if (s.expected_fixed.size() != s.expected.size()) {
+      std::cerr << "pvg-fwdata: the fixed-point loader refused the content of scenario " << s.name << "\n";
       return 1;
     }
   }

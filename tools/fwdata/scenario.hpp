@@ -46,16 +46,33 @@ struct StepExpected {
   std::uint16_t faults = 0;
 };
 
+// The fixed-point engine's outputs, as raw values (torque, force: Q13.18; phase, weight:
+// the engine scalar Q13.18), for the Cortex-M3's self-test: compared bit for bit.
+struct StepExpectedFixed {
+  std::array<std::int32_t, kMaxDof> torque_raw{};
+  std::array<std::int32_t, 3> force_raw{};
+  std::array<std::int32_t, kMaxGuides> phase_raw{};
+  std::array<std::int32_t, kMaxGuides> weight_raw{};
+  std::uint16_t faults = 0;
+};
+
 struct Scenario {
   std::string name;     // C++ identifier stem
   std::string summary;  // one line
   int content = 0;      // index into the content list
   std::vector<StepInput> inputs;
   std::vector<StepExpected> expected;  // for the first expected.size() inputs
+  std::vector<StepExpectedFixed> expected_fixed;  // the same steps, fixed-point engine
 };
 
 // Runs the host's float engine over the first `checked` inputs of `s` (all if −1).
 std::vector<StepExpected> run_on_host(const Content& content, const std::vector<StepInput>& inputs,
                                       int checked);
+
+// The same with the fixed-point engine, loaded the way the firmware loads it (the float
+// content → double → pvg/fixed/load.hpp; inputs rounded once by Fixed::from_double).
+// Empty when the fixed-point loader refuses the content.
+std::vector<StepExpectedFixed> run_on_host_fixed(const Content& content, const std::vector<StepInput>& inputs,
+                                                 int checked);
 
 }  // namespace pvg::fwdata

@@ -1,4 +1,7 @@
-// Self-test image: the real float core on this board, against the host. For every
+// Self-test image: the real core on this board, against the host — GuideEngine<float> on
+// the M4F within the tolerances below; on the M3 (PVG_CORE_FIXED) GuideEngine<fixed::Scalar>
+// bit for bit against the host's fixed-point engine (integer arithmetic: any difference is
+// a fault of the code generation, the runtime or the data as linked in). For every
 // scenario pvg-fwdata generated (the bundled arm and guides along, between and away
 // from the guides in all three modes; the worst-case set at every limit), the image
 // replays the joint states through GuideEngine<float> and compares each tick's torques,
@@ -18,6 +21,7 @@ using namespace pvg;
 using image_test::Engine;
 using cortexm::console;
 
+#if !PVG_CORE_FIXED
 // Board and host run the same float code but different libms (newlib's fdlibm-derived
 // expf/logf/sinf/cosf vs glibc's, each within about 1 ulp) and the board's compiler may
 // fuse a multiply and an add (VFMA), so the two differ by a few ulp; these bounds are
@@ -78,12 +82,36 @@ void report_mismatch(const Engine::Output& out, const fwdata::Expected& exp, int
   for (int a = 0; a < 3; ++a) c.text("    force[").dec(a).text("] ").real(out.force_n(a)).text(" expected ").real(exp.force_n[a]).endl();
 }
 
+#endif
+
 Engine g_engine;  // ~10 KiB of guides: static, not on the stack
+
+#if PVG_CORE_FIXED
+bool matches_fixed(const Engine::Output& out, const fwdata::ExpectedFixed& exp, int dof, int guides) noexcept {
+  bool ok = out.faults.bits == exp.faults;
+  for (int j = 0; j < dof; ++j) ok = ok && out.torque_nm(j).raw() == exp.torque_raw[j];
+  for (int a = 0; a < 3; ++a) ok = ok && out.force_n(a).raw() == exp.force_raw[a];
+  for (int n = 0; n < guides; ++n) {
+    ok = ok && out.phase[static_cast<std::size_t>(n)].raw() == exp.phase_raw[n] &&
+         out.weight[static_cast<std::size_t>(n)].raw() == exp.weight_raw[n];
+  }
+  return ok;
+}
+
+void report_fixed(const Engine::Output& out, const fwdata::ExpectedFixed& exp, int dof, int step) noexcept {
+  auto& c = console();
+  c.text("  step ").dec(step).text(": faults ").hex(out.faults.bits, 4).text(" expected ").hex(exp.faults, 4).endl();
+  for (int j = 0; j < dof; ++j) {
+    c.text("    torque[").dec(j).text("] raw ").dec(out.torque_nm(j).raw()).text(" expected ").dec(exp.torque_raw[j]).endl();
+  }
+}
+#endif
 
 }  // namespace
 
 int main() {
-  console().text("self-test on ").text(board::kName).text(" (").text(board::kCore).text("): GuideEngine<float>, limits ")
+  console().text("self-test on ").text(board::kName).text(" (").text(board::kCore).text("): ").text(image_test::kEngineName)
+      .text(", limits ")
       .dec(Engine::kMaxGuides).text(" guides x ").dec(Engine::kMaxGaussians).text(" Gaussians x ").dec(Engine::kMaxDof)
       .text(" joints").endl();
   image_test::Checks checks(false);
@@ -94,6 +122,21 @@ int main() {
       continue;
     }
     const std::uint32_t failed_before = checks.failed();
+#if PVG_CORE_FIXED
+    if (!checks.check(sc->expected_fixed != nullptr, "fixed-point expected outputs generated")) continue;
+    int reported_fixed = 0;
+    for (int k = 0; k < sc->expected_count; ++k) {
+      const fwdata::Input& in = sc->inputs[k];
+      image_test::prepare_step(g_engine, in, true);
+      const Engine::Output& out = g_engine.tick(image_test::joint_positions(in), image_test::joint_velocities(in));
+      const bool ok = matches_fixed(out, sc->expected_fixed[k], sc->content->chain.dof, sc->content->guide_count);
+      if (!checks.check(ok, sc->name) && reported_fixed++ < 1) {
+        report_fixed(out, sc->expected_fixed[k], sc->content->chain.dof, k);
+      }
+    }
+    console().text(sc->name).text(": ").dec(sc->expected_count).text(" ticks, ")
+        .udec(checks.failed() - failed_before).text(" not bit-exact").endl();
+#else
     Deviation dev;
     int reported = 0;
     for (int k = 0; k < sc->expected_count; ++k) {
@@ -108,6 +151,7 @@ int main() {
         .text(" of tolerance").endl();
     console().text("  max |board - host|: torque ").real(dev.torque_nm).text(" Nm, force ").real(dev.force_n)
         .text(" N, phase ").real(dev.phase).text(", weight ").real(dev.weight).endl();
+#endif
   }
   console().text("main stack used: ").udec(cortexm::main_stack_used_bytes()).text(" B").endl();
   return checks.summary();
