@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app_trace.hpp"
 #include "content.hpp"
 #include "emit_header.hpp"
 #include "pvg/host/atomic_write.hpp"
@@ -13,6 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace pvg::fwdata;
+  if (argc > 1 && std::string(argv[1]) == "app") return app_trace_main(argc - 1, argv + 1);
   CLI::App app{"pvg-fwdata - tick data for the firmware test images"};
   std::string urdf, guides, out;
   int segment_ticks = 400, scenario_ticks = 1000, checked = 200;
@@ -45,8 +47,10 @@ int main(int argc, char** argv) {
   std::vector<Scenario> scenarios;
   scenarios.push_back(bundled_script(robot, contents[0], 0, segment_ticks));
   scenarios.back().expected = run_on_host(contents[0], scenarios.back().inputs, -1);
+  scenarios.back().expected_fixed = run_on_host_fixed(contents[0], scenarios.back().inputs, -1);
   const auto add = [&](Scenario s) {
     s.expected = run_on_host(contents[static_cast<std::size_t>(s.content)], s.inputs, checked);
+    s.expected_fixed = run_on_host_fixed(contents[static_cast<std::size_t>(s.content)], s.inputs, checked);
     scenarios.push_back(std::move(s));
   };
   add(worst_case_script(layout, 1, pvg::GuideMode::soft, scenario_ticks, false));
@@ -57,6 +61,10 @@ int main(int argc, char** argv) {
   for (const Scenario& s : scenarios) {
     if (s.expected.empty()) {
       std::cerr << "pvg-fwdata: the host engine refused the content of scenario " << s.name << "\n";
+      return 1;
+    }
+    if (s.expected_fixed.size() != s.expected.size()) {
+      std::cerr << "pvg-fwdata: the fixed-point loader refused the content of scenario " << s.name << "\n";
       return 1;
     }
   }
