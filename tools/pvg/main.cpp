@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   pvg::cli::add_dbc_command(app);
   pvg::cli::add_train_command(app);
   pvg::cli::add_demos_command(app);
+  pvg::cli::add_app_command(app);
+  pvg::cli::add_drives_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

@@ -233,6 +233,15 @@ Checker& Checker::exactly(std::vector<Frame> expected) {
   return *this;
 }
 
+Checker& Checker::rule(std::string name, std::function<void(const std::vector<Classified>&, const Report&)> body) {
+  rules_.push_back([name = std::move(name), body = std::move(body)](const std::vector<Classified>& log,
+                                                                    std::vector<Finding>& out) {
+    Reporter r(name, out);
+    body(log, [&r](std::size_t line, std::string message) { r.add(line, std::move(message)); });
+  });
+  return *this;
+}
+
 std::vector<Finding> Checker::check(const std::vector<Record>& log) const {
   std::vector<Classified> classified;
   classified.reserve(log.size());

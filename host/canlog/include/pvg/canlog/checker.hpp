@@ -73,6 +73,11 @@ class Checker {
   Checker& count(std::string kind, std::size_t min, std::size_t max);
   // The log's frames are exactly `expected`, in order.
   Checker& exactly(std::vector<Frame> expected);
+  // A rule of the caller's own (a protocol's counters, a test's expectations): `body`
+  // looks at the classified log and calls report(line, message) for every break; the
+  // findings are named `name` and capped like the built-in rules'.
+  using Report = std::function<void(std::size_t line, std::string message)>;
+  Checker& rule(std::string name, std::function<void(const std::vector<Classified>&, const Report&)> body);
 
   // Runs every rule, in the order they were added; an empty result means the log passed.
   std::vector<Finding> check(const std::vector<Record>& log) const;

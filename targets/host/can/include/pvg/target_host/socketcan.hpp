@@ -46,6 +46,8 @@ class SocketCanPort {
   bool is_open() const { return fd_ >= 0; }
   int errno_value() const { return errno_; }
   bool fd_enabled() const { return fd_enabled_; }
+  // The socket, for a program's own poll()/select() loop (-1 when closed).
+  int native_handle() const { return fd_; }
 
   // hal::CanPort
   hal::SendResult send(const hal::CanFrame& frame) noexcept;
