@@ -33,3 +33,41 @@ pvg_add_vm_check(socketcan candump.vocabulary FILES vocabulary.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> vocabulary)
 pvg_add_vm_check(socketcan candump.cycle FILES cycle.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> cycle)
+
+# ---- The whole system over vcan0 (system.vm.sh): `pvg app` and `pvg drives` as
+# separate processes, from the same sources as the CLI, linked -static.
+find_package(CLI11 REQUIRED)
+add_executable(vm_pvg pvg_can_main.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_app.cpp
+  ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_drives.cpp)
+set_target_properties(vm_pvg PROPERTIES OUTPUT_NAME pvg)
+target_include_directories(vm_pvg PRIVATE ${PROJECT_SOURCE_DIR}/tools/pvg)
+target_link_libraries(vm_pvg PRIVATE CLI11::CLI11 pvg::host_drives pvg::host_common pvg::target_host pvg::warnings)
+pvg_vm_static(vm_pvg)
+
+add_executable(vm_check_system_log check_system_log.cpp)
+target_link_libraries(vm_check_system_log PRIVATE pvg::host_canlog_protocol pvg::host_common pvg::warnings)
+
+# The image both processes load, packed from the bundled guides and robot by the host
+# CLI; and the frames the guest injects. ctest does not build: these are built with
+# the tests (ALL).
+set(vm_image ${CMAKE_CURRENT_BINARY_DIR}/system.pvgimg)
+set(vm_inject ${CMAKE_CURRENT_BINARY_DIR}/inject.txt)
+add_custom_command(OUTPUT ${vm_image}
+  COMMAND pvg pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json -o ${vm_image}
+          --sequence 1 --created 1700000000 --tick-rate 1000 --mode hard
+  DEPENDS pvg ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  COMMENT "Packing the VM system test's image" VERBATIM)
+add_custom_command(OUTPUT ${vm_inject} COMMAND vm_check_system_log frames ${vm_inject}
+  DEPENDS vm_check_system_log COMMENT "Frames the VM system test injects" VERBATIM)
+add_custom_target(vm_system_data ALL DEPENDS ${vm_image} ${vm_inject})
+
+# The guest runs 5 000 ticks of 1 ms: 5 s of guest time plus the boot.
+pvg_add_vm_group(system
+  SCRIPT system.vm.sh
+  IFACES vcan0
+  PROGRAMS vm_pvg
+  DATA ${vm_image} ${vm_inject}
+  STEPS system.run
+  TIMEOUT 150)
+pvg_add_vm_check(system candump.system FILES system.log
+  COMMAND $<TARGET_FILE:vm_check_system_log> check)

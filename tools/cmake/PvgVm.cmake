@@ -10,6 +10,8 @@
 #       [GTESTS target ...]          static GoogleTest programs: every case is a step
 #                                    and a ctest test vm.NAME.Suite.Case
 #       [PROGRAMS target ...]        other static programs, in /pvg/bin for the script
+#       [DATA file ...]              files the script needs, in /pvg/data (build them
+#                                    with a target of their own: ctest does not build)
 #       [STEPS name ...]             the script's pvg_step names: ctest tests vm.NAME.step
 #       [TIMEOUT seconds]            the whole boot (default 120)
 #       [ICOUNT_SHIFT n])            guest clock: 2^n ns per instruction (default 2)
@@ -38,7 +40,7 @@ function(_pvg_vm_prepare_test)
 endfunction()
 
 function(pvg_add_vm_group name)
-  cmake_parse_arguments(ARG "" "SCRIPT;TIMEOUT;ICOUNT_SHIFT" "IFACES;GTESTS;PROGRAMS;STEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SCRIPT;TIMEOUT;ICOUNT_SHIFT" "IFACES;GTESTS;PROGRAMS;DATA;STEPS" ${ARGN})
   if(NOT ARG_SCRIPT)
     message(FATAL_ERROR "pvg_add_vm_group(${name}): SCRIPT is required")
   endif()
@@ -62,6 +64,9 @@ function(pvg_add_vm_group name)
   endforeach()
   foreach(target IN LISTS ARG_PROGRAMS)
     list(APPEND args --program $<TARGET_FILE:${target}>)
+  endforeach()
+  foreach(file IN LISTS ARG_DATA)
+    list(APPEND args --data ${file})
   endforeach()
   math(EXPR boot_timeout "${ARG_TIMEOUT} + 30")
   add_test(NAME vm.${name}.boot COMMAND bash ${PVG_VM_TOOLS}/run-group.sh ${args})

@@ -53,6 +53,12 @@ step_verdict() {  # step_verdict NAME: replay the step's output, exit with its v
   local rc
   rc=$(cat "$dir/steps/$file.rc")
   echo "-- VM step '$1' exited with $rc (console: $dir/console.log)"
+  # The VM exists so that SocketCAN tests can run: a GoogleTest case that skipped in
+  # there (its "no AF_CAN / no vcan0" guard fired) did not test anything.
+  if [[ "$rc" == 0 && "$1" == gtest.* ]] && grep -q '^\[  SKIPPED \]' "$dir/steps/$file.log"; then
+    echo "FAIL: the case skipped inside the VM, where AF_CAN and the group's interfaces exist"
+    exit 1
+  fi
   case "$rc" in 0) exit 0 ;; 77) exit 77 ;; *) exit 1 ;; esac
 }
 

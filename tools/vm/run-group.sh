@@ -2,12 +2,13 @@
 # Boots the SocketCAN test VM once for a group of tests and records each step's result.
 #
 # Usage: tools/vm/run-group.sh --name GROUP --out DIR --script FILE
-#          [--iface vcan0]... [--gtest PROGRAM]... [--program PROGRAM]... [--timeout SECS]
+#          [--iface vcan0]... [--gtest PROGRAM]... [--program PROGRAM]... [--data FILE]...
+#          [--timeout SECS]
 #          [--icount-shift N]
 #        tools/vm/run-group.sh --prepare-only    check QEMU, prepare the kernel, exit
 #
 # The programs (statically linked) go into a per-run cpio appended to the cached base
-# initramfs (tools/vm/prepare.sh), with /pvg/run: it runs every --gtest program's tests
+# initramfs (tools/vm/prepare.sh), --data files in /pvg/data, and /pvg/run: it runs every --gtest program's tests
 # (one step per test), then the group script (sourced, with tools/vm/guest-lib.sh).
 # Afterwards DIR holds:
 #   status              "ok" | "unavailable: why" | "failed: why"
@@ -22,7 +23,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 name= out= script= timeout_s=120 prepare_only=0 icount_shift=2
-ifaces=() gtests=() programs=()
+ifaces=() gtests=() programs=() datas=()
 while (($#)); do
   case "$1" in
     --name) name=$2; shift 2 ;;
@@ -31,6 +32,7 @@ while (($#)); do
     --iface) ifaces+=("$2"); shift 2 ;;
     --gtest) gtests+=("$2"); shift 2 ;;
     --program) programs+=("$2"); shift 2 ;;
+    --data) datas+=("$2"); shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     --icount-shift) icount_shift=$2; shift 2 ;;
     --prepare-only) prepare_only=1; shift ;;
@@ -101,6 +103,11 @@ for p in "${gtests[@]}"; do
   echo "pvg_gtest /pvg/bin/$(basename "$p")" >>"$stage/pvg/run"
 done
 for p in "${programs[@]}"; do add_program "$p"; done
+mkdir -p "$stage/pvg/data"
+for d in "${datas[@]}"; do
+  [[ -f "$d" ]] || failed "data file $d does not exist (build it first)"
+  cp "$d" "$stage/pvg/data/"
+done
 echo '. /pvg/group.sh' >>"$stage/pvg/run"
 chmod 0755 "$stage/pvg/run"
 cp "$here/guest-lib.sh" "$stage/pvg/lib.sh"

@@ -1,0 +1,13 @@
+// The `pvg` program the VM runs: the multi-process subcommands of tools/pvg (the same
+// sources, cmd_app.cpp and cmd_drives.cpp), linked -static. The full CLI also needs
+// urdfdom, which Debian ships only as a shared library.
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pvg (SocketCAN subset for the test VM): app, drives"};
+  app.require_subcommand(1);
+  pvg::cli::add_app_command(app);
+  pvg::cli::add_drives_command(app);
+  CLI11_PARSE(app, argc, argv);
+  return 0;
+}
