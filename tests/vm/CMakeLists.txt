@@ -61,8 +61,12 @@ add_custom_command(OUTPUT ${vm_inject} COMMAND vm_check_system_log frames ${vm_i
   DEPENDS vm_check_system_log COMMENT "Frames the VM system test injects" VERBATIM)
 add_custom_target(vm_system_data ALL DEPENDS ${vm_image} ${vm_inject})
 
-# The guest runs 5 000 ticks of 1 ms: 5 s of guest time plus the boot.
+# The guest runs 5 000 ticks of 1 ms: 5 s of guest time plus the boot. A cycle costs the
+# guest about 225 000 instructions (app, drives, candump and the kernel's CAN stack):
+# at the default 4 ns per instruction that is 90 % of the period, so this group's guest
+# runs at 2 ns per instruction (500 MIPS): about 45 % busy. The host cost is the same.
 pvg_add_vm_group(system
+  ICOUNT_SHIFT 1
   SCRIPT system.vm.sh
   IFACES vcan0
   PROGRAMS vm_pvg

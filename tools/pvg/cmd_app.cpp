@@ -10,6 +10,8 @@
 // next deadline. It learns those from what the app sends: a SYNC at t means the
 // feedback deadline at t + deadline and the next SYNC at t + period.
 #include <poll.h>
+#include <sched.h>
+#include <sys/resource.h>
 
 #include <cerrno>
 #include <csignal>
@@ -39,6 +41,8 @@ struct AppArgs {
   std::uint64_t ticks = 0;  // 0: until a signal
   std::uint32_t telemetry_hz = 50;
   std::string ready_file;
+  int rt_priority = 0;  // SCHED_FIFO priority; 0: the normal scheduler
+  bool stop_on_fault = false;
 };
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -164,7 +168,23 @@ void print_summary(const Board& b, std::uint64_t ticks) {
               b.watchdog->expiries(), static_cast<unsigned long long>(b.watchdog->longest_gap_us()),
               static_cast<unsigned long long>(b.socket.error_frames()),
               static_cast<unsigned long long>(b.socket.dropped_frames()));
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  std::printf("pvg app: CPU used: %.3f s user, %.3f s system\n",
+              static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6,
+              static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6);
   std::fflush(stdout);
+}
+
+// Real-time scheduling (SCHED_FIFO), as a controller on a Linux box would run.
+void set_rt_priority(int priority) {
+  if (priority == 0) return;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    fail("--rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO): " + std::strerror(errno) +
+         (errno == EPERM ? " (needs root or CAP_SYS_NICE)" : ""));
+  }
 }
 
 int run(const AppArgs& a) {
@@ -188,6 +208,7 @@ int run(const AppArgs& a) {
       app::AppHal{hal::CanRef(*b.port), hal::ClockRef(b.clock), hal::WatchdogRef(*b.watchdog), hal::LogRef(b.log)},
       make_config(a, peek->chain.dof), app::ModelSource<App::Engine>(b.boot));
 
+  set_rt_priority(a.rt_priority);
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   std::uint64_t ticks = 0;
@@ -213,7 +234,7 @@ int run(const AppArgs& a) {
       }
     }
     if (a.ticks != 0 && ticks >= a.ticks) break;
-    if (b.app->state() == app::AppState::fault && permanent(b.app->fault_cause())) break;  // nothing clears it
+    if (b.app->state() == app::AppState::fault && (a.stop_on_fault || permanent(b.app->fault_cause()))) break;
     const hal::Micros now = b.clock.now_us();
     const hal::Micros wake = next_wake(*b.app, *b.port, now);
     const hal::Micros wait_us = wake > now ? wake - now : 0;
@@ -247,7 +268,12 @@ void add_app_command(CLI::App& cli) {
   cmd->add_option("--ticks", a.ticks, "Stop after this many engine ticks (0: run until SIGINT/SIGTERM)")
       ->capture_default_str();
   cmd->add_option("--telemetry", a.telemetry_hz, "Host-link telemetry rate [Hz]")->capture_default_str();
+  cmd->add_option("--rt-priority", a.rt_priority, "Run with SCHED_FIFO at this priority (1..99; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   cmd->add_option("--ready-file", a.ready_file, "Written once the app is running (for scripts)");
+  cmd->add_flag("--stop-on-fault", a.stop_on_fault,
+                "Exit (code 1) when a fault latches, instead of waiting for the host's enable");
   cmd->callback([] {
     const int rc = run(a);
     if (rc != 0) throw CLI::RuntimeError(rc);

@@ -1,6 +1,9 @@
 // `pvg drives`: the simulated arm as a Linux process on a SocketCAN interface — one
-// simulated CiA 402 drive (host/drives SimDrive) per joint, each a separate CAN node
-// with its own socket, all moving one JointPlant. The robot (chain, masses) comes from
+// simulated CiA 402 drive (host/drives SimDrive) per joint, each its own CAN node
+// (1..joints), all moving one JointPlant, like a multi-axis drive unit: the nodes share
+// one socket, whose kernel filter passes only what some node accepts, and each frame
+// read is handed to the nodes whose acceptance filter it passes (a socket per node
+// costs a read per node per frame, which a VM at 250 MIPS notices). The robot (chain, masses) comes from
 // the same flash image the app boots, so the plant and the controller agree on the arm.
 // Runs until SIGINT/SIGTERM (or --seconds), then prints each drive's counters.
 //
@@ -8,11 +11,14 @@
 // (CLOCK_MONOTONIC) whenever the process wakes — on any frame, or every millisecond for
 // the drives' own timers (boot-up, heartbeat, command deadline).
 #include <poll.h>
+#include <sched.h>
+#include <sys/resource.h>
 
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <ctime>
 #include <memory>
 #include <string>
@@ -34,9 +40,10 @@ struct DrivesArgs {
   std::string bus = "fd";
   std::vector<double> q0_rad;
   std::vector<double> rated_torque_nm;
-  double plant_step_s = 2.5e-4;
+  double plant_step_s = 5e-4;
   double seconds = 0;  // 0: until a signal
   std::string ready_file;
+  int rt_priority = 0;  // SCHED_FIFO priority; 0: the normal scheduler
 };
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -64,12 +71,54 @@ host::JointPlant::Joints start_pose(const DrivesArgs& a, int dof) {
   return q;
 }
 
+can::NodeId node_of_joint(int joint) { return static_cast<can::NodeId>(joint + 1); }
+
+// What a drive node accepts, as a real drive's acceptance filters would: NMT, SYNC, its
+// command and its SDO requests.
+bool accepts(can::NodeId node, bool fd, const hal::CanFrame& f) {
+  if (f.extended) return false;
+  return f.id == can::id::kNmt || f.id == can::id::kSync || f.id == (fd ? can::id::kCommandFd : can::id::rpdo1(node)) ||
+         f.id == can::id::sdo_request(node);
+}
+
+// The same, for every node of the process, as the shared socket's kernel filter.
+std::vector<can_filter> socket_filters(int nodes, bool fd) {
+  const canid_t exact = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;  // standard data frames with this id
+  std::vector<can_filter> out{{can::id::kNmt, exact}, {can::id::kSync, exact}};
+  if (fd) out.push_back({can::id::kCommandFd, exact});
+  for (int j = 0; j < nodes; ++j) {
+    if (!fd) out.push_back({can::id::rpdo1(node_of_joint(j)), exact});
+    out.push_back({can::id::sdo_request(node_of_joint(j)), exact});
+  }
+  return out;
+}
+
+// One node's hal::CanPort on the shared socket: sends go straight out, receives come
+// from the node's inbox.
+class NodePort {
+ public:
+  explicit NodePort(target_host::SocketCanPort& socket) : socket_(&socket) {}
+  hal::SendResult send(const hal::CanFrame& f) noexcept { return socket_->send(f); }
+  bool receive(hal::CanFrame& f) noexcept {
+    if (inbox_.empty()) return false;
+    f = inbox_.front();
+    inbox_.pop_front();
+    return true;
+  }
+  hal::ErrorState error_state() noexcept { return socket_->error_state(); }
+  void deliver(const hal::CanFrame& f) { inbox_.push_back(f); }
+
+ private:
+  target_host::SocketCanPort* socket_;
+  std::deque<hal::CanFrame> inbox_;
+};
+
 struct Node {
-  target_host::SocketCanPort socket;
+  std::unique_ptr<NodePort> port;
   std::unique_ptr<host::SimDrive> drive;
 };
 
-void print_summary(const std::vector<Node>& nodes) {
+void print_summary(const std::vector<Node>& nodes, const target_host::SocketCanPort& socket) {
   for (const Node& n : nodes) {
     const host::SimDrive& d = *n.drive;
     const host::SimDriveCounters& c = d.counters();
@@ -80,7 +129,25 @@ void print_summary(const std::vector<Node>& nodes) {
         c.commands_applied, c.commands_held, c.bad_crc, c.bad_format, c.stale_counter, c.rpdo_timeouts, c.sdo_requests,
         c.sdo_aborts, c.emcy_sent, static_cast<unsigned>(d.last_emcy_code()), c.feedback_sent);
   }
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  std::printf("pvg drives: socket: %llu error frames, %llu dropped\n", static_cast<unsigned long long>(socket.error_frames()),
+              static_cast<unsigned long long>(socket.dropped_frames()));
+  std::printf("pvg drives: CPU used: %.3f s user, %.3f s system\n",
+              static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6,
+              static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6);
   std::fflush(stdout);
+}
+
+// Real-time scheduling (SCHED_FIFO), as a controller on a Linux box would run.
+void set_rt_priority(int priority) {
+  if (priority == 0) return;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    fail("--rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO): " + std::strerror(errno) +
+         (errno == EPERM ? " (needs root or CAP_SYS_NICE)" : ""));
+  }
 }
 
 int run(const DrivesArgs& a) {
@@ -103,22 +170,25 @@ int run(const DrivesArgs& a) {
   host::JointPlant plant(chain, host::JointPlant::joints_from_chain(chain, q0), q0);
 
   const bool fd = a.bus != "classic";
+  target_host::SocketCanPort socket;
+  if (std::string e = socket.open(a.can, fd); !e.empty()) fail(e);
+  if (std::string e = socket.set_receive_filters(socket_filters(dof, fd)); !e.empty()) fail(e);
   std::vector<Node> nodes(static_cast<std::size_t>(dof));
-  std::vector<pollfd> fds;
   for (int j = 0; j < dof; ++j) {
     Node& n = nodes[static_cast<std::size_t>(j)];
-    if (std::string e = n.socket.open(a.can, fd); !e.empty()) fail(e);
+    n.port = std::make_unique<NodePort>(socket);
     host::SimDriveConfig c;
-    c.node = static_cast<can::NodeId>(j + 1);
+    c.node = node_of_joint(j);
     c.drives_on_bus = dof;
     c.profile = fd ? can::BusProfile::fd : can::BusProfile::classic;
     if (!a.rated_torque_nm.empty()) {
       c.rated_torque_mnm = static_cast<std::uint32_t>(a.rated_torque_nm[static_cast<std::size_t>(j)] * 1000.0 + 0.5);
     }
-    n.drive = std::make_unique<host::SimDrive>(c, hal::CanRef(n.socket), plant, j);
-    fds.push_back({n.socket.native_handle(), POLLIN, 0});
+    n.drive = std::make_unique<host::SimDrive>(c, hal::CanRef(*n.port), plant, j);
   }
+  pollfd pfd{socket.native_handle(), POLLIN, 0};
 
+  set_rt_priority(a.rt_priority);
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   target_host::SteadyClock clock;
@@ -132,6 +202,12 @@ int run(const DrivesArgs& a) {
       plant.step(a.plant_step_s);
       plant_time_s += a.plant_step_s;
     }
+    hal::CanFrame f;
+    while (socket.receive(f)) {
+      for (int j = 0; j < dof; ++j) {
+        if (accepts(node_of_joint(j), fd, f)) nodes[static_cast<std::size_t>(j)].port->deliver(f);
+      }
+    }
     for (Node& n : nodes) n.drive->poll(now);
     if (!announced) {
       announced = true;
@@ -142,11 +218,11 @@ int run(const DrivesArgs& a) {
       }
     }
     const timespec timeout{0, 1'000'000};  // the drives' timers are milliseconds
-    if (::ppoll(fds.data(), fds.size(), &timeout, nullptr) < 0 && errno != EINTR) {
+    if (::ppoll(&pfd, 1, &timeout, nullptr) < 0 && errno != EINTR) {
       fail(std::string("ppoll: ") + std::strerror(errno));
     }
   }
-  print_summary(nodes);
+  print_summary(nodes, socket);
   return 0;
 }
 
@@ -168,7 +244,10 @@ void add_drives_command(CLI::App& cli) {
       ->delimiter(',');
   cmd->add_option("--plant-step", a.plant_step_s, "Plant integration step [s]")->capture_default_str();
   cmd->add_option("--seconds", a.seconds, "Stop after this long (0: run until SIGINT/SIGTERM) [s]")->capture_default_str();
-  cmd->add_option("--ready-file", a.ready_file, "Written once every drive's socket is open (for scripts)");
+  cmd->add_option("--rt-priority", a.rt_priority, "Run with SCHED_FIFO at this priority (1..99; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  cmd->add_option("--ready-file", a.ready_file, "Written once the drives listen on the bus (for scripts)");
   cmd->callback([] {
     const int rc = run(a);
     if (rc != 0) throw CLI::RuntimeError(rc);

@@ -141,6 +141,10 @@ pvg_candump_start() {
   done
 }
 
+pvg_candump_pid() {
+  eval "echo \$$(pvg_var "$1")"
+}
+
 # candump ends cleanly on SIGTERM (it flushes its output).
 pvg_candump_stop() {
   eval "pvg_pid=\$$(pvg_var "$1")"

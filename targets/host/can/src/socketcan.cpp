@@ -111,6 +111,16 @@ std::string SocketCanPort::open(const std::string& interface, bool enable_fd) {
   return {};
 }
 
+std::string SocketCanPort::set_receive_filters(std::span<const can_filter> filters) {
+  if (fd_ < 0) return "SocketCAN: receive filters on a closed socket";
+  const auto bytes = static_cast<socklen_t>(filters.size() * sizeof(can_filter));
+  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(), bytes) != 0) {
+    errno_ = errno;
+    return std::string("SocketCAN: receive filters: ") + std::strerror(errno_);
+  }
+  return {};
+}
+
 hal::SendResult SocketCanPort::send(const hal::CanFrame& frame) noexcept {
   canfd_frame out;
   std::size_t bytes = 0;

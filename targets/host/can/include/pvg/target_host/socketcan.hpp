@@ -7,6 +7,7 @@
 #include <linux/can.h>
 
 #include <cstddef>
+#include <span>
 #include <string>
 
 #include "pvg/hal/can.hpp"
@@ -46,6 +47,10 @@ class SocketCanPort {
   bool is_open() const { return fd_ >= 0; }
   int errno_value() const { return errno_; }
   bool fd_enabled() const { return fd_enabled_; }
+  // Receive only data frames matching one of these filters (CAN_RAW_FILTER: a frame
+  // passes when (id & mask) == (filter id & mask)), as a CAN node's acceptance filters
+  // would; error frames still arrive. Returns an empty string, or what failed.
+  std::string set_receive_filters(std::span<const can_filter> filters);
   // The socket, for a program's own poll()/select() loop (-1 when closed).
   int native_handle() const { return fd_; }
 
