@@ -136,7 +136,8 @@ App::Config make_config(const AppArgs& a, int dof) {
 hal::Micros next_wake(const App& app, const PacedPort& port, hal::Micros now) {
   constexpr hal::Micros kIdleUs = 1000;  // SDO, boot and heartbeat timeouts are tens of ms
   hal::Micros wake = now + kIdleUs;
-  if (app.cyclic_running() && port.syncs() > 0) {
+  if (app.cyclic_running() && port.syncs() == 0) return now;  // NMT start went out: the first SYNC is due now
+  if (app.cyclic_running()) {
     const hal::Micros sync = port.last_sync_us();
     const hal::Micros deadline = sync + std::uint64_t{app.period_us()} * app.config().feedback_deadline_permille / 1000;
     const hal::Micros next_sync = sync + app.period_us();
