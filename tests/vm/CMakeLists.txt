@@ -13,6 +13,13 @@ add_executable(vm_raw_socketcan_test raw_socketcan_test.cpp)
 target_link_libraries(vm_raw_socketcan_test PRIVATE GTest::gtest GTest::gtest_main pvg::warnings)
 pvg_vm_static(vm_raw_socketcan_test)
 
+# The SocketCAN backend's own tests (tests/can/socketcan_test.cpp: they skip on a
+# kernel without AF_CAN, and must not skip in the VM: result.sh fails a skipped case)
+# and its receive filters.
+add_executable(vm_socketcan_backend_test ../can/socketcan_test.cpp socketcan_filter_test.cpp)
+target_link_libraries(vm_socketcan_backend_test PRIVATE pvg::target_host GTest::gtest GTest::gtest_main pvg::warnings)
+pvg_vm_static(vm_socketcan_backend_test)
+
 # Traffic for the candump recordings and cansend injection (traffic.hpp).
 add_executable(vm_can_traffic can_traffic.cpp)
 target_link_libraries(vm_can_traffic PRIVATE pvg::host_canlog pvg::warnings)
@@ -25,7 +32,7 @@ target_link_libraries(vm_check_traffic_log PRIVATE pvg::host_canlog pvg::warning
 pvg_add_vm_group(socketcan
   SCRIPT socketcan.vm.sh
   IFACES vcan0 vcan1
-  GTESTS vm_raw_socketcan_test
+  GTESTS vm_raw_socketcan_test vm_socketcan_backend_test
   PROGRAMS vm_can_traffic
   STEPS traffic.vocabulary traffic.inject traffic.cycle
   TIMEOUT 120)

@@ -339,7 +339,9 @@ Checker system_checker() {
       .period("SYNC", {kPeriodUs, kSyncToleranceUs, kMinTicks, 0.0})
       .per_cycle("SYNC", "FEEDBACK", drives, 1, kMinTicks)
       .per_cycle("SYNC", "COMMAND", {0}, 1, kMinTicks)
-      .period("HOST_STATUS", {kTelemetryUs, kSyncToleranceUs, kMinTicks / 20, 0.0});
+      // Telemetry goes out when its cycle is processed, which moves with the drives'
+      // answer and the tick (≈ 100..300 µs after SYNC), on top of the SYNC tolerance.
+      .period("HOST_STATUS", {kTelemetryUs, 2 * kSyncToleranceUs, kMinTicks / 20, 0.0});
   c.rule("SYNC schedule", [](const std::vector<Classified>& log, const Checker::Report& report) {
     const Record* first = nullptr;
     const Record* last = nullptr;
