@@ -13,6 +13,13 @@ add_executable(vm_raw_socketcan_test raw_socketcan_test.cpp)
 target_link_libraries(vm_raw_socketcan_test PRIVATE GTest::gtest GTest::gtest_main pvg::warnings)
 pvg_vm_static(vm_raw_socketcan_test)
 
+# The SocketCAN backend's own tests (tests/can/socketcan_test.cpp: they skip on a
+# kernel without AF_CAN, and must not skip in the VM: result.sh fails a skipped case)
+# and its receive filters.
+add_executable(vm_socketcan_backend_test ../can/socketcan_test.cpp socketcan_filter_test.cpp)
+target_link_libraries(vm_socketcan_backend_test PRIVATE pvg::target_host GTest::gtest GTest::gtest_main pvg::warnings)
+pvg_vm_static(vm_socketcan_backend_test)
+
 # Traffic for the candump recordings and cansend injection (traffic.hpp).
 add_executable(vm_can_traffic can_traffic.cpp)
 target_link_libraries(vm_can_traffic PRIVATE pvg::host_canlog pvg::warnings)
@@ -25,7 +32,7 @@ target_link_libraries(vm_check_traffic_log PRIVATE pvg::host_canlog pvg::warning
 pvg_add_vm_group(socketcan
   SCRIPT socketcan.vm.sh
   IFACES vcan0 vcan1
-  GTESTS vm_raw_socketcan_test
+  GTESTS vm_raw_socketcan_test vm_socketcan_backend_test
   PROGRAMS vm_can_traffic
   STEPS traffic.vocabulary traffic.inject traffic.cycle
   TIMEOUT 120)
@@ -33,3 +40,45 @@ pvg_add_vm_check(socketcan candump.vocabulary FILES vocabulary.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> vocabulary)
 pvg_add_vm_check(socketcan candump.cycle FILES cycle.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> cycle)
+
+# ---- The whole system over vcan0 (system.vm.sh): `pvg app` and `pvg drives` as
+# separate processes, from the same sources as the CLI, linked -static.
+find_package(CLI11 REQUIRED)
+add_executable(vm_pvg pvg_can_main.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_app.cpp
+  ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_drives.cpp)
+set_target_properties(vm_pvg PROPERTIES OUTPUT_NAME pvg)
+target_include_directories(vm_pvg PRIVATE ${PROJECT_SOURCE_DIR}/tools/pvg)
+target_link_libraries(vm_pvg PRIVATE CLI11::CLI11 pvg::host_drives pvg::host_common pvg::target_host pvg::warnings)
+pvg_vm_static(vm_pvg)
+
+add_executable(vm_check_system_log check_system_log.cpp)
+target_link_libraries(vm_check_system_log PRIVATE pvg::host_canlog_protocol pvg::host_common pvg::warnings)
+
+# The image both processes load, packed from the bundled guides and robot by the host
+# CLI; and the frames the guest injects. ctest does not build: these are built with
+# the tests (ALL).
+set(vm_image ${CMAKE_CURRENT_BINARY_DIR}/system.pvgimg)
+set(vm_inject ${CMAKE_CURRENT_BINARY_DIR}/inject.txt)
+add_custom_command(OUTPUT ${vm_image}
+  COMMAND pvg pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json -o ${vm_image}
+          --sequence 1 --created 1700000000 --tick-rate 1000 --mode hard
+  DEPENDS pvg ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  COMMENT "Packing the VM system test's image" VERBATIM)
+add_custom_command(OUTPUT ${vm_inject} COMMAND vm_check_system_log frames ${vm_inject}
+  DEPENDS vm_check_system_log COMMENT "Frames the VM system test injects" VERBATIM)
+add_custom_target(vm_system_data ALL DEPENDS ${vm_image} ${vm_inject})
+
+# The guest runs 5 000 ticks of 1 ms: 5 s of guest time plus the boot. A cycle costs the
+# guest about 225 000 instructions (app, drives, candump and the kernel's CAN stack):
+# at the default 4 ns per instruction that is 90 % of the period, so this group's guest
+# runs at 2 ns per instruction (500 MIPS): about 45 % busy. The host cost is the same.
+pvg_add_vm_group(system
+  ICOUNT_SHIFT 1
+  SCRIPT system.vm.sh
+  IFACES vcan0
+  PROGRAMS vm_pvg
+  DATA ${vm_image} ${vm_inject}
+  STEPS system.run
+  TIMEOUT 150)
+pvg_add_vm_check(system candump.system FILES system.log
+  COMMAND $<TARGET_FILE:vm_check_system_log> check)
