@@ -1,5 +1,7 @@
 #include "pvg/host/drive_rig.hpp"
 
+#include <stdexcept>
+
 namespace pvg::host {
 
 DriveRig::DriveRig(target_host::SimBus& bus, const JointPlant::Chain& chain, const JointPlant::Joints& q0_rad,
@@ -7,27 +9,41 @@ DriveRig::DriveRig(target_host::SimBus& bus, const JointPlant::Chain& chain, con
     : DriveRig(bus, JointPlant(chain, JointPlant::joints_from_chain(chain, q0_rad), q0_rad), config) {}
 
 DriveRig::DriveRig(target_host::SimBus& bus, JointPlant plant, const DriveRigConfig& config)
-    : plant_(std::move(plant)), config_(config) {
-  const int n = plant_.dof();
+    : owned_(std::move(plant)), plant_(&*owned_), config_(config) {
+  attach_drives(bus);
+}
+
+DriveRig::DriveRig(target_host::SimBus& bus, DrivePlant& plant, const DriveRigConfig& config)
+    : plant_(&plant), config_(config) {
+  attach_drives(bus);
+}
+
+JointPlant& DriveRig::plant() {
+  if (!owned_) throw std::logic_error("DriveRig::plant(): this rig drives an external plant");
+  return *owned_;
+}
+
+void DriveRig::attach_drives(target_host::SimBus& bus) {
+  const int n = plant_->dof();
   for (int j = 0; j < n; ++j) {
     SimDriveConfig dc;
     dc.node = static_cast<can::NodeId>(j + 1);
     dc.drives_on_bus = n;
-    dc.profile = config.profile;
-    dc.counts_per_rev = config.counts_per_rev;
-    dc.boot_delay_us = config.boot_delay_us;
-    if (static_cast<std::size_t>(j) < config.rated_torque_mnm.size()) {
-      dc.rated_torque_mnm = config.rated_torque_mnm[static_cast<std::size_t>(j)];
+    dc.profile = config_.profile;
+    dc.counts_per_rev = config_.counts_per_rev;
+    dc.boot_delay_us = config_.boot_delay_us;
+    if (static_cast<std::size_t>(j) < config_.rated_torque_mnm.size()) {
+      dc.rated_torque_mnm = config_.rated_torque_mnm[static_cast<std::size_t>(j)];
     }
     ports_.push_back(&bus.attach("drive" + std::to_string(j + 1)));
-    drives_.push_back(std::make_unique<SimDrive>(dc, hal::CanRef(*ports_.back()), plant_, j));
+    drives_.push_back(std::make_unique<SimDrive>(dc, hal::CanRef(*ports_.back()), *plant_, j));
   }
 }
 
 void DriveRig::advance_to(std::uint64_t t_ns) {
   const double t_s = static_cast<double>(t_ns) * 1e-9;
   while (plant_time_s_ + config_.plant_step_s <= t_s + 1e-12) {
-    plant_.step(config_.plant_step_s);
+    plant_->step(config_.plant_step_s);
     plant_time_s_ += config_.plant_step_s;
   }
   for (auto& d : drives_) d->poll(t_ns / 1000u);

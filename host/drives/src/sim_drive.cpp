@@ -14,7 +14,7 @@ using can::cia402::PowerState;
 namespace obj = can::cia402::object;
 namespace abort_code = can::sdo_abort;
 
-SimDrive::SimDrive(const SimDriveConfig& config, hal::CanRef port, JointPlant& plant, int joint)
+SimDrive::SimDrive(const SimDriveConfig& config, hal::CanRef port, DrivePlant& plant, int joint)
     : config_(config), port_(port), plant_(&plant), joint_(joint) {
   boot_at_us_ = config.boot_delay_us;
   update_outputs();
@@ -225,10 +225,10 @@ std::uint32_t SimDrive::sdo_read(can::SdoAddress a, std::uint32_t& v, std::uint8
   else if (a == obj::kControlword) { v = last_controlword_; size = 2; }
   else if (a == obj::kTargetTorque) { v = static_cast<std::uint16_t>(active_.torque_permille); size = 2; }
   else if (a == obj::kPositionActual) {
-    v = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(plant_->q()(joint_) * counts_per_rad)));
+    v = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(plant_->position_rad(joint_) * counts_per_rad)));
     size = 4;
   } else if (a == obj::kVelocityActual) {
-    v = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(plant_->qd()(joint_) * counts_per_rad)));
+    v = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(plant_->velocity_radps(joint_) * counts_per_rad)));
     size = 4;
   } else {
     return abort_code::kNoObject;
@@ -306,8 +306,8 @@ void SimDrive::on_sync(std::uint8_t counter, hal::Micros now) {
   const double counts_per_rad = config_.counts_per_rev / (2 * std::numbers::pi);
   can::DriveFeedback fb;
   fb.statusword = statusword();
-  fb.position_counts = static_cast<std::int32_t>(std::lround(plant_->q()(joint_) * counts_per_rad));
-  fb.velocity_counts_per_s = static_cast<std::int32_t>(std::lround(plant_->qd()(joint_) * counts_per_rad));
+  fb.position_counts = static_cast<std::int32_t>(std::lround(plant_->position_rad(joint_) * counts_per_rad));
+  fb.velocity_counts_per_s = static_cast<std::int32_t>(std::lround(plant_->velocity_radps(joint_) * counts_per_rad));
   last_feedback_ = fb;
   last_feedback_counter_ = counter;
   const can::FeedbackFrames frames = can::encode_feedback(config_.profile, config_.node, counter, fb);

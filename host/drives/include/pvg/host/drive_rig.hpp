@@ -1,10 +1,12 @@
 // The simulated arm as the controller sees it over the bus: one SimDrive per joint,
-// each on its own port of a SimBus, moving a shared JointPlant. advance_to() runs the
+// each on its own port of a SimBus, moving a shared plant: its own JointPlant, or a
+// DrivePlant the caller owns (the MuJoCo arm of host/sim). advance_to() runs the
 // plant in fixed steps up to a bus time and then lets every drive handle its frames
 // and timers at that time; the caller steps the bus and the controller in lockstep.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "pvg/host/joint_plant.hpp"
@@ -26,17 +28,26 @@ class DriveRig {
   DriveRig(target_host::SimBus& bus, const JointPlant::Chain& chain, const JointPlant::Joints& q0_rad,
            const DriveRigConfig& config);
   DriveRig(target_host::SimBus& bus, JointPlant plant, const DriveRigConfig& config);
+  // Drives `plant`, which must outlive the rig; plant_step_s must suit it.
+  DriveRig(target_host::SimBus& bus, DrivePlant& plant, const DriveRigConfig& config);
+  DriveRig(const DriveRig&) = delete;
+  DriveRig& operator=(const DriveRig&) = delete;
 
   void advance_to(std::uint64_t t_ns);
 
   int drives() const { return static_cast<int>(drives_.size()); }
   SimDrive& drive(int joint) { return *drives_[static_cast<std::size_t>(joint)]; }
   target_host::SimCanPort& port(int joint) { return *ports_[static_cast<std::size_t>(joint)]; }
-  JointPlant& plant() { return plant_; }
+  // The rig's own JointPlant (throws std::logic_error for a rig on an external plant).
+  JointPlant& plant();
+  DrivePlant& drive_plant() { return *plant_; }
   double time_s() const { return plant_time_s_; }
 
  private:
-  JointPlant plant_;
+  void attach_drives(target_host::SimBus& bus);
+
+  std::optional<JointPlant> owned_;
+  DrivePlant* plant_;
   DriveRigConfig config_;
   std::vector<target_host::SimCanPort*> ports_;
   std::vector<std::unique_ptr<SimDrive>> drives_;

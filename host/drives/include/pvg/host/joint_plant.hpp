@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "pvg/host/drive_plant.hpp"
 #include "pvg/limits.hpp"
 #include "pvg/robot/chain.hpp"
 
@@ -18,7 +19,7 @@ struct PlantJoint {
   double coulomb_nm = 0.3;       // friction that holds the joint below this torque [N m]
 };
 
-class JointPlant {
+class JointPlant final : public DrivePlant {
  public:
   using Chain = ChainModel<double, config::kMaxDof>;
   using Joints = VecN<double, config::kMaxDof>;
@@ -31,14 +32,16 @@ class JointPlant {
   // rotor term, floored at 0.01 kg m².
   static std::vector<PlantJoint> joints_from_chain(const Chain& chain, const Joints& q0_rad, double rotor_kgm2 = 0.05);
 
-  int dof() const { return chain_.dof; }
-  void set_torque(int joint, double torque_nm) { torque_nm_(joint) = torque_nm; }
-  void set_brake(int joint, bool engaged) { brake_[static_cast<std::size_t>(joint)] = engaged; }
-  bool brake(int joint) const { return brake_[static_cast<std::size_t>(joint)]; }
+  int dof() const override { return chain_.dof; }
+  void set_torque(int joint, double torque_nm) override { torque_nm_(joint) = torque_nm; }
+  void set_brake(int joint, bool engaged) override { brake_[static_cast<std::size_t>(joint)] = engaged; }
+  bool brake(int joint) const override { return brake_[static_cast<std::size_t>(joint)]; }
+  double position_rad(int joint) const override { return q_(joint); }
+  double velocity_radps(int joint) const override { return qd_(joint); }
   void set_tool_force(const Vec3<double>& force_n) { tool_force_n_ = force_n; }
 
   // Semi-implicit Euler with friction applied as an impulse that cannot reverse motion.
-  void step(double dt_s);
+  void step(double dt_s) override;
 
   const Joints& q() const { return q_; }
   const Joints& qd() const { return qd_; }

@@ -1,5 +1,5 @@
 // A simulated CiA 402 servo drive on a CANopen bus, driving one joint of a JointPlant
-// in cyclic synchronous torque mode. It speaks the same frames as the controller
+// (any DrivePlant) in cyclic synchronous torque mode. It speaks the same frames as the controller
 // expects from a real drive (pvg/can/): NMT slave with boot-up and heartbeat, an
 // expedited SDO server for its objects, synchronous PDOs with the pvg E2E header,
 // the power state machine driven by the controlword, EMCY on faults, and the
@@ -16,7 +16,7 @@
 #include "pvg/can/sdo.hpp"
 #include "pvg/hal/can.hpp"
 #include "pvg/hal/clock.hpp"
-#include "pvg/host/joint_plant.hpp"
+#include "pvg/host/drive_plant.hpp"
 
 namespace pvg::host {
 
@@ -45,7 +45,7 @@ struct SimDriveCounters {
 
 class SimDrive {
  public:
-  SimDrive(const SimDriveConfig& config, hal::CanRef port, JointPlant& plant, int joint);
+  SimDrive(const SimDriveConfig& config, hal::CanRef port, DrivePlant& plant, int joint);
 
   // Handles every received frame and the drive's timers at time `now`.
   void poll(hal::Micros now_us);
@@ -90,7 +90,7 @@ class SimDrive {
 
   SimDriveConfig config_;
   hal::CanRef port_;
-  JointPlant* plant_;
+  DrivePlant* plant_;
   int joint_;
 
   // NMT / communication
