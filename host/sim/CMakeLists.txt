@@ -1,6 +1,10 @@
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
-add_library(pvg_host_sim STATIC src/sim_world.cpp src/mujoco_arm.cpp)
+# The MuJoCo world and arm, the plant the simulated drives move, the simulated person and
+# the lockstep episode runner (app + bus + drives + arm + person).
+add_library(pvg_host_sim STATIC src/sim_world.cpp src/mujoco_arm.cpp src/mujoco_plant.cpp src/person.cpp
+  src/sim_session.cpp src/sim_scenario.cpp)
 add_library(pvg::host_sim ALIAS pvg_host_sim)
 target_include_directories(pvg_host_sim PUBLIC include)
-target_link_libraries(pvg_host_sim PUBLIC pvg::core PRIVATE mujoco::mujoco urdfdom::urdfdom_model pvg::warnings)
+target_link_libraries(pvg_host_sim PUBLIC pvg::core pvg::host_drives
+  PRIVATE mujoco::mujoco urdfdom::urdfdom_model pvg::host_robot pvg::host_demo pvg::host_canlog pvg::target_host pvg::warnings)

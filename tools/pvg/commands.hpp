@@ -14,5 +14,6 @@ void add_busload_command(CLI::App& app);
 void add_dbc_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_demos_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
 
 }  // namespace pvg::cli

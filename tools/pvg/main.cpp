@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   pvg::cli::add_dbc_command(app);
   pvg::cli::add_train_command(app);
   pvg::cli::add_demos_command(app);
+  pvg::cli::add_sim_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

@@ -70,7 +70,13 @@ void MujocoArm::set_joint_torques(const std::vector<double>& tau) {
   for (int i = 0; i < dof_; ++i) data_->ctrl[i] = tau[static_cast<std::size_t>(i)];
 }
 
-void MujocoArm::set_wrist_force(const Vec3<double>& f) {
+void MujocoArm::set_wrist_force(const Vec3<double>& f) { set_wrist_wrench(f, Vec3<double>::Zero()); }
+
+void MujocoArm::clear_wrist_wrench() {
+  for (int a = 0; a < 6; ++a) data_->xfrc_applied[6 * tool_body_ + a] = 0;
+}
+
+void MujocoArm::set_wrist_wrench(const Vec3<double>& f, const Vec3<double>& moment_nm) {
   // xfrc_applied acts at the body's centre of mass: add the moment of the force about it
   // so the push is at the tool point.
   mj_kinematics(model_, data_);
@@ -82,12 +88,45 @@ void MujocoArm::set_wrist_force(const Vec3<double>& f) {
   const Vec3<double> m = cross(r, f);
   for (int a = 0; a < 3; ++a) {
     w[a] = f(a);
-    w[3 + a] = m(a);
+    w[3 + a] = m(a) + moment_nm(a);
   }
 }
 
 void MujocoArm::step() { mj_step(model_, data_); }
 void MujocoArm::update_kinematics() { mj_kinematics(model_, data_); }
+
+void MujocoArm::update_state() {
+  mj_kinematics(model_, data_);
+  mj_comPos(model_, data_);
+  mj_comVel(model_, data_);
+}
+
+void MujocoArm::set_joint_state(int joint, double q_rad, double qd_radps) {
+  const int j = model_->actuator_trnid[2 * joint];
+  data_->qpos[model_->jnt_qposadr[j]] = q_rad;
+  data_->qvel[model_->jnt_dofadr[j]] = qd_radps;
+}
+
+Mat3<double> MujocoArm::tool_rotation() const {
+  const double* r = data_->site_xmat + 9 * tool_site_;  // row-major
+  Mat3<double> out;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) out(i, k) = r[3 * i + k];
+  }
+  return out;
+}
+
+Vec3<double> MujocoArm::tool_velocity() const {
+  double v[6];
+  mj_objectVelocity(model_, data_, mjOBJ_SITE, tool_site_, v, 0);
+  return {v[3], v[4], v[5]};
+}
+
+Vec3<double> MujocoArm::tool_angular_velocity() const {
+  double v[6];
+  mj_objectVelocity(model_, data_, mjOBJ_SITE, tool_site_, v, 0);
+  return {v[0], v[1], v[2]};
+}
 
 Vec3<double> MujocoArm::tool_position() const {
   const double* p = data_->site_xpos + 3 * tool_site_;

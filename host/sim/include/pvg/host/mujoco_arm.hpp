@@ -38,11 +38,22 @@ class MujocoArm {
   void set_joint_torques(const std::vector<double>& tau_nm);   // clamped to none: drives limit
   // A force on the tool point, in the base frame [N]; held until changed.
   void set_wrist_force(const Vec3<double>& force_n);
+  // A force at the tool point and a moment about it, base frame [N], [N m]: a hand
+  // that pushes and also holds the tool's orientation.
+  void set_wrist_wrench(const Vec3<double>& force_n, const Vec3<double>& moment_nm);
+  // Clears the applied wrench.
+  void clear_wrist_wrench();
 
   void step();                // one timestep
   void update_kinematics();   // positions of bodies and sites for the current q
+  // Positions and velocities of bodies and sites for the current q, q̇ (after step()).
+  void update_state();
+  void set_joint_state(int joint, double q_rad, double qd_radps);  // no forward pass
 
   Vec3<double> tool_position() const;
+  Mat3<double> tool_rotation() const;          // tool frame axes as columns, base frame
+  Vec3<double> tool_velocity() const;          // [m/s], base frame (after update_state())
+  Vec3<double> tool_angular_velocity() const;  // [rad/s], base frame (after update_state())
   std::vector<Contact> cupboard_contacts() const;
 
  private:

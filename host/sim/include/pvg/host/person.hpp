@@ -1,0 +1,123 @@
+// The simulated person of the experiments: a hand on the wrist that pushes the tool
+// towards where the person means it to be and holds its orientation, as an impedance
+// (spring-damper) towards an intended path followed with a minimum-jerk time profile.
+// Human imperfection, all drawn from the episode's seed: the path drifts sideways and
+// vertically, the hand trembles, the start and the duration vary. The force and the
+// moment are bounded, as a person's are.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pvg/host/sim_world.hpp"
+#include "pvg/math/linalg.hpp"
+
+namespace pvg::host {
+
+// Where a task puts the object: the tool point at release, and the cupboard front the
+// object passes at goal height.
+struct PersonTask {
+  std::string name;
+  Vec3<double> goal_m{Vec3<double>::Zero()};
+  double entry_x_m = 0.50;
+};
+
+// The paper's two tasks in this cupboard: the object 2 cm above the lower board and
+// 5 mm above the middle one, 12.5 cm into the shelf (the synthetic demonstrations of
+// host/train use the same spots).
+std::vector<PersonTask> cupboard_person_tasks(const CupboardSpec& cupboard = {}, const HeldObjectSpec& object = {});
+
+struct PersonParams {
+  double stiffness_n_per_m = 250;        // hand impedance towards the intended point
+  double damping_ns_per_m = 30;
+  double rot_stiffness_nm_per_rad = 8;   // the wrist held at the intended orientation
+  double rot_damping_nms_per_rad = 0.8;
+  double max_force_n = 40;               // a comfortable push (ISO/TS 15066 hand: 140 N)
+  double max_moment_nm = 4;
+  double duration_s = 2.8;               // nominal time of the motion
+  double duration_spread = 0.15;         // σ of the duration, relative
+  double start_delay_s = 0.3;            // before the hand starts moving
+  double start_delay_spread_s = 0.1;     // σ
+  double drift_m = 0.03;                 // σ of the lateral and vertical drift of the path
+  double tremor_n = 1.5;                 // amplitude of the hand's tremor force
+  double arrive_tolerance_m = 0.02;      // task done: the tool this close to the goal...
+  double arrive_speed_mps = 0.05;        // ...and this slow
+  bool reach_in_level = true;            // turn the tool to point into the cupboard
+};
+
+enum class Behaviour {
+  perform,           // go to task's goal
+  change_intention,  // go to task's goal, then at switch_fraction change to other_task's
+  push_away,         // go to task's goal, then from switch_fraction push push_offset_m off it
+};
+
+struct EpisodeSpec {
+  Behaviour behaviour = Behaviour::perform;
+  int task = 0;
+  int other_task = 1;
+  double switch_fraction = 0.5;  // of the motion's duration
+  Vec3<double> push_offset_m{0.0, -0.15, 0.0};
+  std::uint64_t seed = 1;
+  double timeout_s = 8.0;        // after the start of the motion
+  double hold_s = 0.3;           // kept still at the goal before the episode ends
+};
+
+const char* to_string(Behaviour b);
+
+// A path through way points (Catmull–Rom, parametrised by chord length).
+class WayPath {
+ public:
+  WayPath() = default;
+  explicit WayPath(std::vector<Vec3<double>> points);
+  Vec3<double> at(double u) const;  // u ∈ [0, 1]
+  // Distance from p to the path (densely sampled) [m].
+  double distance(const Vec3<double>& p) const;
+
+ private:
+  std::vector<Vec3<double>> p_;
+  std::vector<double> knots_;
+  std::vector<Vec3<double>> samples_;
+};
+
+class SimulatedPerson {
+ public:
+  struct Wrench {
+    Vec3<double> force_n{Vec3<double>::Zero()};
+    Vec3<double> moment_nm{Vec3<double>::Zero()};
+  };
+
+  // The hand takes the tool where it is (start_m, start_rotation) at time t0_s.
+  SimulatedPerson(const PersonParams& params, std::vector<PersonTask> tasks, const EpisodeSpec& episode,
+                  const Vec3<double>& start_m, const Mat3<double>& start_rotation, double t0_s);
+
+  // The push at time t for the tool's state now.
+  Wrench wrench(double t_s, const Vec3<double>& x_m, const Vec3<double>& xd_mps, const Mat3<double>& rotation,
+                const Vec3<double>& omega_radps);
+
+  Vec3<double> intended(double t_s) const;   // where the hand aims (imperfections included)
+  // The path the person means to follow, without imperfection (for the position error).
+  const WayPath& nominal_path() const { return nominal_; }
+  const PersonTask& goal_task() const;       // the task in force at the end
+  double motion_start_s() const { return t0_ + delay_; }
+  double motion_duration_s() const { return duration_; }
+  const EpisodeSpec& episode() const { return episode_; }
+  const PersonParams& params() const { return params_; }
+
+ private:
+  Vec3<double> drift(double u) const;
+  Vec3<double> along(double t_s) const;  // the planned point, drift included
+
+  PersonParams params_;
+  std::vector<PersonTask> tasks_;
+  EpisodeSpec episode_;
+  double t0_;
+  double delay_ = 0, duration_ = 1;
+  Mat3<double> start_rot_, reach_rot_;
+  WayPath first_, second_, nominal_;
+  double switch_s_ = 0, second_duration_ = 1;
+  Vec3<double> drift_a_{Vec3<double>::Zero()}, drift_b_{Vec3<double>::Zero()};
+  double tremor_amp_[3][2] = {}, tremor_hz_[3][2] = {}, tremor_phase_[3][2] = {};
+};
+
+}  // namespace pvg::host

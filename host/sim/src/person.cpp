@@ -1,0 +1,185 @@
+#include "pvg/host/person.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace pvg::host {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kEntryBeforeFrontM = 0.035;  // the goal height is reached this far before the front
+constexpr double kLevelRunM = 0.05;           // and held level for this long before that
+constexpr double kPushRampFraction = 0.3;     // of the duration, for the push-away offset
+constexpr double kSecondMoveExtraS = 0.4;     // a changed intention takes this much longer
+constexpr int kPathSamples = 400;
+
+double min_jerk(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10 - 15 * u + 6 * u * u);
+}
+
+// A seeded source that gives the same numbers on every platform (std distributions do not).
+class Draw {
+ public:
+  explicit Draw(std::uint64_t seed) : rng_(seed) {}
+  double uniform(double lo, double hi) {
+    const double u = static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+    return lo + (hi - lo) * u;
+  }
+  double normal() {  // Box–Muller
+    const double u1 = uniform(1e-300, 1.0), u2 = uniform(0.0, 1.0);
+    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+std::vector<Vec3<double>> way_points(const Vec3<double>& from, const PersonTask& task) {
+  const double entry_x = std::min(task.entry_x_m, task.goal_m.x()) - kEntryBeforeFrontM;
+  const Vec3<double> entry(entry_x, task.goal_m.y(), task.goal_m.z());
+  const Vec3<double> level(std::max(entry_x - kLevelRunM, from.x() + 0.02), task.goal_m.y(), task.goal_m.z());
+  return {from, 0.5 * (from + level), level, entry, task.goal_m};
+}
+
+Vec3<double> cap(const Vec3<double>& v, double limit) {
+  const double n = v.norm();
+  return n > limit ? Vec3<double>(v * (limit / n)) : v;
+}
+
+}  // namespace
+
+std::vector<PersonTask> cupboard_person_tasks(const CupboardSpec& c, const HeldObjectSpec& o) {
+  const double x = c.front_x_m + 0.125, y = c.centre_y_m + 0.025;
+  PersonTask lower{"lower_shelf", {x, y, c.board_top_z_m[0] + o.half_size_m[2] + 0.02}, c.front_x_m};
+  PersonTask upper{"upper_shelf", {x, y, c.board_top_z_m[1] + o.half_size_m[2] + 0.005}, c.front_x_m};
+  return {lower, upper};
+}
+
+const char* to_string(Behaviour b) {
+  switch (b) {
+    case Behaviour::perform: return "perform";
+    case Behaviour::change_intention: return "change_intention";
+    case Behaviour::push_away: return "push_away";
+  }
+  return "?";
+}
+
+WayPath::WayPath(std::vector<Vec3<double>> points) : p_(std::move(points)) {
+  if (p_.size() < 2) throw std::invalid_argument("WayPath: needs at least two points");
+  knots_.push_back(0);
+  for (std::size_t i = 1; i < p_.size(); ++i) knots_.push_back(knots_.back() + (p_[i] - p_[i - 1]).norm());
+  const double total = knots_.back() > 0 ? knots_.back() : 1.0;
+  for (double& k : knots_) k /= total;
+  for (int i = 0; i <= kPathSamples; ++i) samples_.push_back(at(static_cast<double>(i) / kPathSamples));
+}
+
+Vec3<double> WayPath::at(double u) const {
+  u = std::clamp(u, 0.0, 1.0);
+  std::size_t seg = 0;
+  while (seg + 2 < p_.size() && u > knots_[seg + 1]) ++seg;
+  const double span = knots_[seg + 1] - knots_[seg];
+  const double t = span > 0 ? (u - knots_[seg]) / span : 0.0, t2 = t * t, t3 = t2 * t;
+  const Vec3<double> p0 = seg == 0 ? Vec3<double>(2 * p_[0] - p_[1]) : p_[seg - 1];
+  const Vec3<double>& p1 = p_[seg];
+  const Vec3<double>& p2 = p_[seg + 1];
+  const Vec3<double> p3 = seg + 2 < p_.size() ? p_[seg + 2] : Vec3<double>(2 * p2 - p1);
+  return 0.5 * ((2 * p1) + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 + (-p0 + 3 * p1 - 3 * p2 + p3) * t3);
+}
+
+double WayPath::distance(const Vec3<double>& p) const {
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < samples_.size(); ++i) {
+    const Vec3<double> a = samples_[i], ab = samples_[i + 1] - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + s * ab - p).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+SimulatedPerson::SimulatedPerson(const PersonParams& params, std::vector<PersonTask> tasks, const EpisodeSpec& episode,
+                                 const Vec3<double>& start_m, const Mat3<double>& start_rotation, double t0_s)
+    : params_(params), tasks_(std::move(tasks)), episode_(episode), t0_(t0_s), start_rot_(start_rotation) {
+  const auto in_range = [&](int k) { return k >= 0 && static_cast<std::size_t>(k) < tasks_.size(); };
+  if (!in_range(episode.task)) throw std::invalid_argument("episode: task " + std::to_string(episode.task) + " does not exist");
+  if (episode.behaviour == Behaviour::change_intention && !in_range(episode.other_task)) {
+    throw std::invalid_argument("episode: other task " + std::to_string(episode.other_task) + " does not exist");
+  }
+  Draw draw(episode.seed);
+  delay_ = std::max(0.05, params.start_delay_s + params.start_delay_spread_s * draw.normal());
+  duration_ = params.duration_s * std::max(0.6, 1 + params.duration_spread * draw.normal());
+  drift_a_ = Vec3<double>(0.0, params.drift_m * draw.normal(), params.drift_m * draw.normal());
+  drift_b_ = Vec3<double>(0.0, 0.5 * params.drift_m * draw.normal(), 0.5 * params.drift_m * draw.normal());
+  for (int a = 0; a < 3; ++a) {
+    for (int k = 0; k < 2; ++k) {
+      tremor_amp_[a][k] = params.tremor_n * draw.uniform(0.5, 1.0);
+      tremor_hz_[a][k] = draw.uniform(4.0, 9.0);
+      tremor_phase_[a][k] = draw.uniform(0.0, 2 * kPi);
+    }
+  }
+  // Pointing the tool into the cupboard: the tool frame turned −90° about the base y axis.
+  reach_rot_ = params.reach_in_level ? Mat3<double>(Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitY()) * start_rotation)
+                                     : start_rotation;
+  const PersonTask& task = tasks_[static_cast<std::size_t>(episode.task)];
+  first_ = WayPath(way_points(start_m, task));
+  nominal_ = first_;
+  if (episode.behaviour == Behaviour::change_intention) {
+    const PersonTask& other = tasks_[static_cast<std::size_t>(episode.other_task)];
+    switch_s_ = motion_start_s() + episode.switch_fraction * duration_;
+    second_duration_ = (1 - episode.switch_fraction) * duration_ + kSecondMoveExtraS;
+    second_ = WayPath(way_points(along(switch_s_ - 1e-9), other));
+    nominal_ = WayPath(way_points(start_m, other));  // what the person ends up meaning
+  }
+}
+
+const PersonTask& SimulatedPerson::goal_task() const {
+  const int k = episode_.behaviour == Behaviour::change_intention ? episode_.other_task : episode_.task;
+  return tasks_[static_cast<std::size_t>(k)];
+}
+
+Vec3<double> SimulatedPerson::drift(double u) const {
+  return drift_a_ * std::sin(kPi * u) + drift_b_ * std::sin(2 * kPi * u);
+}
+
+Vec3<double> SimulatedPerson::along(double t) const {
+  const double tau = (t - motion_start_s()) / duration_;
+  if (episode_.behaviour == Behaviour::change_intention && t >= switch_s_) {
+    return second_.at(min_jerk((t - switch_s_) / second_duration_));
+  }
+  const double u = min_jerk(tau);
+  Vec3<double> p = first_.at(u) + drift(u);
+  if (episode_.behaviour == Behaviour::push_away) {
+    p += episode_.push_offset_m * min_jerk((tau - episode_.switch_fraction) / kPushRampFraction);
+  }
+  return p;
+}
+
+Vec3<double> SimulatedPerson::intended(double t_s) const { return along(t_s); }
+
+SimulatedPerson::Wrench SimulatedPerson::wrench(double t, const Vec3<double>& x, const Vec3<double>& xd,
+                                                const Mat3<double>& rotation, const Vec3<double>& omega) {
+  constexpr double h = 1e-3;
+  const Vec3<double> target = along(t);
+  const Vec3<double> target_v = (along(t + h) - along(t - h)) / (2 * h);
+  Vec3<double> f = params_.stiffness_n_per_m * (target - x) + params_.damping_ns_per_m * (target_v - xd);
+  for (int a = 0; a < 3; ++a) {
+    for (int k = 0; k < 2; ++k) f(a) += tremor_amp_[a][k] * std::sin(2 * kPi * tremor_hz_[a][k] * t + tremor_phase_[a][k]);
+  }
+  Wrench w;
+  w.force_n = cap(f, params_.max_force_n);
+
+  const double s = min_jerk((t - motion_start_s()) / duration_);
+  const Eigen::Quaterniond q0(start_rot_), q1(reach_rot_);
+  const Mat3<double> want = q0.slerp(s, q1).toRotationMatrix();
+  const Eigen::AngleAxisd err(Mat3<double>(want * rotation.transpose()));
+  const Vec3<double> e = err.angle() * err.axis();
+  w.moment_nm = cap(params_.rot_stiffness_nm_per_rad * e - params_.rot_damping_nms_per_rad * omega, params_.max_moment_nm);
+  return w;
+}
+
+}  // namespace pvg::host

@@ -1,0 +1,110 @@
+// `pvg sim`: the firmware app booted from an image on the host target, driving the MuJoCo
+// arm through the simulated CAN bus and CiA 402 drives while the simulated person does
+// a scenario. Lockstep and deterministic: the same image, mode, scenario and seed give
+// the same bytes in both logs. Prints one line of metrics per episode, a summary and
+// the real-time factor.
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/sim_scenario.hpp"
+#include "pvg/host/sim_session.hpp"
+
+namespace pvg::cli {
+
+namespace {
+struct SimArgs {
+  std::string image_path;
+  std::string urdf_path;
+  std::string mode = "image";
+  std::string csv_path, canlog_path;
+  std::uint64_t step_us = 10;
+  host::ScenarioOptions scenario;
+};
+
+[[noreturn]] void fail(const std::string& message) {
+  std::fprintf(stderr, "pvg sim: %s\n", message.c_str());
+  throw CLI::RuntimeError(1);
+}
+
+void run(const SimArgs& a) {
+  host::SimConfig config;
+  config.urdf_path = a.urdf_path;
+  std::string bytes, error;
+  if (!host::read_file(a.image_path, bytes, error)) fail(error);
+  config.image.assign(bytes.begin(), bytes.end());
+  if (a.mode != "image") config.mode = host::parse_mode(a.mode);
+  config.step_ns = a.step_us * 1000;
+  std::vector<host::EpisodeSpec> episodes;
+  try {
+    episodes = host::scenario_episodes(a.scenario, static_cast<int>(config.tasks.size()));
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
+  std::string csv, candump;
+  double sim_s = 0, wall_s = 0, time_sum = 0, error_sum = 0;
+  int collided = 0, completed = 0;
+  std::printf("%-3s %-12s %-16s %5s %6s %9s %10s %9s %8s %6s  %s\n", "ep", "task", "behaviour", "done", "time_s",
+              "err_cm", "max_err_cm", "collision", "maxF_N", "rtf", "final weights");
+  for (std::size_t k = 0; k < episodes.size(); ++k) {
+    host::EpisodeLogs logs;
+    logs.csv = a.csv_path.empty() ? nullptr : &csv;
+    logs.candump = a.canlog_path.empty() ? nullptr : &candump;
+    logs.time_offset_us = static_cast<std::uint64_t>(sim_s * 1e6 + 0.5);
+    logs.episode_index = static_cast<int>(k);
+    host::EpisodeResult r;
+    try {
+      r = host::run_episode(config, episodes[k], logs);
+    } catch (const std::exception& e) {
+      fail(a.image_path + ": episode " + std::to_string(k) + ": " + e.what());
+    }
+    sim_s += r.sim_time_s;
+    wall_s += r.wall_time_s;
+    time_sum += r.execution_time_s;
+    error_sum += r.mean_error_m;
+    collided += r.collided ? 1 : 0;
+    completed += r.completed ? 1 : 0;
+    std::string weights;
+    for (double w : r.final_weight) weights += (weights.empty() ? "" : " ") + std::to_string(w).substr(0, 5);
+    std::printf("%-3zu %-12s %-16s %5s %6.2f %9.2f %10.2f %9s %8.1f %6.1f  %s%s\n", k, r.task.c_str(), r.behaviour.c_str(),
+                r.completed ? "yes" : "no", r.execution_time_s, 100 * r.mean_error_m, 100 * r.max_error_m,
+                r.collided ? "yes" : "no", r.max_guide_force_n, r.sim_time_s / r.wall_time_s, weights.c_str(),
+                r.app_state == "running" ? "" : ("  app " + r.app_state).c_str());
+  }
+  const double n = static_cast<double>(episodes.size());
+  std::printf("summary: %zu episodes, completed %d, mean execution time %.2f s, mean position error %.2f cm, "
+              "collisions %d (%.0f %%)\n",
+              episodes.size(), completed, time_sum / n, 100 * error_sum / n, collided, 100.0 * collided / n);
+  std::printf("real-time factor %.1f (%.2f s simulated in %.2f s)\n", sim_s / wall_s, sim_s, wall_s);
+  if (!a.csv_path.empty()) {
+    if (std::string e = host::write_file_atomically(a.csv_path, csv); !e.empty()) fail(e);
+  }
+  if (!a.canlog_path.empty()) {
+    if (std::string e = host::write_file_atomically(a.canlog_path, candump); !e.empty()) fail(e);
+  }
+}
+}  // namespace
+
+void add_sim_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sim", "Run a cupboard scenario: the app booted from an image, the MuJoCo arm, a simulated person");
+  static SimArgs a;
+  a.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  cmd->add_option("--image", a.image_path, "Flash image (pvg pack)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--urdf", a.urdf_path, "Robot description the image was packed from")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--mode", a.mode, "Guide mode, sent over the host link; 'image': the image's default")
+      ->check(CLI::IsMember({"image", "zero", "soft", "hard"}))->capture_default_str();
+  cmd->add_option("--scenario", a.scenario.name, "task | switch | escape | sequence")->capture_default_str();
+  cmd->add_option("--task", a.scenario.task, "Task: 0 lower shelf, 1 upper shelf")->capture_default_str();
+  cmd->add_option("--episodes", a.scenario.episodes, "Episodes (seeds seed, seed+1, ...)")->capture_default_str();
+  cmd->add_option("--seed", a.scenario.seed, "Seed of the first episode")->capture_default_str();
+  cmd->add_option("--switch", a.scenario.switch_fraction, "switch/escape: when, as a fraction of the motion")->capture_default_str();
+  cmd->add_option("--push", a.scenario.push_m, "escape: how far off the path the person pushes [m]")->capture_default_str();
+  cmd->add_option("--timeout", a.scenario.timeout_s, "Per episode, after the motion starts [s]")->capture_default_str();
+  cmd->add_option("--step-us", a.step_us, "Lockstep granularity [us]")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle");
+  cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");
+  cmd->callback([] { run(a); });
+}
+
+}  // namespace pvg::cli
