@@ -9,6 +9,7 @@ add_executable(pvg
   pvg/cmd_train.cpp
   pvg/cmd_demos.cpp
   pvg/cmd_sim.cpp
+  pvg/cmd_experiment.cpp
 )
 target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)

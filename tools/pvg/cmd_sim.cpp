@@ -21,6 +21,7 @@ struct SimArgs {
   std::string csv_path, canlog_path;
   std::uint64_t step_us = 10;
   host::ScenarioOptions scenario;
+  host::PersonParams person;
 };
 
 [[noreturn]] void fail(const std::string& message) {
@@ -36,6 +37,7 @@ void run(const SimArgs& a) {
   config.image.assign(bytes.begin(), bytes.end());
   if (a.mode != "image") config.mode = host::parse_mode(a.mode);
   config.step_ns = a.step_us * 1000;
+  config.person = a.person;
   std::vector<host::EpisodeSpec> episodes;
   try {
     episodes = host::scenario_episodes(a.scenario, static_cast<int>(config.tasks.size()));
@@ -70,7 +72,8 @@ void run(const SimArgs& a) {
     std::printf("%-3zu %-12s %-16s %5s %6.2f %9.2f %10.2f %9s %8.1f %6.1f  %s%s\n", k, r.task.c_str(), r.behaviour.c_str(),
                 r.completed ? "yes" : "no", r.execution_time_s, 100 * r.mean_error_m, 100 * r.max_error_m,
                 r.collided ? "yes" : "no", r.max_guide_force_n, r.sim_time_s / r.wall_time_s, weights.c_str(),
-                r.app_state == "running" ? "" : ("  app " + r.app_state).c_str());
+                (r.collided ? "  first contact " + r.first_contact : std::string()).c_str());
+    if (r.app_state != "running") std::printf("    the app ended in state %s\n", r.app_state.c_str());
   }
   const double n = static_cast<double>(episodes.size());
   std::printf("summary: %zu episodes, completed %d, mean execution time %.2f s, mean position error %.2f cm, "
@@ -102,6 +105,13 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--push", a.scenario.push_m, "escape: how far off the path the person pushes [m]")->capture_default_str();
   cmd->add_option("--timeout", a.scenario.timeout_s, "Per episode, after the motion starts [s]")->capture_default_str();
   cmd->add_option("--step-us", a.step_us, "Lockstep granularity [us]")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--person-stiffness", a.person.stiffness_n_per_m, "The hand's stiffness [N/m]")->capture_default_str();
+  cmd->add_option("--person-damping", a.person.damping_ns_per_m, "The hand's damping [N s/m]")->capture_default_str();
+  cmd->add_option("--person-force", a.person.max_force_n, "The hand's largest force [N]")->capture_default_str();
+  cmd->add_option("--person-drift", a.person.drift_m, "Sigma of the hand's path drift [m]")->capture_default_str();
+  cmd->add_option("--person-duration", a.person.duration_s, "Nominal motion time [s]")->capture_default_str();
+  cmd->add_option("--reach-turn", a.person.reach_turn_rad, "Tool turn from pointing down towards the cupboard [rad]")
+      ->capture_default_str();
   cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle");
   cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");
   cmd->callback([] { run(a); });

@@ -15,5 +15,6 @@ void add_dbc_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_demos_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
+void add_experiment_command(CLI::App& app);
 
 }  // namespace pvg::cli

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   pvg::cli::add_train_command(app);
   pvg::cli::add_demos_command(app);
   pvg::cli::add_sim_command(app);
+  pvg::cli::add_experiment_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

@@ -56,7 +56,7 @@ Vec3<double> cap(const Vec3<double>& v, double limit) {
 std::vector<PersonTask> cupboard_person_tasks(const CupboardSpec& c, const HeldObjectSpec& o) {
   const double x = c.front_x_m + 0.125, y = c.centre_y_m + 0.025;
   PersonTask lower{"lower_shelf", {x, y, c.board_top_z_m[0] + o.half_size_m[2] + 0.02}, c.front_x_m};
-  PersonTask upper{"upper_shelf", {x, y, c.board_top_z_m[1] + o.half_size_m[2] + 0.005}, c.front_x_m};
+  PersonTask upper{"upper_shelf", {x, y, c.board_top_z_m[1] + o.half_size_m[2] + 0.02}, c.front_x_m};
   return {lower, upper};
 }
 
@@ -122,9 +122,8 @@ SimulatedPerson::SimulatedPerson(const PersonParams& params, std::vector<PersonT
       tremor_phase_[a][k] = draw.uniform(0.0, 2 * kPi);
     }
   }
-  // Pointing the tool into the cupboard: the tool frame turned −90° about the base y axis.
-  reach_rot_ = params.reach_in_level ? Mat3<double>(Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitY()) * start_rotation)
-                                     : start_rotation;
+  // Pointing the tool into the cupboard: the tool frame turned about the base y axis.
+  reach_rot_ = Mat3<double>(Eigen::AngleAxisd(-params.reach_turn_rad, Eigen::Vector3d::UnitY()) * start_rotation);
   const PersonTask& task = tasks_[static_cast<std::size_t>(episode.task)];
   first_ = WayPath(way_points(start_m, task));
   nominal_ = first_;

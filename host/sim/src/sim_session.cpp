@@ -214,6 +214,7 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   const std::string board = goal_board(config.world.cupboard, goal);
   const std::uint32_t complete0 = app.counter(app::Counter::task_complete);
   res.max_weight.assign(static_cast<std::size_t>(guides), 0.0);
+  res.dominant_from.assign(static_cast<std::size_t>(guides), -1.0);
 
   if (logs.csv && logs.csv->empty()) {
     std::string& h = *logs.csv;
@@ -270,6 +271,10 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     for (int n = 0; n < guides; ++n) {
       res.max_weight[static_cast<std::size_t>(n)] =
           std::max(res.max_weight[static_cast<std::size_t>(n)], static_cast<double>(out.weight[static_cast<std::size_t>(n)]));
+      double& from = res.dominant_from[static_cast<std::size_t>(n)];
+      if (from < 0 && t >= motion_start && out.weight[static_cast<std::size_t>(n)] > 0.9f) {
+        from = (t - motion_start) / person->motion_duration_s();
+      }
     }
     if (arrived_at < 0 && t >= motion_start && (x - goal.goal_m).norm() < config.person.arrive_tolerance_m &&
         xd.norm() < config.person.arrive_speed_mps) {
@@ -303,6 +308,9 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     res.final_weight.push_back(static_cast<double>(out.weight[static_cast<std::size_t>(n)]));
   }
   res.completed = arrived_at >= 0;
+  res.final_goal_distance_m = (arm->tool_position() - goal.goal_m).norm();
+  res.motion_start_s = motion_start - t0;
+  res.arrival_s = res.completed ? arrived_at - t0 : -1.0;
   res.execution_time_s = res.completed ? arrived_at - motion_start : episode.timeout_s;
   res.mean_error_m = error_count > 0 ? error_sum / error_count : 0.0;
   res.mean_guide_force_n = res.cycles > 0 ? force_sum / res.cycles : 0.0;

@@ -23,9 +23,9 @@ struct PersonTask {
   double entry_x_m = 0.50;
 };
 
-// The paper's two tasks in this cupboard: the object 2 cm above the lower board and
-// 5 mm above the middle one, 12.5 cm into the shelf (the synthetic demonstrations of
-// host/train use the same spots).
+// The paper's two tasks in this cupboard: the object 2 cm above the lower or the middle
+// board, 12.5 cm into the shelf (with the default cupboard the tool at z = 0.30 and
+// 0.62 m: the spots of the synthetic demonstrations of host/train).
 std::vector<PersonTask> cupboard_person_tasks(const CupboardSpec& cupboard = {}, const HeldObjectSpec& object = {});
 
 struct PersonParams {
@@ -43,7 +43,10 @@ struct PersonParams {
   double tremor_n = 1.5;                 // amplitude of the hand's tremor force
   double arrive_tolerance_m = 0.02;      // task done: the tool this close to the goal...
   double arrive_speed_mps = 0.05;        // ...and this slow
-  bool reach_in_level = true;            // turn the tool to point into the cupboard
+  // The tool is turned from pointing down (the ready pose) towards pointing into the
+  // cupboard by this angle about the base y axis [rad]: 70° leaves it 20° below level,
+  // which keeps the wrist above the held object as it slides in. 0: orientation kept.
+  double reach_turn_rad = 1.2217304763960306;
 };
 
 enum class Behaviour {

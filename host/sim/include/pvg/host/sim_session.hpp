@@ -41,12 +41,18 @@ struct EpisodeResult {
   bool collided = false;         // arm or object touched the cupboard (placing excepted)
   int collision_cycles = 0;
   std::string first_contact;     // "arm_geom/cupboard_geom" of the first collision
+  double final_goal_distance_m = 0;  // tool from the goal at the end
   double max_guide_distance_m = 0;  // worst distance of the tool from the nearest guide mean
   double final_guide_distance_m = 0;
   double max_guide_force_n = 0;  // |F_res|
   double mean_guide_force_n = 0;
   double max_hand_force_n = 0;
   std::vector<double> final_phase, final_weight, max_weight;
+  // Per guide: when its weight first rose above 0.9 after the motion started, as a
+  // fraction of the person's planned duration (−1: never).
+  std::vector<double> dominant_from;
+  double motion_start_s = 0;     // since the person took the tool (the CSV's t_s)
+  double arrival_s = -1;         // likewise; −1 if it never arrived
   std::uint32_t cycles = 0;      // control cycles during the episode
   std::uint32_t task_complete_events = 0;
   std::uint64_t can_frames = 0;

@@ -15,8 +15,10 @@ struct CupboardSpec {
   double half_width_m = 0.30;      // inside, around centre_y_m
   double centre_y_m = 0.10;
   double board_thickness_m = 0.02;
-  // Tops of the boards, from the bottom one up [m]. The objects sit on the first two.
-  double board_top_z_m[3] = {0.24, 0.575, 0.90};
+  // Tops of the boards, from the bottom one up [m]. The objects sit on the first two; the
+  // tasks' tool heights (0.30 and 0.62 m, as in the synthetic demonstrations) leave the
+  // held object 2 cm above either board as it slides in.
+  double board_top_z_m[3] = {0.24, 0.56, 0.90};
 };
 
 struct HeldObjectSpec {

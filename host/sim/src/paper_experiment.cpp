@@ -1,0 +1,435 @@
+#include "pvg/host/paper_experiment.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "pvg/gmr/evaluate.hpp"
+#include "pvg/host/atomic_write.hpp"
+#include "pvg/host/gmm.hpp"
+#include "pvg/host/guide_set.hpp"
+#include "pvg/host/image_writer.hpp"
+#include "pvg/host/paper_plots.hpp"
+#include "pvg/host/sim_session.hpp"
+#include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/trainer.hpp"
+
+namespace pvg::host {
+namespace {
+
+struct Stat {
+  double mean = 0, sd = 0;
+};
+
+Stat stat(const std::vector<double>& v) {
+  Stat s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x / static_cast<double>(v.size());
+  if (v.size() > 1) {
+    for (double x : v) s.sd += (x - s.mean) * (x - s.mean) / static_cast<double>(v.size() - 1);
+    s.sd = std::sqrt(s.sd);
+  }
+  return s;
+}
+
+// Welch's t of b − a (0 when both are constant).
+double welch_t(const std::vector<double>& a, const std::vector<double>& b) {
+  const Stat sa = stat(a), sb = stat(b);
+  const double se = std::sqrt(sa.sd * sa.sd / static_cast<double>(a.size()) + sb.sd * sb.sd / static_cast<double>(b.size()));
+  return se > 0 ? (sb.mean - sa.mean) / se : 0.0;
+}
+
+// printf-style with %f conversions only: every argument is passed as a double.
+template <typename... A>
+std::string fmt(const char* f, A... a) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, f, static_cast<double>(a)...);
+  return buf;
+}
+
+class Experiment {
+ public:
+  explicit Experiment(const PaperOptions& o) : o_(o) {
+    if (std::string e = read_guide_set(o.guides_path, set_); !e.empty()) throw std::runtime_error(e);
+    if (set_.guides.size() != 2) {
+      throw std::runtime_error(o.guides_path + ": the experiment needs two guides (lower, upper shelf), found " +
+                               std::to_string(set_.guides.size()));
+    }
+    std::filesystem::create_directories(o.out_dir);
+  }
+
+  void run() {
+    write_guides_and_demos();
+    switching();
+    escape();
+    use_case();
+    fig10();
+    md_ += "\n## Reproduce\n\n    pvg experiment paper --guides " + o_.guides_path + " --demos " + o_.demos_path +
+           " --out " + o_.out_dir + " --episodes " + std::to_string(o_.episodes) + " --seed " + std::to_string(o_.seed) + "\n";
+    save("report.md", header() + md_);
+    if (o_.plots) {
+      const std::string e = write_paper_plots(o_.out_dir);
+      if (!e.empty()) throw std::runtime_error(e);
+    }
+  }
+
+ private:
+  std::string path(const std::string& name) const { return (std::filesystem::path(o_.out_dir) / name).string(); }
+  void save(const std::string& name, const std::string& text) const {
+    if (std::string e = write_file_atomically(path(name), text); !e.empty()) throw std::runtime_error(e);
+  }
+
+  std::vector<std::uint8_t> image(const GuideSet& set, GuideMode mode) const {
+    PackOptions p;
+    p.sequence = 1;
+    p.created_unix_s = 1'700'000'000;
+    p.params.default_mode = mode;
+    std::vector<std::uint8_t> img;
+    if (std::string e = build_image(set, RobotSource{o_.urdf_path}, p, img); !e.empty()) throw std::runtime_error(e);
+    return img;
+  }
+  GuideSet only(int n) const {
+    GuideSet s;
+    s.guides = {set_.guides[static_cast<std::size_t>(n)]};
+    return s;
+  }
+  SimConfig config(const GuideSet& set, GuideMode mode) const {
+    SimConfig c;
+    c.urdf_path = o_.urdf_path;
+    c.image = image(set, mode);
+    c.mode = mode;
+    return c;
+  }
+  EpisodeResult run(const SimConfig& c, const EpisodeSpec& e, const std::string& csv_name, std::string* csv_out = nullptr) {
+    std::string csv;
+    EpisodeLogs logs;
+    if (!csv_name.empty() || csv_out) logs.csv = &csv;
+    EpisodeResult r = run_episode(c, e, logs);
+    sim_s_ += r.sim_time_s;
+    wall_s_ += r.wall_time_s;
+    ++episodes_;
+    if (!csv_name.empty()) save(csv_name, csv);
+    if (csv_out) *csv_out = std::move(csv);
+    return r;
+  }
+
+  std::string header() const {
+    return "# Section VI of the paper, in simulation\n\n"
+           "The firmware app (float core) booted from flash images packed from `" + o_.guides_path +
+           "`, on the host target: simulated CAN FD bus, seven simulated CiA 402 drives, the MuJoCo arm in front of "
+           "the cupboard, and a simulated person (impedance towards an intended minimum-jerk path, with seeded "
+           "drift, tremor and timing variation, force bounded at 40 N). " +
+           std::to_string(episodes_) + " episodes, " + fmt("%.1f s simulated in %.1f s (real-time factor %.1f).\n", sim_s_, wall_s_, sim_s_ / wall_s_) +
+           "\nPlots (PNG) and the CSV logs behind them are in this folder; `docs/simulation.md` explains the setup.\n";
+  }
+
+  // Fig. 6: the guides (GMR mean and ±σ in the xz-plane) over the demonstrations.
+  void write_guides_and_demos() {
+    std::string g = "# guide s x y z sd_x sd_z\n";
+    for (std::size_t n = 0; n < set_.guides.size(); ++n) {
+      CoreGmr m;
+      if (std::string e = precompute_gmr(set_.guides[n].gmm, m); !e.empty()) throw std::runtime_error(e);
+      for (int i = 0; i <= 200; ++i) {
+        const double s = i / 200.0;
+        const auto r = evaluate_gmr(m, s, 0.0);
+        g += std::to_string(n) + fmt(" %.4f %.6f %.6f", s, r.mean.x(), r.mean.y()) +
+             fmt(" %.6f %.6f %.6f\n", r.mean.z(), std::sqrt(std::max(0.0, r.cov(0, 0))), std::sqrt(std::max(0.0, r.cov(2, 2))));
+      }
+      g += "\n\n";
+    }
+    save("guides.dat", g);
+    std::string d = "# x y z (one block per demonstration)\n";
+    if (!o_.demos_path.empty()) {
+      const train::DemoSet demos = train::read_demonstrations({o_.demos_path});
+      for (const auto& demo : demos.demos) {
+        for (const auto& p : demo.position_m) d += fmt("%.6f %.6f %.6f\n", p.x(), p.y(), p.z());
+        d += "\n";
+      }
+    }
+    save("demos.dat", d);
+  }
+
+  // VI-A (Fig. 7): towards the upper shelf, then the lower one, early / midway / late.
+  void switching() {
+    std::printf("VI-A switching (hard, both guides)\n");
+    md_ += "\n## VI-A Switching between guides (Fig. 7)\n\nHard mode, both guides. The person heads for the upper "
+           "shelf and changes to the lower one at a fraction of the motion. Weights: guide 1 lower, guide 2 upper.\n\n"
+           "| switch at | reached the lower shelf | weight lower at 25 % / end | max weight upper | mean error to the new path [cm] |\n|---|---|---|---|---|\n";
+    const SimConfig c = config(set_, GuideMode::hard);
+    const double when[3] = {0.1, 0.5, 0.8};
+    const char* names[3] = {"early", "midway", "late"};
+    for (int k = 0; k < 3; ++k) {
+      EpisodeSpec e;
+      e.behaviour = Behaviour::change_intention;
+      e.task = 1;
+      e.other_task = 0;
+      e.switch_fraction = when[k];
+      e.seed = o_.seed * 1000 + 11;
+      std::string csv;
+      const EpisodeResult r = run(c, e, std::string("fig7_") + names[k] + ".csv", &csv);
+      md_ += fmt("| %.0f %% ", 100 * when[k]) + "| " + (r.completed ? "yes" : "no") +
+             fmt(" | %.2f / %.2f | %.2f | %.2f |\n", weight_at(csv, 0, r.motion_start_s + 0.25 * (r.arrival_s > 0 ? r.arrival_s - r.motion_start_s : 3.0)),
+                 r.final_weight[0], r.max_weight[1], 100 * r.mean_error_m);
+      std::printf("  %s: reached lower %s, final weights %.2f %.2f\n", names[k], r.completed ? "yes" : "no", r.final_weight[0], r.final_weight[1]);
+    }
+  }
+
+  static double weight_at(const std::string& csv, int guide, double t) {
+    std::istringstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    int col_t = 1, col_w = -1, i = 0;
+    std::istringstream h(line);
+    for (std::string name; std::getline(h, name, ','); ++i) {
+      if (name == "w" + std::to_string(guide)) col_w = i;
+    }
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream r(line);
+      for (std::string cell; std::getline(r, cell, ',');) v.push_back(std::atof(cell.c_str()));
+      if (col_w >= 0 && v.size() > static_cast<std::size_t>(col_w) && v[static_cast<std::size_t>(col_t)] >= t) {
+        return v[static_cast<std::size_t>(col_w)];
+      }
+    }
+    return 0;
+  }
+
+  // VI-B (Fig. 8): only the lower guide; the person pushes 20 cm up, off it.
+  void escape() {
+    std::printf("VI-B escape (lower guide only)\n");
+    md_ += "\n## VI-B Escaping a guide (Fig. 8)\n\nOnly the lower-shelf guide is active. At 35 % of the motion the "
+           "person pushes 20 cm up, off the guide (force bounded at 40 N).\n\n"
+           "| guide | max distance from the guide [cm] | at the end [cm] | weight at the end | max force [N] | force at the end [N] |\n|---|---|---|---|---|---|\n";
+    const struct {
+      const char* name;
+      GuideMode mode;
+    } kinds[2] = {{"standard (hard)", GuideMode::hard}, {"soft", GuideMode::soft}};
+    for (int k = 0; k < 2; ++k) {
+      EpisodeSpec e;
+      e.behaviour = Behaviour::push_away;
+      e.task = 0;
+      e.switch_fraction = 0.35;
+      e.push_offset_m = {0.0, 0.0, 0.20};
+      e.timeout_s = 5.0;
+      e.seed = o_.seed * 1000 + 21;
+      std::string csv;
+      const EpisodeResult r = run(config(only(0), kinds[k].mode), e, std::string("fig8_") + (k == 0 ? "hard" : "soft") + ".csv", &csv);
+      const double end_force = last_force(csv);
+      md_ += std::string("| ") + kinds[k].name + fmt(" | %.1f | %.1f | %.3f", 100 * r.max_guide_distance_m, 100 * r.final_guide_distance_m, r.final_weight[0]) +
+             fmt(" | %.1f | %.1f |\n", r.max_guide_force_n, end_force);
+      std::printf("  %s: distance at end %.1f cm, weight %.3f, force at end %.1f N\n", kinds[k].name, 100 * r.final_guide_distance_m,
+                  r.final_weight[0], end_force);
+    }
+  }
+
+  static double last_force(const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line, header, last;
+    std::getline(in, header);
+    while (std::getline(in, line)) last = line;
+    std::vector<std::string> names, cells;
+    std::istringstream h(header), r(last);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+    for (std::string c; std::getline(r, c, ',');) cells.push_back(c);
+    double f2 = 0;
+    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) {
+      if (names[i] == "fx" || names[i] == "fy" || names[i] == "fz") f2 += std::pow(std::atof(cells[i].c_str()), 2);
+    }
+    return std::sqrt(f2);
+  }
+
+  // The tool path of a run, from the start of the motion to arrival, as a demonstration.
+  static train::Demonstration as_demo(const std::string& csv, const EpisodeResult& r, const std::string& name) {
+    train::Demonstration d;
+    d.name = name;
+    d.source = name;
+    std::istringstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    std::istringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+    std::size_t cx = 0;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == "x") cx = i;
+    }
+    const double end = 1e9;  // through the hold at the goal: the guide must end where the object goes
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream row(line);
+      for (std::string c; std::getline(row, c, ',');) v.push_back(std::atof(c.c_str()));
+      const double t = v[1];
+      if (t < r.motion_start_s - 0.1 || t > end) continue;
+      if (!d.time_s.empty() && t - d.time_s.back() < 0.01 - 1e-9) continue;  // 100 Hz, as recorded demos
+      d.time_s.push_back(t);
+      d.position_m.emplace_back(v[cx], v[cx + 1], v[cx + 2]);
+    }
+    return d;
+  }
+
+  // VI-C (Fig. 9): a new task, a new guide trained from the runs that escaped the old one.
+  void use_case() {
+    std::printf("VI-C on-the-fly guide\n");
+    const int n = o_.use_case_block;
+    std::string weights = "# episode+t t w_guide1 w_guide2 block\n";
+    struct Block {
+      const char* name;
+      int task;
+      GuideMode mode;
+      bool two;
+    } blocks[6] = {{"A.1", 0, GuideMode::soft, false}, {"A.2", 1, GuideMode::soft, false}, {"B.1", 0, GuideMode::soft, true},
+                   {"B.2", 1, GuideMode::soft, true},  {"C.1", 0, GuideMode::hard, true},  {"C.2", 1, GuideMode::hard, true}};
+    md_ += "\n## VI-C Typical use case: a guide made on the fly (Fig. 9)\n\nBlocks of " + std::to_string(n) +
+           " episodes. A: only guide 1 (lower shelf), soft mode; in A.2 the person does task 2 (upper shelf) by escaping "
+           "guide 1. The A.2 runs are trained into guide 2 (" + std::to_string(o_.retrain_gaussians) +
+           " Gaussians, same pipeline as `pvg train`) and packed with guide 1. B: both guides, soft; C: both, hard. "
+           "'Recognised' is when the right guide's weight first exceeds 0.9, as a fraction of the motion.\n\n"
+           "| block | task | mode | completed | mean error [cm] | mean final weight g1 / g2 | recognised at (mean) |\n|---|---|---|---|---|---|---|\n";
+    SimConfig one = config(only(0), GuideMode::soft);
+    SimConfig both_soft, both_hard;
+    train::DemoSet new_demos;
+    int episode = 0;
+    for (const Block& b : blocks) {
+      if (b.two && both_soft.image.empty()) {
+        train::TrainOptions t;
+        t.cut = train::CutMode::clusters;
+        t.clusters = 1;
+        t.selection.fixed_gaussians = o_.retrain_gaussians;
+        t.seed = o_.seed;
+        train::TrainResult tr = train::train_guides(new_demos, t);
+        GuideSet two;
+        two.guides = {set_.guides[0], tr.guides.guides.at(0)};
+        two.guides[1].id = set_.guides[0].id + 1;
+        two.guides[1].name = "task 2 (trained on the fly)";
+        if (std::string e = write_guide_set(path("use_case_guides.json"), two); !e.empty()) throw std::runtime_error(e);
+        both_soft = config(two, GuideMode::soft);
+        both_hard = config(two, GuideMode::hard);
+        std::printf("  guide 2 trained from %zu runs of block A.2\n", new_demos.demos.size());
+      }
+      const SimConfig& c = !b.two ? one : (b.mode == GuideMode::soft ? both_soft : both_hard);
+      std::vector<double> err, rec, w1, w2;
+      int done = 0;
+      for (int k = 0; k < n; ++k, ++episode) {
+        EpisodeSpec e;
+        e.task = b.task;
+        e.seed = o_.seed * 1000 + 300 + static_cast<std::uint64_t>(episode);
+        std::string csv;
+        const EpisodeResult r = run(c, e, "", &csv);
+        done += r.completed ? 1 : 0;
+        err.push_back(r.mean_error_m);
+        w1.push_back(r.final_weight[0]);
+        w2.push_back(r.final_weight.size() > 1 ? r.final_weight[1] : 0.0);
+        const std::size_t right = b.task == 0 ? 0 : 1;
+        if (right < r.dominant_from.size() && r.dominant_from[right] >= 0) rec.push_back(r.dominant_from[right]);
+        if (std::string(b.name) == "A.2") new_demos.demos.push_back(as_demo(csv, r, "task2_" + std::to_string(k + 1)));
+        append_weights(weights, csv, episode, r, b.name);
+      }
+      const Stat e = stat(err), a = stat(w1), bb = stat(w2), rr = stat(rec);
+      md_ += std::string("| ") + b.name + " | " + std::to_string(b.task + 1) + " | " + mode_name(b.mode) + " | " +
+             std::to_string(done) + "/" + std::to_string(n) + fmt(" | %.2f | %.2f / %.2f | ", 100 * e.mean, a.mean, bb.mean) +
+             (rec.empty() ? std::string("never") : fmt("%.2f", rr.mean) + " (" + std::to_string(rec.size()) + "/" + std::to_string(n) + ")") +
+             " |\n";
+      std::printf("  %s: completed %d/%d, final weights %.2f / %.2f\n", b.name, done, n, a.mean, bb.mean);
+    }
+    save("fig9_weights.dat", weights);
+  }
+
+  static void append_weights(std::string& out, const std::string& csv, int episode, const EpisodeResult& r, const char* block) {
+    std::istringstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    std::istringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+    int c0 = -1, c1 = -1;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == "w0") c0 = static_cast<int>(i);
+      if (names[i] == "w1") c1 = static_cast<int>(i);
+    }
+    const double span = (r.arrival_s > 0 ? r.arrival_s : r.motion_start_s + 8.0) - r.motion_start_s;
+    int row = 0;
+    while (std::getline(in, line)) {
+      if (row++ % 20 != 0) continue;  // 50 Hz is plenty for the plot
+      std::vector<double> v;
+      std::istringstream rr(line);
+      for (std::string c; std::getline(rr, c, ',');) v.push_back(std::atof(c.c_str()));
+      const double t = (v[1] - r.motion_start_s) / span;
+      if (t < 0 || t > 1) continue;
+      out += fmt("%.4f %.4f %.4f %.4f", episode + t, t, c0 >= 0 ? v[static_cast<std::size_t>(c0)] : 0.0,
+                 c1 >= 0 ? v[static_cast<std::size_t>(c1)] : 0.0) +
+             " " + block + "\n";
+    }
+    out += "\n";
+  }
+
+  // VI-D (Fig. 10).
+  void fig10() {
+    std::printf("VI-D assistance modes, %d episodes per task and mode\n", o_.episodes);
+    md_ += "\n## VI-D Safety and efficiency (Fig. 10)\n\n" + std::to_string(o_.episodes) +
+           " seeded episodes per task and mode (the same seeds, i.e. the same simulated people, in every mode). "
+           "Mean ± standard deviation; collision = any contact of the arm or the object with the cupboard other than "
+           "putting the object down. Execution time: motion start until the tool is within 2 cm of the goal and "
+           "slower than 5 cm/s (timeout 8 s counts as 8 s). Paper (4 users): position error 3.0 → 2.0 / 2.0 cm "
+           "(task 1) and 5.2 → 2.5 / 2.7 cm (task 2); collisions → 0 with guides; time 2.7 → 1.7 / 2.3 s and "
+           "3.3 → 2.3 / 2.1 s.\n\n"
+           "| task | mode | execution time [s] | position error [cm] | collisions | completed |\n|---|---|---|---|---|---|\n";
+    std::string rows = "task,mode,episode,seed,completed,execution_time_s,position_error_cm,collided\n";
+    std::string bars = "# task mode time_mean time_sd err_mean err_sd collision_pct\n";
+    const char* names[3] = {"gravity compensation", "one guide", "multiple guides"};
+    std::string notes;
+    for (int task = 0; task < 2; ++task) {
+      const SimConfig configs[3] = {config(set_, GuideMode::zero), config(only(task), GuideMode::hard), config(set_, GuideMode::hard)};
+      std::vector<double> errs[3];
+      for (int m = 0; m < 3; ++m) {
+        std::vector<double> times;
+        int coll = 0, done = 0;
+        for (int k = 0; k < o_.episodes; ++k) {
+          EpisodeSpec e;
+          e.task = task;
+          e.seed = o_.seed * 1000 + 500 + 50 * static_cast<std::uint64_t>(task) + static_cast<std::uint64_t>(k);
+          const EpisodeResult r = run(configs[m], e, "");
+          times.push_back(r.execution_time_s);
+          errs[m].push_back(100 * r.mean_error_m);
+          coll += r.collided ? 1 : 0;
+          done += r.completed ? 1 : 0;
+          rows += std::to_string(task + 1) + "," + names[m] + "," + std::to_string(k) + "," + std::to_string(e.seed) + "," +
+                  (r.completed ? "1" : "0") + fmt(",%.3f,%.3f,", r.execution_time_s, 100 * r.mean_error_m) + (r.collided ? "1" : "0") + "\n";
+        }
+        const Stat t = stat(times), er = stat(errs[m]);
+        const double pct = 100.0 * coll / o_.episodes;
+        md_ += "| " + std::to_string(task + 1) + " | " + names[m] + fmt(" | %.2f ± %.2f | %.2f ± %.2f | %.0f %% |", t.mean, t.sd, er.mean, er.sd, pct) +
+               " " + std::to_string(done) + "/" + std::to_string(o_.episodes) + " |\n";
+        bars += std::to_string(task + 1) + " " + std::to_string(m) + fmt(" %.4f %.4f %.4f %.4f", t.mean, t.sd, er.mean, er.sd) + fmt(" %.2f\n", pct);
+        std::printf("  task %d %-21s time %.2f±%.2f s, error %.2f±%.2f cm, collisions %.0f %%, completed %d/%d\n", task + 1, names[m],
+                    t.mean, t.sd, er.mean, er.sd, pct, done, o_.episodes);
+      }
+      notes += fmt("- Task %.0f: Welch's t of the position error, multiple vs one guide: %.2f (|t| < 2: no significant "
+                   "difference at about 5 %%); one guide vs gravity compensation: %.2f.\n",
+                   task + 1, welch_t(errs[1], errs[2]), welch_t(errs[0], errs[1]));
+    }
+    md_ += "\n" + notes;
+    save("fig10_episodes.csv", rows);
+    save("fig10.dat", bars);
+  }
+
+  PaperOptions o_;
+  GuideSet set_;
+  std::string md_;
+  double sim_s_ = 0, wall_s_ = 0;
+  int episodes_ = 0;
+};
+
+}  // namespace
+
+std::string run_paper_experiment(const PaperOptions& options) {
+  try {
+    Experiment(options).run();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace pvg::host

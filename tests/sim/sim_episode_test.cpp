@@ -1,0 +1,123 @@
+// Whole episodes on the host target: the app booted from a packed image, the bus, the
+// drives, the MuJoCo arm and the simulated person, in lockstep.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "pvg/canlog/parse.hpp"
+#include "sim_support.hpp"
+
+namespace pvg::test {
+namespace {
+
+using host::Behaviour;
+using host::EpisodeSpec;
+
+TEST(SimEpisode, TwoRunsWithTheSameSeedWriteTheSameBytes) {
+  const host::SimConfig c = sim_config(GuideMode::hard);
+  EpisodeSpec e;
+  e.task = 1;
+  e.seed = 3;
+  e.timeout_s = 1.0;  // a part of the motion is enough
+  std::string csv[2], can[2];
+  for (int k = 0; k < 2; ++k) {
+    host::EpisodeLogs logs;
+    logs.csv = &csv[k];
+    logs.candump = &can[k];
+    (void)host::run_episode(c, e, logs);
+  }
+  ASSERT_GT(csv[0].size(), 1000u);
+  ASSERT_GT(can[0].size(), 1000u);
+  EXPECT_TRUE(csv[0] == csv[1]);
+  EXPECT_TRUE(can[0] == can[1]);
+  // The CAN log is a valid candump log, SYNC included.
+  std::vector<canlog::Record> records;
+  const auto err = canlog::parse_log(can[0], records);
+  ASSERT_FALSE(err) << err->message;
+  int syncs = 0;
+  for (const auto& r : records) syncs += r.frame.id == 0x080 ? 1 : 0;
+  EXPECT_GT(syncs, 1000);  // 1 kHz for more than a second
+  // Another seed, another person: different bytes.
+  e.seed = 4;
+  std::string other;
+  host::EpisodeLogs logs;
+  logs.csv = &other;
+  (void)host::run_episode(c, e, logs);
+  EXPECT_FALSE(other == csv[0]);
+}
+
+EpisodeSpec push_off(int task) {
+  EpisodeSpec e;
+  e.behaviour = Behaviour::push_away;
+  e.task = task;
+  e.seed = 11;
+  e.switch_fraction = 0.35;
+  e.push_offset_m = {0.0, -0.20, 0.0};
+  e.timeout_s = 4.0;
+  return e;
+}
+
+TEST(SimEpisode, HardGuideHoldsAPersonWhoPushesAwayOnTheGuide) {
+  const auto r = host::run_episode(sim_config(GuideMode::hard), push_off(0));
+  EXPECT_EQ(r.app_state, "running");
+  std::printf("hard push-away: max distance from a guide %.1f mm, max |F| %.1f N\n", 1e3 * r.max_guide_distance_m,
+              r.max_guide_force_n);
+  EXPECT_LT(r.max_guide_distance_m, 0.10);  // the person meant 0.20 m off it
+  EXPECT_GT(r.max_guide_force_n, 25.0);
+  EXPECT_GT(r.final_weight[0] + r.final_weight[1], 0.99);  // hard: the weights always sum to 1
+}
+
+TEST(SimEpisode, SoftGuideLetsThePersonEscapeAndItsForceFades) {
+  const auto r = host::run_episode(sim_config(GuideMode::soft), push_off(0));
+  EXPECT_EQ(r.app_state, "running");
+  std::printf("soft push-away: final distance from a guide %.1f mm, final weights %.3f %.3f\n",
+              1e3 * r.final_guide_distance_m, r.final_weight[0], r.final_weight[1]);
+  EXPECT_GT(r.final_guide_distance_m, 0.12);
+  EXPECT_LT(r.final_weight[0] + r.final_weight[1], 0.05);
+}
+
+TEST(SimEpisode, ZeroModeIsGravityCompensationWithNoGuideForce) {
+  EpisodeSpec e;
+  e.task = 0;
+  e.seed = 5;
+  const auto r = host::run_episode(sim_config(GuideMode::zero), e);
+  EXPECT_EQ(r.app_state, "running");
+  EXPECT_EQ(r.max_guide_force_n, 0.0);
+  for (double w : r.max_weight) EXPECT_EQ(w, 0.0);
+  EXPECT_LT(r.final_goal_distance_m, 0.10);  // the person alone got most of the 0.4 m there
+  EXPECT_GT(r.max_hand_force_n, 1.0);
+}
+
+// Fig. 10, reduced: per task a few seeded episodes in each assistance mode.
+TEST(SimEpisode, GuidesCutThePositionErrorAndMultipleGuidesAreNotMuchWorseThanOne) {
+  constexpr int kEpisodes = 2;
+  for (int task = 0; task < 2; ++task) {
+    struct Mode {
+      const char* name;
+      host::SimConfig config;
+      double error = 0;
+      int collisions = 0;
+    } modes[] = {{"gravity compensation", sim_config(GuideMode::zero)},
+                 {"one guide", sim_config(GuideMode::hard, task)},
+                 {"multiple guides", sim_config(GuideMode::hard)}};
+    for (auto& m : modes) {
+      for (int k = 0; k < kEpisodes; ++k) {
+        EpisodeSpec e;
+        e.task = task;
+        e.seed = 100 + static_cast<std::uint64_t>(k);
+        const auto r = host::run_episode(m.config, e);
+        m.error += r.mean_error_m / kEpisodes;
+        m.collisions += r.collided ? 1 : 0;
+      }
+      std::printf("task %d %-22s mean error %.2f cm, collisions %d/%d\n", task, m.name, 100 * m.error, m.collisions, kEpisodes);
+    }
+    EXPECT_LT(modes[1].error, 0.8 * modes[0].error) << "task " << task;
+    EXPECT_LT(modes[2].error, 0.8 * modes[0].error) << "task " << task;
+    EXPECT_LT(modes[2].error, 1.25 * modes[1].error) << "task " << task;
+    EXPECT_LE(modes[1].collisions, modes[0].collisions);
+    EXPECT_LE(modes[2].collisions, modes[0].collisions);
+  }
+}
+
+}  // namespace
+}  // namespace pvg::test

@@ -1,0 +1,160 @@
+// The pieces of the simulation on their own: the MuJoCo arm as the drives' plant, the
+// simulated person, and the candump writer the simulation logs with.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pvg/canlog/parse.hpp"
+#include "pvg/canlog/write.hpp"
+#include "pvg/host/mujoco_plant.hpp"
+#include "pvg/host/person.hpp"
+#include "pvg/host/scripted_hand.hpp"
+#include "pvg/host/sim_world.hpp"
+
+namespace pvg::host {
+namespace {
+
+std::unique_ptr<MujocoArm> make_arm() {
+  WorldSpec spec;
+  spec.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  std::string error;
+  const std::string xml = build_world_mjcf(spec, error);
+  EXPECT_EQ(error, "");
+  auto arm = MujocoArm::load(xml, error);
+  EXPECT_TRUE(arm) << error;
+  const auto q = panda_ready_pose();
+  arm->set_joint_positions(std::vector<double>(q.data(), q.data() + 7));
+  return arm;
+}
+
+TEST(MujocoPlant, BrakesHoldTheArmAndReleasedJointsMoveUnderTorque) {
+  auto arm = make_arm();
+  MujocoPlant plant(*arm);
+  ASSERT_EQ(plant.dof(), 7);
+  const double q3 = plant.position_rad(3);
+  for (int j = 0; j < 7; ++j) EXPECT_TRUE(plant.brake(j));
+  for (int k = 0; k < 300; ++k) plant.step(arm->timestep_s());  // no torque, all braked: gravity cannot move it
+  EXPECT_DOUBLE_EQ(plant.position_rad(3), q3);
+  EXPECT_EQ(plant.velocity_radps(3), 0.0);
+  plant.set_brake(3, false);  // joint 3 alone released, no torque: it falls
+  for (int k = 0; k < 300; ++k) plant.step(arm->timestep_s());
+  EXPECT_GT(std::fabs(plant.position_rad(3) - q3), 0.01);
+  EXPECT_DOUBLE_EQ(plant.position_rad(1), panda_ready_pose()(1));  // the others still held
+  // A torque on joint 0 alone turns it that way.
+  plant.set_brake(0, false);
+  plant.set_torque(0, 5.0);
+  const double q0 = plant.position_rad(0);
+  for (int k = 0; k < 100; ++k) plant.step(arm->timestep_s());
+  EXPECT_GT(plant.position_rad(0) - q0, 0.005);
+  EXPECT_GT(plant.velocity_radps(0), 0.0);
+}
+
+TEST(MujocoPlant, AStepThatIsNoWholeNumberOfModelStepsIsRefused) {
+  auto arm = make_arm();
+  MujocoPlant plant(*arm);
+  EXPECT_THROW(plant.step(arm->timestep_s() * 0.5), std::invalid_argument);
+  EXPECT_NO_THROW(plant.step(arm->timestep_s() * 2));
+  EXPECT_EQ(plant.steps(), 2u);
+}
+
+PersonTask far_task() { return {"far", {0.9, 0.4, 0.1}, 0.5}; }
+
+TEST(SimulatedPerson, ForceAndMomentStayBoundedHoweverFarTheToolIs) {
+  PersonParams p;
+  EpisodeSpec e;
+  e.task = 0;
+  SimulatedPerson person(p, {far_task()}, e, {0.3, 0, 0.5}, Mat3<double>::Identity(), 0.0);
+  double worst_f = 0, worst_m = 0;
+  for (double t = 0; t < 5; t += 0.01) {
+    const auto w = person.wrench(t, {-1.0, -1.0, 2.0}, {3.0, 0, 0}, Mat3<double>(-Mat3<double>::Identity().eval()), {5, 5, 5});
+    worst_f = std::max(worst_f, w.force_n.norm());
+    worst_m = std::max(worst_m, w.moment_nm.norm());
+  }
+  EXPECT_LE(worst_f, p.max_force_n + 1e-9);
+  EXPECT_GT(worst_f, 0.9 * p.max_force_n);  // it did push as hard as it may
+  EXPECT_LE(worst_m, p.max_moment_nm + 1e-9);
+}
+
+TEST(SimulatedPerson, TheIntendedPathStartsAtTheHandEndsAtTheGoalWithAMinimumJerkProfile) {
+  PersonParams p;
+  EpisodeSpec e;
+  const Vec3<double> start(0.3, 0, 0.5);
+  SimulatedPerson person(p, {far_task()}, e, start, Mat3<double>::Identity(), 10.0);
+  const double t0 = person.motion_start_s(), dur = person.motion_duration_s();
+  EXPECT_GT(t0, 10.0);
+  EXPECT_LT((person.intended(10.0) - start).norm(), 1e-12);
+  EXPECT_LT((person.intended(t0 + dur + 1) - far_task().goal_m).norm(), 1e-12);
+  // Minimum jerk: at rest at both ends, fastest in the middle.
+  const auto speed = [&](double t) { return (person.intended(t + 1e-3) - person.intended(t - 1e-3)).norm() / 2e-3; };
+  EXPECT_LT(speed(t0 + 0.01 * dur), 0.05 * speed(t0 + 0.5 * dur));
+  EXPECT_LT(speed(t0 + 0.99 * dur), 0.05 * speed(t0 + 0.5 * dur));
+  // Imperfect: the hand's path is not the nominal one in the middle.
+  EXPECT_GT(person.nominal_path().distance(person.intended(t0 + 0.5 * dur)), 1e-4);
+}
+
+TEST(SimulatedPerson, TheSameSeedGivesTheSamePersonAndAnotherSeedAnother) {
+  PersonParams p;
+  EpisodeSpec e;
+  e.seed = 7;
+  SimulatedPerson a(p, {far_task()}, e, {0.3, 0, 0.5}, Mat3<double>::Identity(), 0.0);
+  SimulatedPerson b(p, {far_task()}, e, {0.3, 0, 0.5}, Mat3<double>::Identity(), 0.0);
+  e.seed = 8;
+  SimulatedPerson c(p, {far_task()}, e, {0.3, 0, 0.5}, Mat3<double>::Identity(), 0.0);
+  double same = 0, other = 0;
+  for (double t = 0; t < 4; t += 0.05) {
+    const Vec3<double> x(0.4, 0.1, 0.4);
+    same = std::max(same, (a.wrench(t, x, Vec3<double>::Zero(), Mat3<double>::Identity(), Vec3<double>::Zero()).force_n -
+                           b.wrench(t, x, Vec3<double>::Zero(), Mat3<double>::Identity(), Vec3<double>::Zero()).force_n).norm());
+    other = std::max(other, (a.intended(t) - c.intended(t)).norm());
+  }
+  EXPECT_EQ(same, 0.0);
+  EXPECT_GT(other, 1e-3);
+}
+
+TEST(SimulatedPerson, ChangingIntentionEndsAtTheOtherGoalAndPushingAwayEndsOffThePath) {
+  PersonParams p;
+  const std::vector<PersonTask> tasks = cupboard_person_tasks();
+  EpisodeSpec e;
+  e.behaviour = Behaviour::change_intention;
+  e.task = 1;
+  e.other_task = 0;
+  const Vec3<double> start(0.307, 0, 0.487);
+  SimulatedPerson change(p, tasks, e, start, Mat3<double>::Identity(), 0.0);
+  EXPECT_EQ(change.goal_task().name, "lower_shelf");
+  const double end = change.motion_start_s() + 3 * change.motion_duration_s();
+  EXPECT_LT((change.intended(end) - tasks[0].goal_m).norm(), 1e-9);
+  // Before the switch it heads up, towards the upper shelf.
+  EXPECT_GT(change.intended(change.motion_start_s() + 0.45 * change.motion_duration_s()).z(), start.z());
+  e.behaviour = Behaviour::push_away;
+  e.push_offset_m = {0, -0.15, 0};
+  SimulatedPerson push(p, tasks, e, start, Mat3<double>::Identity(), 0.0);
+  EXPECT_NEAR((push.intended(end) - tasks[1].goal_m).y(), -0.15, 1e-9);
+}
+
+TEST(CandumpWriter, WritesLinesTheParserReadsBackUnchanged) {
+  canlog::Frame classic;
+  classic.id = 0x181;
+  classic.length = 3;
+  classic.data[0] = 0xDE;
+  classic.data[1] = 0xAD;
+  classic.data[2] = 0x01;
+  canlog::Frame fd;
+  fd.id = 0x210;
+  fd.fd = true;
+  fd.bit_rate_switch = true;
+  fd.length = 12;
+  for (int i = 0; i < 12; ++i) fd.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(i * 17);
+  const std::string a = canlog::format_line(1'234'567, "simcan0", classic);
+  EXPECT_EQ(a, "(1.234567) simcan0 181#DEAD01");
+  for (const auto& [t, f] : {std::pair{std::uint64_t{1'234'567}, classic}, std::pair{std::uint64_t{5}, fd}}) {
+    canlog::Record r;
+    const auto err = canlog::parse_line(canlog::format_line(t, "simcan0", f), 1, r);
+    ASSERT_FALSE(err) << err->message;
+    EXPECT_EQ(r.time_us, static_cast<std::int64_t>(t));
+    EXPECT_EQ(r.iface, "simcan0");
+    EXPECT_TRUE(r.frame == f);
+  }
+}
+
+}  // namespace
+}  // namespace pvg::host

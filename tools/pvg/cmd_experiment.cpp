@@ -1,0 +1,41 @@
+// `pvg experiment paper`: the experiments of the paper's section VI in simulation
+// (host/sim/paper_experiment.hpp): a Markdown report with the numbers, CSV/data files
+// and gnuplot plots, all in one folder.
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "pvg/host/paper_experiment.hpp"
+
+namespace pvg::cli {
+
+void add_experiment_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("experiment", "Run the paper's experiments in simulation");
+  cmd->require_subcommand(1);
+  auto* paper = cmd->add_subcommand("paper", "Section VI (A switching, B escape, C on-the-fly guide, D Fig. 10)");
+  static host::PaperOptions o;
+  o.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  o.demos_path = std::string(PVG_DATA_DIR) + "/demos";
+  o.out_dir = "experiment";
+  paper->add_option("--guides", o.guides_path, "Trained guide set with the lower- and upper-shelf guides (pvg train)")
+      ->required()->check(CLI::ExistingFile);
+  paper->add_option("--demos", o.demos_path, "The demonstrations it was trained from (drawn in Fig. 6)")->capture_default_str();
+  paper->add_option("--urdf", o.urdf_path, "Robot description")->check(CLI::ExistingFile)->capture_default_str();
+  paper->add_option("-o,--out", o.out_dir, "Folder for report.md, data and plots")->capture_default_str();
+  paper->add_option("--episodes", o.episodes, "VI-D: episodes per task and mode")->check(CLI::Range(1, 1000))->capture_default_str();
+  paper->add_option("--block", o.use_case_block, "VI-C: episodes per block")->check(CLI::Range(2, 100))->capture_default_str();
+  paper->add_option("--retrain-gaussians", o.retrain_gaussians, "VI-C: Gaussians of the guide trained on the fly")
+      ->check(CLI::Range(1, 16))->capture_default_str();
+  paper->add_option("--seed", o.seed, "Seeds every simulated person")->capture_default_str();
+  paper->add_flag("!--no-plots", o.plots, "Write data and report only");
+  paper->callback([] {
+    const std::string e = host::run_paper_experiment(o);
+    if (!e.empty()) {
+      std::fprintf(stderr, "pvg experiment paper: %s\n", e.c_str());
+      throw CLI::RuntimeError(1);
+    }
+    std::printf("wrote %s/report.md%s\n", o.out_dir.c_str(), o.plots ? " and the plots (fig6..fig10 PNG)" : "");
+  });
+}
+
+}  // namespace pvg::cli
