@@ -158,6 +158,21 @@ class Experiment {
            "shelf and changes to the lower one at a fraction of the motion. Weights: guide 1 lower, guide 2 upper.\n\n"
            "| switch at | reached the lower shelf | weight lower at 25 % / end | max weight upper | mean error to the new path [cm] |\n|---|---|---|---|---|\n";
     const SimConfig c = config(set_, GuideMode::hard);
+    // An illustration needs a person who, not switching, does reach the upper shelf: the
+    // first such seed (hard mode can capture a drifting person in the other guide; VI-D
+    // counts how often).
+    std::uint64_t seed = o_.seed * 1000 + 11;
+    for (int tries = 0; tries < 20; ++tries, ++seed) {
+      EpisodeSpec e;
+      e.task = 1;
+      e.seed = seed;
+      const EpisodeResult r = run(c, e, "fig7_none.csv");
+      if (r.completed) {
+        md_ += fmt("| no switch (seed %.0f) | no: it reached the upper shelf ", static_cast<double>(seed)) +
+               fmt("| – / %.2f | %.2f | %.2f (to its own path) |\n", r.final_weight[0], r.max_weight[1], 100 * r.mean_error_m);
+        break;
+      }
+    }
     const double when[3] = {0.1, 0.5, 0.8};
     const char* names[3] = {"early", "midway", "late"};
     for (int k = 0; k < 3; ++k) {
@@ -166,7 +181,7 @@ class Experiment {
       e.task = 1;
       e.other_task = 0;
       e.switch_fraction = when[k];
-      e.seed = o_.seed * 1000 + 11;
+      e.seed = seed;
       std::string csv;
       const EpisodeResult r = run(c, e, std::string("fig7_") + names[k] + ".csv", &csv);
       md_ += fmt("| %.0f %% ", 100 * when[k]) + "| " + (r.completed ? "yes" : "no") +
