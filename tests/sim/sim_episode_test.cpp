@@ -2,7 +2,9 @@
 // drives, the MuJoCo arm and the simulated person, in lockstep.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "pvg/canlog/parse.hpp"
 #include "sim_support.hpp"
@@ -88,24 +90,42 @@ TEST(SimEpisode, ZeroModeIsGravityCompensationWithNoGuideForce) {
   EXPECT_GT(r.max_hand_force_n, 1.0);
 }
 
-// Fig. 10, reduced: per task a few seeded episodes in each assistance mode.
-TEST(SimEpisode, GuidesCutThePositionErrorAndMultipleGuidesAreNotMuchWorseThanOne) {
-  constexpr int kEpisodes = 2;
+// Fig. 10, reduced: per task a few seeded episodes (the same people) in each assistance
+// mode. The paper's conclusions: guides cut the position error markedly and do not add
+// collisions; multiple guides are not significantly worse than one (Welch's t < 2.5).
+double welch_t(const std::vector<double>& a, const std::vector<double>& b) {
+  const auto mean_var = [](const std::vector<double>& v, double& m, double& var) {
+    m = 0;
+    for (double x : v) m += x / static_cast<double>(v.size());
+    var = 0;
+    for (double x : v) var += (x - m) * (x - m) / static_cast<double>(v.size() - 1);
+  };
+  double ma, va, mb, vb;
+  mean_var(a, ma, va);
+  mean_var(b, mb, vb);
+  const double se = std::sqrt(va / static_cast<double>(a.size()) + vb / static_cast<double>(b.size()));
+  return se > 0 ? (mb - ma) / se : 0.0;
+}
+
+TEST(SimEpisode, GuidesCutThePositionErrorAndMultipleGuidesAreNotSignificantlyWorseThanOne) {
+  constexpr int kEpisodes = 3;
   for (int task = 0; task < 2; ++task) {
     struct Mode {
       const char* name;
       host::SimConfig config;
+      std::vector<double> errors;
       double error = 0;
       int collisions = 0;
-    } modes[] = {{"gravity compensation", sim_config(GuideMode::zero)},
-                 {"one guide", sim_config(GuideMode::hard, task)},
-                 {"multiple guides", sim_config(GuideMode::hard)}};
+    } modes[] = {{"gravity compensation", sim_config(GuideMode::zero), {}},
+                 {"one guide", sim_config(GuideMode::hard, task), {}},
+                 {"multiple guides", sim_config(GuideMode::hard), {}}};
     for (auto& m : modes) {
       for (int k = 0; k < kEpisodes; ++k) {
         EpisodeSpec e;
         e.task = task;
         e.seed = 100 + static_cast<std::uint64_t>(k);
         const auto r = host::run_episode(m.config, e);
+        m.errors.push_back(r.mean_error_m);
         m.error += r.mean_error_m / kEpisodes;
         m.collisions += r.collided ? 1 : 0;
       }
@@ -113,9 +133,9 @@ TEST(SimEpisode, GuidesCutThePositionErrorAndMultipleGuidesAreNotMuchWorseThanOn
     }
     EXPECT_LT(modes[1].error, 0.8 * modes[0].error) << "task " << task;
     EXPECT_LT(modes[2].error, 0.8 * modes[0].error) << "task " << task;
-    EXPECT_LT(modes[2].error, 1.25 * modes[1].error) << "task " << task;
-    EXPECT_LE(modes[1].collisions, modes[0].collisions);
-    EXPECT_LE(modes[2].collisions, modes[0].collisions);
+    EXPECT_LT(welch_t(modes[1].errors, modes[2].errors), 2.5) << "task " << task;
+    EXPECT_LE(modes[1].collisions, modes[0].collisions) << "task " << task;
+    EXPECT_LE(modes[2].collisions, modes[0].collisions) << "task " << task;
   }
 }
 

@@ -1,5 +1,6 @@
-// Test support: flash images packed from the bundled guide set (both guides, or one)
-// with the bundled URDF, as `pvg pack` would, and a SimConfig that runs them.
+// Test support: guides trained from the bundled demonstrations (the pipeline of `pvg
+// train`, 8 Gaussians as tools/demo.sh uses), packed with the bundled URDF into flash
+// images (both guides, or one) as `pvg pack` would, and a SimConfig that runs them.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,15 +11,29 @@
 #include "pvg/host/guide_set.hpp"
 #include "pvg/host/image_writer.hpp"
 #include "pvg/host/sim_session.hpp"
+#include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/trainer.hpp"
 
 namespace pvg::test {
 
 inline std::string bundled_urdf() { return std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"; }
 
+inline const host::GuideSet& trained_guides() {
+  static const host::GuideSet set = [] {
+    const auto demos = host::train::read_demonstrations({std::string(PVG_DATA_DIR) + "/demos"});
+    host::train::TrainOptions o;
+    o.selection.fixed_gaussians = 8;
+    o.threads = 1;
+    host::GuideSet out = host::train::train_guides(demos, o).guides;
+    EXPECT_EQ(out.guides.size(), 2u);
+    return out;
+  }();
+  return set;
+}
+
 // guide < 0: every guide of the set; else only that one.
 inline std::vector<std::uint8_t> bundled_image(int guide = -1) {
-  host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(PVG_DATA_DIR) + "/guides/two_guides.json", set), "");
+  host::GuideSet set = trained_guides();
   if (guide >= 0) set.guides = {set.guides[static_cast<std::size_t>(guide)]};
   host::PackOptions o;
   o.sequence = 1;
