@@ -119,11 +119,16 @@ TEST(SimEpisode, GuidesCutThePositionErrorAndMultipleGuidesAreNotSignificantlyWo
     } modes[] = {{"gravity compensation", sim_config(GuideMode::zero), {}},
                  {"one guide", sim_config(GuideMode::hard, task), {}},
                  {"multiple guides", sim_config(GuideMode::hard), {}}};
+    // A coarser lockstep keeps this affordable under ASan: every frame still arrives
+    // within its cycle (the SYNC period is a multiple of it); frames are only seen up
+    // to 50 µs later, which moves single episodes a little, not the ordering.
+    for (auto& m : modes) m.config.step_ns = 50'000;
     for (auto& m : modes) {
       for (int k = 0; k < kEpisodes; ++k) {
         EpisodeSpec e;
         e.task = task;
         e.seed = 100 + static_cast<std::uint64_t>(k);
+        e.timeout_s = 6.0;  // a person stuck on a board stops trying
         const auto r = host::run_episode(m.config, e);
         m.errors.push_back(r.mean_error_m);
         m.error += r.mean_error_m / kEpisodes;

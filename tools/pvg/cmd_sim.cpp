@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "pvg/host/atomic_write.hpp"
+#include "pvg/host/image_inspect.hpp"
 #include "pvg/host/sim_scenario.hpp"
 #include "pvg/host/sim_session.hpp"
 
@@ -43,6 +44,10 @@ void run(const SimArgs& a) {
     episodes = host::scenario_episodes(a.scenario, static_cast<int>(config.tasks.size()));
   } catch (const std::invalid_argument& e) {
     fail(e.what());
+  }
+  // A bad image is named before anything runs (the simulated board would refuse it too).
+  if (const host::ImageReport rep = host::inspect_image(config.image); !rep.ok()) {
+    fail(a.image_path + ": not a valid image: " + host::describe_image_error(rep.verdict.error, config.image));
   }
   std::string csv, candump;
   double sim_s = 0, wall_s = 0, time_sum = 0, error_sum = 0;

@@ -70,7 +70,7 @@ class Experiment {
            " --out " + o_.out_dir + " --episodes " + std::to_string(o_.episodes) + " --seed " + std::to_string(o_.seed) + "\n";
     save("report.md", header() + md_);
     if (o_.plots) {
-      const std::string e = write_paper_plots(o_.out_dir);
+      const std::string e = write_paper_plots(o_.out_dir, o_.use_case_block);
       if (!e.empty()) throw std::runtime_error(e);
     }
   }

@@ -58,8 +58,15 @@ std::string runs_figure(const std::string& out, const std::string& title, const 
   return s;
 }
 
-std::string fig9() {
-  return std::string(kCommon) +
+std::string fig9(int block) {
+  std::string marks;
+  const char* names[6] = {"A.1", "A.2", "B.1", "B.2", "C.1", "C.2"};
+  for (int b = 0; b < 6; ++b) {
+    const int x0 = b * block;
+    if (b > 0) marks += "set arrow from " + std::to_string(x0) + ", graph 0 to " + std::to_string(x0) + ", graph 1 nohead dt 2 lc rgb '#777777'\n";
+    marks += "set label '" + std::string(names[b]) + "' at " + std::to_string(x0) + ".2, graph 0.95\n";
+  }
+  return std::string(kCommon) + marks +
          "set output 'fig9_use_case.png'\n"
          "set title 'Use case (Fig. 9): weights over the episodes; A: guide 1 only, soft; B: both, soft; C: both, hard'\n"
          "set xlabel 'episode'; set ylabel 'weight'; set yrange [-0.05:1.05]\n"
@@ -92,7 +99,7 @@ std::string fig10() {
 
 }  // namespace
 
-std::string write_paper_plots(const std::string& dir) {
+std::string write_paper_plots(const std::string& dir, int use_case_block) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
     return "gnuplot not found (Debian package gnuplot-nox, see tools/setup.sh): data and report are written, plots are not";
   }
@@ -103,7 +110,7 @@ std::string write_paper_plots(const std::string& dir) {
                               {"switch near the start", "switch midway", "switch late"}, true)},
       {"fig8.gp", runs_figure("fig8_escape.png", "Escaping (Fig. 8): only guide 1, the person pushes up off it",
                               {"fig8_hard.csv", "fig8_soft.csv"}, {"standard (hard) guide", "soft guide"}, false)},
-      {"fig9.gp", fig9()},
+      {"fig9.gp", fig9(use_case_block)},
       {"fig10.gp", fig10()},
   };
   for (const auto& [name, text] : scripts) {

@@ -14,6 +14,7 @@
 #include "pvg/canlog/write.hpp"
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/host/drive_rig.hpp"
+#include "pvg/host/image_inspect.hpp"
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/mujoco_plant.hpp"
 #include "pvg/host/scripted_hand.hpp"
@@ -112,7 +113,11 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     image::ImageModel<> scratch;
     (void)installer.boot(scratch);  // empty flash: establishes the slots
     const image::UpdateResult r = installer.install(config.image);
-    if (!r.ok()) throw std::runtime_error("the image does not install: " + std::string(image::to_string(r.status)));
+    if (!r.ok()) {
+      std::string why = image::to_string(r.status);
+      if (!r.image.ok()) why += ": " + describe_image_error(r.image, config.image);
+      throw std::runtime_error("the image does not install: " + why);
+    }
   }
 
   target_host::SimBus bus(target_host::SimBusConfig{can::BitRates{}});

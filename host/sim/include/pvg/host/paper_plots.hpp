@@ -8,7 +8,8 @@
 namespace pvg::host {
 
 // Writes fig6.gp … fig10.gp into `dir` and runs gnuplot on each; returns "" or what
-// failed (gnuplot missing, or which script it refused).
-std::string write_paper_plots(const std::string& dir);
+// failed (gnuplot missing, or which script it refused). `use_case_block`: episodes per
+// block of VI-C (Fig. 9 marks the blocks).
+std::string write_paper_plots(const std::string& dir, int use_case_block);
 
 }  // namespace pvg::host
