@@ -26,6 +26,7 @@
 
 #include "commands.hpp"
 #include "pvg/host/atomic_write.hpp"
+#include "pvg/host/joint_plant.hpp"
 #include "pvg/host/sim_drive.hpp"
 #include "pvg/image/validate.hpp"
 #include "pvg/target_host/socketcan.hpp"
