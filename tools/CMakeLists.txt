@@ -10,6 +10,7 @@ add_executable(pvg
   pvg/cmd_demos.cpp
   pvg/cmd_app.cpp
   pvg/cmd_drives.cpp
+  pvg/process.cpp
   pvg/cmd_sim.cpp
   pvg/cmd_experiment.cpp
 )

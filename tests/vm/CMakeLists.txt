@@ -45,7 +45,7 @@ pvg_add_vm_check(socketcan candump.cycle FILES cycle.log
 # separate processes, from the same sources as the CLI, linked -static.
 find_package(CLI11 REQUIRED)
 add_executable(vm_pvg pvg_can_main.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_app.cpp
-  ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_drives.cpp)
+  ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_drives.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/process.cpp)
 set_target_properties(vm_pvg PROPERTIES OUTPUT_NAME pvg)
 target_include_directories(vm_pvg PRIVATE ${PROJECT_SOURCE_DIR}/tools/pvg)
 target_link_libraries(vm_pvg PRIVATE CLI11::CLI11 pvg::host_drives pvg::host_common pvg::target_host pvg::warnings)

@@ -10,11 +10,8 @@
 // next deadline. It learns those from what the app sends: a SYNC at t means the
 // feedback deadline at t + deadline and the next SYNC at t + period.
 #include <poll.h>
-#include <sched.h>
-#include <sys/resource.h>
 
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -23,6 +20,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "process.hpp"
 #include "pvg/app/controller_app.hpp"
 #include "pvg/app/image_boot.hpp"
 #include "pvg/host/atomic_write.hpp"
@@ -45,8 +43,6 @@ struct AppArgs {
   bool stop_on_fault = false;
 };
 
-volatile std::sig_atomic_t g_stop = 0;
-void request_stop(int) { g_stop = 1; }
 
 [[noreturn]] void fail(const std::string& message, int code = 1) {
   std::fprintf(stderr, "pvg app: %s\n", message.c_str());
@@ -169,23 +165,8 @@ void print_summary(const Board& b, std::uint64_t ticks) {
               b.watchdog->expiries(), static_cast<unsigned long long>(b.watchdog->longest_gap_us()),
               static_cast<unsigned long long>(b.socket.error_frames()),
               static_cast<unsigned long long>(b.socket.dropped_frames()));
-  rusage u{};
-  ::getrusage(RUSAGE_SELF, &u);
-  std::printf("pvg app: CPU used: %.3f s user, %.3f s system\n",
-              static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6,
-              static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6);
+  print_cpu_used("pvg app");
   std::fflush(stdout);
-}
-
-// Real-time scheduling (SCHED_FIFO), as a controller on a Linux box would run.
-void set_rt_priority(int priority) {
-  if (priority == 0) return;
-  sched_param sp{};
-  sp.sched_priority = priority;
-  if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-    fail("--rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO): " + std::strerror(errno) +
-         (errno == EPERM ? " (needs root or CAP_SYS_NICE)" : ""));
-  }
 }
 
 int run(const AppArgs& a) {
@@ -209,14 +190,13 @@ int run(const AppArgs& a) {
       app::AppHal{hal::CanRef(*b.port), hal::ClockRef(b.clock), hal::WatchdogRef(*b.watchdog), hal::LogRef(b.log)},
       make_config(a, peek->chain.dof), app::ModelSource<App::Engine>(b.boot));
 
-  set_rt_priority(a.rt_priority);
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
+  stop_on_signals();
   std::uint64_t ticks = 0;
   std::uint32_t seen_cycle = 0;
   bool announced = false;
   pollfd pfd{b.socket.native_handle(), POLLIN, 0};
-  while (!g_stop) {
+  while (!stop_requested()) {
     b.app->poll();
     b.watchdog->check();
     const App::CycleReport& r = b.app->last_cycle();

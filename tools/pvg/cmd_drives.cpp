@@ -11,11 +11,8 @@
 // (CLOCK_MONOTONIC) whenever the process wakes — on any frame, or every millisecond for
 // the drives' own timers (boot-up, heartbeat, command deadline).
 #include <poll.h>
-#include <sched.h>
-#include <sys/resource.h>
 
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -25,6 +22,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "process.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/joint_plant.hpp"
 #include "pvg/host/sim_drive.hpp"
@@ -47,8 +45,6 @@ struct DrivesArgs {
   int rt_priority = 0;  // SCHED_FIFO priority; 0: the normal scheduler
 };
 
-volatile std::sig_atomic_t g_stop = 0;
-void request_stop(int) { g_stop = 1; }
 
 [[noreturn]] void fail(const std::string& message) {
   std::fprintf(stderr, "pvg drives: %s\n", message.c_str());
@@ -130,25 +126,10 @@ void print_summary(const std::vector<Node>& nodes, const target_host::SocketCanP
         c.commands_applied, c.commands_held, c.bad_crc, c.bad_format, c.stale_counter, c.rpdo_timeouts, c.sdo_requests,
         c.sdo_aborts, c.emcy_sent, static_cast<unsigned>(d.last_emcy_code()), c.feedback_sent);
   }
-  rusage u{};
-  ::getrusage(RUSAGE_SELF, &u);
   std::printf("pvg drives: socket: %llu error frames, %llu dropped\n", static_cast<unsigned long long>(socket.error_frames()),
               static_cast<unsigned long long>(socket.dropped_frames()));
-  std::printf("pvg drives: CPU used: %.3f s user, %.3f s system\n",
-              static_cast<double>(u.ru_utime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec) * 1e-6,
-              static_cast<double>(u.ru_stime.tv_sec) + static_cast<double>(u.ru_stime.tv_usec) * 1e-6);
+  print_cpu_used("pvg drives");
   std::fflush(stdout);
-}
-
-// Real-time scheduling (SCHED_FIFO), as a controller on a Linux box would run.
-void set_rt_priority(int priority) {
-  if (priority == 0) return;
-  sched_param sp{};
-  sp.sched_priority = priority;
-  if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-    fail("--rt-priority " + std::to_string(priority) + ": sched_setscheduler(SCHED_FIFO): " + std::strerror(errno) +
-         (errno == EPERM ? " (needs root or CAP_SYS_NICE)" : ""));
-  }
 }
 
 int run(const DrivesArgs& a) {
@@ -189,13 +170,12 @@ int run(const DrivesArgs& a) {
   }
   pollfd pfd{socket.native_handle(), POLLIN, 0};
 
-  set_rt_priority(a.rt_priority);
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
+  stop_on_signals();
   target_host::SteadyClock clock;
   double plant_time_s = 0;
   bool announced = false;
-  while (!g_stop) {
+  while (!stop_requested()) {
     const hal::Micros now = clock.now_us();
     if (a.seconds > 0 && static_cast<double>(now) * 1e-6 >= a.seconds) break;
     const double t_s = static_cast<double>(now) * 1e-6;

@@ -1,5 +1,6 @@
 #include "pvg/host/paper_experiment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -48,6 +49,33 @@ std::string fmt(const char* f, A... a) {
   std::snprintf(buf, sizeof buf, f, static_cast<double>(a)...);
   return buf;
 }
+
+// The simulation's CSV log (sim_session.cpp writes it) read back: the header's column
+// names and every row as numbers.
+struct SimLog {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+
+  explicit SimLog(const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::istringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+    while (std::getline(in, line)) {
+      std::vector<double>& v = rows.emplace_back();
+      std::istringstream row(line);
+      for (std::string c; std::getline(row, c, ',');) v.push_back(std::atof(c.c_str()));
+    }
+  }
+  // Index of a column; -1 when the log has none of that name.
+  int column(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
 
 class Experiment {
  public:
@@ -240,17 +268,13 @@ class Experiment {
   }
 
   static double last_force(const std::string& csv) {
-    std::istringstream in(csv);
-    std::string line, header, last;
-    std::getline(in, header);
-    while (std::getline(in, line)) last = line;
-    std::vector<std::string> names, cells;
-    std::istringstream h(header), r(last);
-    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
-    for (std::string c; std::getline(r, c, ',');) cells.push_back(c);
+    const SimLog log(csv);
+    if (log.rows.empty()) return 0;
+    const std::vector<double>& last = log.rows.back();
     double f2 = 0;
-    for (std::size_t i = 0; i < names.size() && i < cells.size(); ++i) {
-      if (names[i] == "fx" || names[i] == "fy" || names[i] == "fz") f2 += std::pow(std::atof(cells[i].c_str()), 2);
+    for (const char* axis : {"fx", "fy", "fz"}) {
+      const int c = log.column(axis);
+      if (c >= 0 && static_cast<std::size_t>(c) < last.size()) f2 += std::pow(last[static_cast<std::size_t>(c)], 2);
     }
     return std::sqrt(f2);
   }
@@ -260,21 +284,10 @@ class Experiment {
     train::Demonstration d;
     d.name = name;
     d.source = name;
-    std::istringstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> names;
-    std::istringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
-    std::size_t cx = 0;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == "x") cx = i;
-    }
+    const SimLog log(csv);
+    const auto cx = static_cast<std::size_t>(std::max(log.column("x"), 0));
     const double end = 1e9;  // through the hold at the goal: the guide must end where the object goes
-    while (std::getline(in, line)) {
-      std::vector<double> v;
-      std::istringstream row(line);
-      for (std::string c; std::getline(row, c, ',');) v.push_back(std::atof(c.c_str()));
+    for (const std::vector<double>& v : log.rows) {
       const double t = v[1];
       if (t < r.motion_start_s - 0.1 || t > end) continue;
       if (!d.time_s.empty() && t - d.time_s.back() < 0.01 - 1e-9) continue;  // 100 Hz, as recorded demos
@@ -342,7 +355,7 @@ class Experiment {
         append_weights(weights, csv, episode, r, b.name);
       }
       const Stat e = stat(err), a = stat(w1), bb = stat(w2), rr = stat(rec);
-      md_ += std::string("| ") + b.name + " | " + std::to_string(b.task + 1) + " | " + mode_name(b.mode) + " | " +
+      md_ += std::string("| ") + b.name + " | " + std::to_string(b.task + 1) + " | " + to_string(b.mode) + " | " +
              std::to_string(done) + "/" + std::to_string(n) + fmt(" | %.2f | %.2f / %.2f | ", 100 * e.mean, a.mean, bb.mean) +
              (rec.empty() ? std::string("never") : fmt("%.2f", rr.mean) + " (" + std::to_string(rec.size()) + "/" + std::to_string(n) + ")") +
              " |\n";
@@ -352,24 +365,11 @@ class Experiment {
   }
 
   static void append_weights(std::string& out, const std::string& csv, int episode, const EpisodeResult& r, const char* block) {
-    std::istringstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> names;
-    std::istringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
-    int c0 = -1, c1 = -1;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == "w0") c0 = static_cast<int>(i);
-      if (names[i] == "w1") c1 = static_cast<int>(i);
-    }
+    const SimLog log(csv);
+    const int c0 = log.column("w0"), c1 = log.column("w1");
     const double span = (r.arrival_s > 0 ? r.arrival_s : r.motion_start_s + 8.0) - r.motion_start_s;
-    int row = 0;
-    while (std::getline(in, line)) {
-      if (row++ % 20 != 0) continue;  // 50 Hz is plenty for the plot
-      std::vector<double> v;
-      std::istringstream rr(line);
-      for (std::string c; std::getline(rr, c, ',');) v.push_back(std::atof(c.c_str()));
+    for (std::size_t row = 0; row < log.rows.size(); row += 20) {  // 50 Hz is plenty for the plot
+      const std::vector<double>& v = log.rows[row];
       const double t = (v[1] - r.motion_start_s) / span;
       if (t < 0 || t > 1) continue;
       out += fmt("%.4f %.4f %.4f %.4f", episode + t, t, c0 >= 0 ? v[static_cast<std::size_t>(c0)] : 0.0,

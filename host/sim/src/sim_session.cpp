@@ -11,6 +11,7 @@
 
 #include "pvg/app/controller_app.hpp"
 #include "pvg/app/image_boot.hpp"
+#include "pvg/canlog/protocol.hpp"
 #include "pvg/canlog/write.hpp"
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/host/drive_rig.hpp"
@@ -31,17 +32,6 @@ constexpr hal::FlashGeometry kFlash{.sector_size_bytes = 4096, .sector_count = 6
 constexpr int kGuideSamples = 200;         // points per guide mean, for the distance to a guide
 constexpr double kPlacingRadiusM = 0.03;   // the object on the goal's board this close to the goal: placing
 constexpr const char* kIface = "simcan0";
-
-canlog::Frame to_log_frame(const hal::CanFrame& f) {
-  canlog::Frame out;
-  out.id = f.id;
-  out.extended = f.extended;
-  out.fd = f.fd;
-  out.bit_rate_switch = f.bit_rate_switch;
-  out.length = f.length;
-  std::memcpy(out.data.data(), f.data.data(), f.length);
-  return out;
-}
 
 void append_number(std::string& out, double v) {
   char buf[32];
@@ -76,15 +66,6 @@ std::optional<GuideMode> parse_mode(const std::string& t) {
   if (t == "soft") return GuideMode::soft;
   if (t == "zero") return GuideMode::zero;
   return std::nullopt;
-}
-
-const char* mode_name(GuideMode m) {
-  switch (m) {
-    case GuideMode::hard: return "hard";
-    case GuideMode::soft: return "soft";
-    case GuideMode::zero: return "zero";
-  }
-  return "?";
 }
 
 EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, const EpisodeLogs& logs) {
@@ -146,7 +127,7 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     bus.set_monitor([&](const target_host::BusTraceEntry& e) {
       if (e.error) return;
       ++res.can_frames;
-      *logs.candump += canlog::format_line(logs.time_offset_us + e.end_ns / 1000u, kIface, to_log_frame(e.frame));
+      *logs.candump += canlog::format_line(logs.time_offset_us + e.end_ns / 1000u, kIface, canlog::from_hal(e.frame));
       *logs.candump += '\n';
     });
   }

@@ -75,6 +75,5 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
 
 // "hard" | "soft" | "zero" (nullopt for anything else).
 std::optional<GuideMode> parse_mode(const std::string& text);
-const char* mode_name(GuideMode mode);
 
 }  // namespace pvg::host
