@@ -82,3 +82,19 @@ pvg_add_vm_group(system
   TIMEOUT 150)
 pvg_add_vm_check(system candump.system FILES system.log
   COMMAND $<TARGET_FILE:vm_check_system_log> check)
+
+# ---- The paper's setup over vcan0 (sim.vm.sh): `pvg sim --can` (MuJoCo arm, drives,
+# person) and `pvg app --can` as separate processes — the CLI users run, linked
+# against Debian's shared MuJoCo and urdfdom, which go into the VM with it. A plant
+# step of the arm and person costs the guest about as much as the app's cycle, so the
+# guest runs at 1 ns per instruction.
+pvg_add_vm_group(sim
+  ICOUNT_SHIFT 0
+  SCRIPT sim.vm.sh
+  IFACES vcan0
+  DYNAMIC_PROGRAMS pvg
+  DATA ${vm_image} ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  STEPS sim.run
+  TIMEOUT 150)
+pvg_add_vm_check(sim episodes FILES sim.out
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_output.sh)

@@ -10,6 +10,8 @@
 #       [GTESTS target ...]          static GoogleTest programs: every case is a step
 #                                    and a ctest test vm.NAME.Suite.Case
 #       [PROGRAMS target ...]        other static programs, in /pvg/bin for the script
+#       [DYNAMIC_PROGRAMS target ...] programs that need shared libraries (MuJoCo): in
+#                                    /pvg/bin, with the host's copies of what they load
 #       [DATA file ...]              files the script needs, in /pvg/data (build them
 #                                    with a target of their own: ctest does not build)
 #       [STEPS name ...]             the script's pvg_step names: ctest tests vm.NAME.step
@@ -40,14 +42,14 @@ function(_pvg_vm_prepare_test)
 endfunction()
 
 function(pvg_add_vm_group name)
-  cmake_parse_arguments(ARG "" "SCRIPT;TIMEOUT;ICOUNT_SHIFT" "IFACES;GTESTS;PROGRAMS;DATA;STEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SCRIPT;TIMEOUT;ICOUNT_SHIFT" "IFACES;GTESTS;PROGRAMS;DYNAMIC_PROGRAMS;DATA;STEPS" ${ARGN})
   if(NOT ARG_SCRIPT)
     message(FATAL_ERROR "pvg_add_vm_group(${name}): SCRIPT is required")
   endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
-  if(NOT ARG_ICOUNT_SHIFT)
+  if("${ARG_ICOUNT_SHIFT}" STREQUAL "")  # (NOT would take a shift of 0 for none)
     set(ARG_ICOUNT_SHIFT 2)
   endif()
   get_filename_component(script ${ARG_SCRIPT} ABSOLUTE)
@@ -64,6 +66,9 @@ function(pvg_add_vm_group name)
   endforeach()
   foreach(target IN LISTS ARG_PROGRAMS)
     list(APPEND args --program $<TARGET_FILE:${target}>)
+  endforeach()
+  foreach(target IN LISTS ARG_DYNAMIC_PROGRAMS)
+    list(APPEND args --dynamic-program $<TARGET_FILE:${target}>)
   endforeach()
   foreach(file IN LISTS ARG_DATA)
     list(APPEND args --data ${file})

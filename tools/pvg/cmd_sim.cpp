@@ -3,14 +3,21 @@
 // a scenario. Lockstep and deterministic: the same image, mode, scenario and seed give
 // the same bytes in both logs. Prints one line of metrics per episode, a summary and
 // the real-time factor.
+//
+// With --can IFACE the app is not in this process: `pvg sim` is the world (arm, drives,
+// person) on a SocketCAN interface, in real time, and the app is `pvg app --can IFACE`
+// (or a controller board) on the same bus (host/sim socketcan_session.hpp).
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "process.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/sim_scenario.hpp"
 #include "pvg/host/sim_session.hpp"
+#include "pvg/host/socketcan_session.hpp"
 
 namespace pvg::cli {
 
@@ -21,6 +28,11 @@ struct SimArgs {
   std::string mode = "image";
   std::string csv_path, canlog_path;
   std::uint64_t step_us = 10;
+  std::string can;          // multi-process mode: the SocketCAN interface
+  std::string bus = "fd";
+  double app_timeout_s = 10;
+  std::string ready_file;
+  int rt_priority = 0;
   host::ScenarioOptions scenario;
   host::PersonParams person;
 };
@@ -49,6 +61,31 @@ void run(const SimArgs& a) {
   if (const host::ImageReport rep = host::inspect_image(config.image); !rep.ok()) {
     fail(a.image_path + ": not a valid image: " + host::describe_image_error(rep.verdict.error, config.image));
   }
+  std::unique_ptr<host::SocketCanSession> bus;
+  if (!a.can.empty()) {
+    if (!a.canlog_path.empty()) fail("--canlog records the simulated bus; on " + a.can + " record it with candump -L");
+    host::SocketCanSessionConfig sc;
+    sc.iface = a.can;
+    sc.fd = a.bus == "fd";
+    sc.stop_requested = [] { return stop_requested(); };
+    try {
+      bus = std::make_unique<host::SocketCanSession>(config, sc);
+    } catch (const std::runtime_error& e) {
+      fail(e.what());
+    }
+    if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
+    stop_on_signals();
+    std::printf("pvg sim: the arm's drives listen on %s; waiting for the app\n", a.can.c_str());
+    std::fflush(stdout);
+    if (!a.ready_file.empty()) {
+      if (std::string e = host::write_file_atomically(a.ready_file, "ready\n"); !e.empty()) fail(e);
+    }
+    try {
+      bus->wait_for_app(a.app_timeout_s);
+    } catch (const std::runtime_error& e) {
+      fail(e.what());
+    }
+  }
   std::string csv, candump;
   double sim_s = 0, wall_s = 0, time_sum = 0, error_sum = 0;
   int collided = 0, completed = 0;
@@ -62,8 +99,9 @@ void run(const SimArgs& a) {
     logs.episode_index = static_cast<int>(k);
     host::EpisodeResult r;
     try {
-      r = host::run_episode(config, episodes[k], logs);
+      r = bus ? bus->run_episode(episodes[k], logs) : host::run_episode(config, episodes[k], logs);
     } catch (const std::exception& e) {
+      if (bus) std::fputs(bus->summary().c_str(), stderr);
       fail(a.image_path + ": episode " + std::to_string(k) + ": " + e.what());
     }
     sim_s += r.sim_time_s;
@@ -79,6 +117,11 @@ void run(const SimArgs& a) {
                 r.collided ? "yes" : "no", r.max_guide_force_n, r.sim_time_s / r.wall_time_s, weights.c_str(),
                 (r.collided ? "  first contact " + r.first_contact : std::string()).c_str());
     if (r.app_state != "running") std::printf("    the app ended in state %s\n", r.app_state.c_str());
+  }
+  if (bus) {
+    bus->disable_drives();
+    std::fputs(bus->summary().c_str(), stdout);
+    print_cpu_used("pvg sim");
   }
   const double n = static_cast<double>(episodes.size());
   std::printf("summary: %zu episodes, completed %d, mean execution time %.2f s, mean position error %.2f cm, "
@@ -116,6 +159,14 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--person-drift", a.person.drift_m, "Sigma of the hand's path drift [m]")->capture_default_str();
   cmd->add_option("--person-duration", a.person.duration_s, "Nominal motion time [s]")->capture_default_str();
   cmd->add_option("--reach-turn", a.person.reach_turn_rad, "Tool turn from pointing down towards the cupboard [rad]")
+      ->capture_default_str();
+  cmd->add_option("--can", a.can,
+                  "Multi-process: be the arm, drives and person on this SocketCAN interface; the app is `pvg app --can`");
+  cmd->add_option("--bus", a.bus, "--can: bus profile")->check(CLI::IsMember({"fd", "classic"}))->capture_default_str();
+  cmd->add_option("--app-timeout", a.app_timeout_s, "--can: how long to wait for the app's telemetry [s]")->capture_default_str();
+  cmd->add_option("--ready-file", a.ready_file, "--can: written once the drives listen on the bus (for scripts)");
+  cmd->add_option("--rt-priority", a.rt_priority, "--can: SCHED_FIFO priority (1..99; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99))
       ->capture_default_str();
   cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle");
   cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");

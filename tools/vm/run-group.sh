@@ -2,13 +2,16 @@
 # Boots the SocketCAN test VM once for a group of tests and records each step's result.
 #
 # Usage: tools/vm/run-group.sh --name GROUP --out DIR --script FILE
-#          [--iface vcan0]... [--gtest PROGRAM]... [--program PROGRAM]... [--data FILE]...
+#          [--iface vcan0]... [--gtest PROGRAM]... [--program PROGRAM]...
+#          [--dynamic-program PROGRAM]... [--data FILE]...
 #          [--timeout SECS]
 #          [--icount-shift N]
 #        tools/vm/run-group.sh --prepare-only    check QEMU, prepare the kernel, exit
 #
 # The programs (statically linked) go into a per-run cpio appended to the cached base
-# initramfs (tools/vm/prepare.sh), --data files in /pvg/data, and /pvg/run: it runs every --gtest program's tests
+# initramfs (tools/vm/prepare.sh); a --dynamic-program (one that needs shared libraries
+# Debian ships only as such, e.g. MuJoCo) goes with the host's copies of the libraries
+# it loads, at the paths it loads them from; --data files in /pvg/data, and /pvg/run: it runs every --gtest program's tests
 # (one step per test), then the group script (sourced, with tools/vm/guest-lib.sh).
 # Afterwards DIR holds:
 #   status              "ok" | "unavailable: why" | "failed: why"
@@ -23,7 +26,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 name= out= script= timeout_s=120 prepare_only=0 icount_shift=2
-ifaces=() gtests=() programs=() datas=()
+ifaces=() gtests=() programs=() dynamic_programs=() datas=()
 while (($#)); do
   case "$1" in
     --name) name=$2; shift 2 ;;
@@ -32,6 +35,7 @@ while (($#)); do
     --iface) ifaces+=("$2"); shift 2 ;;
     --gtest) gtests+=("$2"); shift 2 ;;
     --program) programs+=("$2"); shift 2 ;;
+    --dynamic-program) dynamic_programs+=("$2"); shift 2 ;;
     --data) datas+=("$2"); shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     --icount-shift) icount_shift=$2; shift 2 ;;
@@ -94,6 +98,19 @@ add_program() {
     failed "$src is dynamically linked; programs for the VM must be linked -static"
   strip -o "$stage/pvg/bin/$(basename "$src")" "$src"
 }
+# The host's shared libraries the program loads (ldd), at the same paths: the guest runs
+# the host's Debian userland for it, as a container would.
+add_dynamic_program() {
+  local src=$1 deps lib
+  [[ -f "$src" ]] || failed "program $src does not exist (build it first)"
+  deps=$(ldd "$src") || failed "ldd $src failed"
+  [[ "$deps" != *"not found"* ]] || failed "$src needs a library that is not installed: $(grep 'not found' <<<"$deps" | head -n1)"
+  strip -o "$stage/pvg/bin/$(basename "$src")" "$src"
+  while read -r lib; do
+    mkdir -p "$stage$(dirname "$lib")"
+    cp -L "$lib" "$stage$lib"
+  done < <(awk '$2 == "=>" && $3 ~ /^\// { print $3 } $1 ~ /^\// { print $1 }' <<<"$deps")
+}
 {
   echo '#!/bin/sh'
   echo '. /pvg/lib.sh'
@@ -103,6 +120,7 @@ for p in "${gtests[@]}"; do
   echo "pvg_gtest /pvg/bin/$(basename "$p")" >>"$stage/pvg/run"
 done
 for p in "${programs[@]}"; do add_program "$p"; done
+for p in "${dynamic_programs[@]}"; do add_dynamic_program "$p"; done
 mkdir -p "$stage/pvg/data"
 for d in "${datas[@]}"; do
   [[ -f "$d" ]] || failed "data file $d does not exist (build it first)"

@@ -1,5 +1,6 @@
 #include "pvg/host/mujoco_plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -14,6 +15,16 @@ MujocoPlant::MujocoPlant(MujocoArm& arm)
   hold_q_ = q_;
   arm_->set_joint_torques(tau_);
   arm_->update_state();
+}
+
+void MujocoPlant::reset_pose(const std::vector<double>& q_rad) {
+  arm_->set_joint_positions(q_rad);
+  std::fill(tau_.begin(), tau_.end(), 0.0);
+  std::fill(brake_.begin(), brake_.end(), 1);
+  arm_->set_joint_torques(tau_);
+  arm_->update_state();
+  read_state();
+  hold_q_ = q_;
 }
 
 void MujocoPlant::read_state() {

@@ -26,6 +26,10 @@ class MujocoPlant final : public DrivePlant {
   // dt_s must be a whole number of the model's timesteps (throws std::invalid_argument).
   void step(double dt_s) override;
 
+  // Puts the arm at q_rad at rest, every brake closed there (between episodes, with the
+  // drives disabled); the torques are cleared.
+  void reset_pose(const std::vector<double>& q_rad);
+
   MujocoArm& arm() { return *arm_; }
   const std::vector<double>& torques_nm() const { return tau_; }
   std::uint64_t steps() const { return steps_; }

@@ -1,0 +1,101 @@
+#include "pvg/host/socket_drives.hpp"
+
+#include <cstdio>
+
+#include "pvg/can/ids.hpp"
+
+namespace pvg::host {
+namespace {
+
+can::NodeId node_of_joint(int joint) { return static_cast<can::NodeId>(joint + 1); }
+
+// What every node of the process accepts, as the shared socket's kernel filter.
+std::vector<can_filter> socket_filters(int nodes, bool fd) {
+  const canid_t exact = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;  // standard data frames with this id
+  std::vector<can_filter> out{{can::id::kNmt, exact}, {can::id::kSync, exact}};
+  if (fd) out.push_back({can::id::kCommandFd, exact});
+  for (int j = 0; j < nodes; ++j) {
+    if (!fd) out.push_back({can::id::rpdo1(node_of_joint(j)), exact});
+    out.push_back({can::id::sdo_request(node_of_joint(j)), exact});
+  }
+  return out;
+}
+
+}  // namespace
+
+bool SocketDrives::NodePort::receive(hal::CanFrame& f) noexcept {
+  if (inbox_.empty()) return false;
+  f = inbox_.front();
+  inbox_.pop_front();
+  return true;
+}
+
+std::unique_ptr<SocketDrives> SocketDrives::open(const SocketDrivesConfig& config, DrivePlant& plant, std::string& error) {
+  const int dof = plant.dof();
+  if (!config.rated_torque_nm.empty() && static_cast<int>(config.rated_torque_nm.size()) != dof) {
+    error = "rated torques: " + std::to_string(config.rated_torque_nm.size()) + " values for " + std::to_string(dof) +
+            " joints";
+    return nullptr;
+  }
+  std::unique_ptr<SocketDrives> d(new SocketDrives);
+  d->profile_ = config.profile;
+  const bool fd = config.profile == can::BusProfile::fd;
+  if (error = d->socket_.open(config.iface, fd); !error.empty()) return nullptr;
+  if (error = d->socket_.set_receive_filters(socket_filters(dof, fd)); !error.empty()) return nullptr;
+  d->nodes_.resize(static_cast<std::size_t>(dof));
+  for (int j = 0; j < dof; ++j) {
+    Node& n = d->nodes_[static_cast<std::size_t>(j)];
+    n.port = std::make_unique<NodePort>(d->socket_);
+    SimDriveConfig c;
+    c.node = node_of_joint(j);
+    c.drives_on_bus = dof;
+    c.profile = config.profile;
+    if (!config.rated_torque_nm.empty()) {
+      c.rated_torque_mnm = static_cast<std::uint32_t>(config.rated_torque_nm[static_cast<std::size_t>(j)] * 1000.0 + 0.5);
+    }
+    n.drive = std::make_unique<SimDrive>(c, hal::CanRef(*n.port), plant, j);
+  }
+  return d;
+}
+
+// A real drive's acceptance filters: NMT, SYNC, its command and its SDO requests.
+bool SocketDrives::accepts(can::NodeId node, const hal::CanFrame& f) const {
+  if (f.extended) return false;
+  const bool fd = profile_ == can::BusProfile::fd;
+  return f.id == can::id::kNmt || f.id == can::id::kSync || f.id == (fd ? can::id::kCommandFd : can::id::rpdo1(node)) ||
+         f.id == can::id::sdo_request(node);
+}
+
+void SocketDrives::poll(hal::Micros now_us) {
+  hal::CanFrame f;
+  while (socket_.receive(f)) {
+    for (Node& n : nodes_) {
+      if (accepts(n.drive->config().node, f)) n.port->deliver(f);
+    }
+  }
+  for (Node& n : nodes_) n.drive->poll(now_us);
+}
+
+std::string SocketDrives::summary(const char* who) const {
+  std::string out;
+  char line[320];
+  for (const Node& n : nodes_) {
+    const SimDrive& d = *n.drive;
+    const SimDriveCounters& c = d.counters();
+    std::snprintf(line, sizeof line,
+                  "%s: node %u: %s, NMT %u, applied %u, held %u, bad_crc %u, bad_format %u, stale %u, rpdo_timeouts %u, "
+                  "sdo %u (aborts %u), emcy %u (last %04X), feedback %u\n",
+                  who, static_cast<unsigned>(d.config().node), can::cia402::to_string(d.state()),
+                  static_cast<unsigned>(d.nmt_state()), c.commands_applied, c.commands_held, c.bad_crc, c.bad_format,
+                  c.stale_counter, c.rpdo_timeouts, c.sdo_requests, c.sdo_aborts, c.emcy_sent,
+                  static_cast<unsigned>(d.last_emcy_code()), c.feedback_sent);
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "%s: socket: %llu error frames, %llu dropped\n", who,
+                static_cast<unsigned long long>(socket_.error_frames()),
+                static_cast<unsigned long long>(socket_.dropped_frames()));
+  out += line;
+  return out;
+}
+
+}  // namespace pvg::host

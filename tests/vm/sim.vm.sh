@@ -1,0 +1,37 @@
+# Guest script of the "sim" VM group (busybox sh; helpers: tools/vm/guest-lib.sh).
+# The paper's setup as separate processes over a real Linux CAN bus, with the binary a
+# user runs (tools/pvg, dynamically linked: MuJoCo comes only as a shared library):
+# `pvg sim --can vcan0` is the MuJoCo arm, its seven CiA 402 drives and the simulated
+# person; `pvg app --can vcan0` is the firmware app booted from the packed image. The
+# sim drives the app over the host link (disable, enable, set mode) for each episode
+# of the cupboard sequence; its printed metrics go back to the host, which checks them
+# (check_sim_output.sh).
+
+IMAGE=/pvg/data/system.pvgimg
+URDF=/pvg/data/panda_like.urdf
+LIMITS=87,87,87,87,12,12,12  # the bundled robot's URDF efforts [N m]
+
+sim_run() {
+  rm -f /tmp/sim-ready
+  # The world above the app, as the drives are in the system group: a burst of feedback
+  # frames is not interrupted by the app waking for each one.
+  /pvg/bin/pvg sim --can vcan0 --image "$IMAGE" --urdf "$URDF" --mode hard --scenario sequence --episodes 2 \
+    --seed 1 --rt-priority 20 --ready-file /tmp/sim-ready >/tmp/sim.out 2>&1 &
+  sim=$!
+  if ! pvg_wait_for_file /tmp/sim-ready 20; then
+    echo "pvg sim never became ready:"; kill "$sim"; wait; cat /tmp/sim.out; return 1
+  fi
+  /pvg/bin/pvg app --can vcan0 --image "$IMAGE" --torque-limits "$LIMITS" --rt-priority 10 >/tmp/app.out 2>&1 &
+  app=$!
+  wait "$sim"
+  sim_rc=$?
+  kill -TERM "$app"
+  wait "$app"
+  app_rc=$?
+  cat /tmp/sim.out /tmp/app.out
+  pvg_send_file sim.out /tmp/sim.out
+  echo "pvg sim exit $sim_rc, pvg app exit $app_rc"
+  [ "$sim_rc" = 0 ] && [ "$app_rc" = 0 ]
+}
+
+pvg_step sim.run -t 90 sim_run
