@@ -17,9 +17,8 @@ echo
 echo "== 1. synthesise demonstrations ($out/demos)"
 "$pvg" demos synth -o "$out/demos" --seed 1 --force
 echo "== 2. train guides ($out/guides.json)"
-# 8 Gaussians per guide: the BIC choice (16) fits the demonstrations' pauses at the start
 # with wiggles in which a cart can get stuck (docs/simulation.md).
-"$pvg" train "$out/demos" -o "$out/guides.json" --gaussians 8 --no-progress
+"$pvg" train "$out/demos" -o "$out/guides.json" --no-progress
 echo "== 3. pack the flash image ($out/guides.img)"
 "$pvg" pack --guides "$out/guides.json" -o "$out/guides.img" --mode hard --sequence 1 --created 1700000000
 for mode in zero soft hard; do

@@ -5,6 +5,7 @@ find_package(Threads REQUIRED)
 add_library(pvg_host_train STATIC
   src/csv_reader.cpp
   src/resample.cpp
+  src/trim.cpp
   src/dtw.cpp
   src/distance_matrix.cpp
   src/clustering.cpp

@@ -1,5 +1,6 @@
 // Test support: guides trained from the bundled demonstrations (the pipeline of `pvg
-// train`, 8 Gaussians as tools/demo.sh uses), packed with the bundled URDF into flash
+// train`, with 8 Gaussians: cheaper to fit than BIC's 15–16 and as good in these
+// episodes, docs/training.md), packed with the bundled URDF into flash
 // images (both guides, or one) as `pvg pack` would, and a SimConfig that runs them.
 #pragma once
 

@@ -4,6 +4,7 @@ pvg_add_gtest(train_tests
   SOURCES
     csv_reader_test.cpp
     dtw_test.cpp
+    trim_test.cpp
     clustering_test.cpp
     gmm_em_test.cpp
     trainer_test.cpp

@@ -12,6 +12,7 @@
 #include "pvg/host/train/csv_reader.hpp"
 #include "pvg/host/train/cupboard_synth.hpp"
 #include "pvg/host/train/error.hpp"
+#include "pvg/host/train/trim.hpp"
 #include "pvg/host/train/report.hpp"
 #include "pvg/host/train/resample.hpp"
 #include "pvg/host/train/trainer.hpp"
@@ -60,7 +61,9 @@ TEST(Trainer, BundledSetGivesTwoGuidesWithinOneCentimetreOfTheirMeanDemo) {
     std::vector<PhaseSeries> members;
     for (const std::size_t m : cluster.members) {
       EXPECT_EQ(demos.demos[m].name.rfind(read_back.guides[g].name, 0), 0u) << demos.demos[m].name;
-      members.push_back(resample_by_phase(demos.demos[m], 200));  // finer than training used
+      // The same rest trimmed, finer than training resampled.
+      const Demonstration& d = demos.demos[m];
+      members.push_back(resample_by_phase(trimmed(d, find_still_ends(d, o.still_radius_m)), 200));
     }
     std::vector<const PhaseSeries*> ptrs;
     for (const auto& m : members) ptrs.push_back(&m);

@@ -195,6 +195,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--gaussians", a.gaussians, "Gaussians per guide (default: chosen by BIC over 1..16)");
   cmd->add_option("--linkage", a.linkage, "average, complete or single")->capture_default_str();
   cmd->add_option("--min-demos", o.min_demos, "Smaller clusters are outliers and get no guide")->capture_default_str();
+  cmd->add_option("--still-radius", o.still_radius_m,
+                  "Cut the rest at either end of a demonstration down to this radius [m] (0: keep it)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--samples", o.samples, "Samples per demonstration after resampling")->capture_default_str();
   cmd->add_option("--band", o.band_fraction, "DTW Sakoe-Chiba band, fraction of the length")->capture_default_str();
   cmd->add_option("--restarts", o.selection.restarts, "EM runs per Gaussian count")->capture_default_str();

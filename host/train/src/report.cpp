@@ -23,6 +23,7 @@ const char* cut_mode_name(CutMode m) {
 json settings_json(const TrainOptions& o, std::size_t window) {
   json s;
   s["seed"] = o.seed;
+  s["still_radius_m"] = o.still_radius_m;
   s["samples_per_demo"] = o.samples;
   s["dtw_band_fraction"] = o.band_fraction;
   s["dtw_window_samples"] = window;
@@ -71,7 +72,9 @@ std::string report_to_json(const TrainResult& result) {
                       {"source", in.source},
                       {"line", in.first_line},
                       {"samples", in.samples},
-                      {"duration_s", in.duration_s}});
+                      {"duration_s", in.duration_s},
+                      {"trimmed_start_s", in.trimmed_start_s},
+                      {"trimmed_end_s", in.trimmed_end_s}});
   }
   doc["inputs"] = inputs;
   doc["notes"] = r.notes;

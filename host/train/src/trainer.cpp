@@ -9,6 +9,7 @@
 #include "pvg/host/train/error.hpp"
 #include "pvg/host/train/random.hpp"
 #include "pvg/host/train/resample.hpp"
+#include "pvg/host/train/trim.hpp"
 
 namespace pvg::host::train {
 namespace {
@@ -27,6 +28,9 @@ void validate(const DemoSet& demos, const TrainOptions& o) {
   if (o.samples < TrainOptions::kMinSamples) {
     fail("--samples " + std::to_string(o.samples) + ": at least " + std::to_string(TrainOptions::kMinSamples) +
          " samples per demonstration");
+  }
+  if (!(o.still_radius_m >= 0 && std::isfinite(o.still_radius_m))) {
+    fail("--still-radius " + num(o.still_radius_m) + ": must be a distance in metres, 0 or more");
   }
   if (!(o.band_fraction > 0 && o.band_fraction <= 1)) {
     fail("--band " + num(o.band_fraction) + ": the DTW band is a fraction in (0, 1]");
@@ -128,8 +132,10 @@ TrainResult train_guides(const DemoSet& demos, const TrainOptions& o) {
   std::vector<PhaseSeries> resampled;
   resampled.reserve(n);
   for (const Demonstration& d : demos.demos) {
-    rep.inputs.push_back({d.name, d.source, d.first_line, d.time_s.size(), d.time_s.back() - d.time_s.front()});
-    resampled.push_back(resample_by_phase(d, o.samples));
+    const StillTrim trim = find_still_ends(d, o.still_radius_m);
+    rep.inputs.push_back({d.name, d.source, d.first_line, d.time_s.size(), d.time_s.back() - d.time_s.front(),
+                          trim.trimmed_start_s, trim.trimmed_end_s});
+    resampled.push_back(resample_by_phase(trimmed(d, trim), o.samples));
   }
 
   // ---- distances and clusters ----

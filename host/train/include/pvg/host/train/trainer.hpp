@@ -29,7 +29,12 @@ struct TrainOptions {
   static constexpr double kDefaultBand = 0.1;
   static constexpr int kDefaultMinDemos = 2;
   static constexpr double kDefaultCapFactor = 2.0;
+  // Above a resting hand's tremor and sensor noise (on the bundled recordings up to
+  // ≈ 3 mm from the first sample: two 0.2–0.8 mm tremors per axis, 0.3 mm σ noise) and
+  // about 1 % of a reach (trim.hpp).
+  static constexpr double kDefaultStillRadiusM = 0.005;
 
+  double still_radius_m = kDefaultStillRadiusM;  // rest at either end trimmed to this; 0: none
   std::size_t samples = kDefaultSamples;  // per demonstration after resampling
   double band_fraction = kDefaultBand;     // Sakoe–Chiba window / series length
   Linkage linkage = Linkage::average;
@@ -52,6 +57,7 @@ struct InputSummary {
   int first_line = 0;
   std::size_t samples = 0;
   double duration_s = 0;
+  double trimmed_start_s = 0, trimmed_end_s = 0;  // rest cut off either end (trim.hpp)
 };
 
 struct ClusterSummary {
