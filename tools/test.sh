@@ -7,16 +7,20 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+# Each section's start, with the minutes since the first (the CI budget is 30 minutes).
+t0=$SECONDS
+section() { printf '== [%2d:%02d] %s\n' $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) "$*"; }
+trap 'section "end (exit $?)"' EXIT
 
-echo "== host-debug (ASan + UBSan): build and test"
+section "host-debug (ASan + UBSan): build and test"
 bash tools/build.sh host-debug
 ctest --preset host-debug -j "$jobs"
 
-echo "== host-release: build and test"
+section "host-release: build and test"
 bash tools/build.sh host-release
 ctest --preset host-release -j "$jobs" -LE vm
 
-echo "== SocketCAN on a real Linux CAN stack: Debian's kernel with vcan under QEMU (docs/socketcan-vm.md)"
+section "SocketCAN on a real Linux CAN stack: Debian's kernel with vcan under QEMU (docs/socketcan-vm.md)"
 ctest --preset host-release -j "$jobs" -L vm
 
 # The cross builds take the test-data generator from the host-release build just made
@@ -24,14 +28,14 @@ ctest --preset host-release -j "$jobs" -L vm
 fwdata="$PWD/build/host-release/tools/pvg-fwdata"
 pack="$PWD/build/host-release/tools/pvg"
 for preset in cortex-m4f cortex-m3; do
-  echo "== $preset: cross build, QEMU test images"
+  section "$preset: cross build, QEMU test images"
   cmake --preset "$preset" -DPVG_FWDATA_TOOL="$fwdata" -DPVG_PACK_TOOL="$pack" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
   ctest --preset "$preset" -j "$jobs"
 done
 
-echo "== cortex-m3: no soft float on the fixed-point core's tick path"
+section "cortex-m3: no soft float on the fixed-point core's tick path"
 bash tools/check_soft_float.sh build/cortex-m3
 
-echo "== fuzz: image validator, libFuzzer + ASan + UBSan, 60 s"
+section "fuzz: image validator, libFuzzer + ASan + UBSan, 60 s"
 bash tools/fuzz.sh 60

@@ -15,14 +15,13 @@ namespace pvg::host::train {
 
 // Where things are, in the base frame of host/data/robots/panda_like.urdf [m]; the
 // cupboard is the simulated one (host/sim CupboardSpec: front at x = 0.50 m, boards with
-// tops at z = 0.24 and 0.575 m, the held object ±0.04 m about the tool point).
+// tops at z = 0.24 and 0.56 m, the held object ±0.04 m about the tool point).
 struct CupboardGeometry {
   Eigen::Vector3d ready_tool_m{0.307, 0.0, 0.487};  // tool point at the ready pose
   double front_x_m = 0.50;                         // the cupboard's open front
   double goal_x_min_m = 0.60, goal_x_max_m = 0.65;  // where objects are put down
   double goal_y_min_m = 0.10, goal_y_max_m = 0.15;
-  // Tool height when the object is released: it then hangs 2 cm above the lower board
-  // and 5 mm above the upper one.
+  // Tool height when the object is released: it then hangs 2 cm above either board.
   double lower_goal_z_m = 0.30, upper_goal_z_m = 0.62;
 };
 
