@@ -1,4 +1,11 @@
 find_package(CLI11 REQUIRED)
+# The multi-process subcommands (`pvg app`, `pvg drives` on SocketCAN) compiled once, for
+# the CLI and for the statically linked copy the SocketCAN VM runs (tests/vm).
+add_library(pvg_cli_can OBJECT pvg/cmd_app.cpp pvg/cmd_drives.cpp pvg/process.cpp)
+target_include_directories(pvg_cli_can PUBLIC pvg)
+target_link_libraries(pvg_cli_can PUBLIC CLI11::CLI11 pvg::host_drives pvg::host_common pvg::target_host
+  PRIVATE pvg::warnings)
+
 add_executable(pvg
   pvg/main.cpp
   pvg/cmd_demo.cpp
@@ -8,13 +15,10 @@ add_executable(pvg
   pvg/cmd_dbc.cpp
   pvg/cmd_train.cpp
   pvg/cmd_demos.cpp
-  pvg/cmd_app.cpp
-  pvg/cmd_drives.cpp
-  pvg/process.cpp
   pvg/cmd_sim.cpp
   pvg/cmd_experiment.cpp
 )
-target_link_libraries(pvg PRIVATE CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
+target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)
 target_link_libraries(pvg PRIVATE pvg::host_sim)
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
@@ -32,5 +36,10 @@ target_link_libraries(pvg_fwdata_scenarios PUBLIC pvg::core pvg::host_robot
   PRIVATE pvg::host_model pvg::host_demo pvg::warnings)
 
 add_executable(pvg-fwdata fwdata/main.cpp fwdata/emit_header.cpp fwdata/app_trace.cpp)
+# Only the cross builds run it, and they take it from the release build (tools/test.sh):
+# a sanitized build does not build it unless asked.
+if(PVG_SANITIZE)
+  set_target_properties(pvg-fwdata pvg_fwdata_scenarios PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 target_link_libraries(pvg-fwdata PRIVATE pvg_fwdata_scenarios CLI11::CLI11 pvg::host_demo pvg::host_common pvg::warnings
   pvg::host_drives pvg::target_host)

@@ -42,13 +42,11 @@ pvg_add_vm_check(socketcan candump.cycle FILES cycle.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> cycle)
 
 # ---- The whole system over vcan0 (system.vm.sh): `pvg app` and `pvg drives` as
-# separate processes, from the same sources as the CLI, linked -static.
+# separate processes, the CLI's own objects (tools/ pvg_cli_can), linked -static.
 find_package(CLI11 REQUIRED)
-add_executable(vm_pvg pvg_can_main.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_app.cpp
-  ${PROJECT_SOURCE_DIR}/tools/pvg/cmd_drives.cpp ${PROJECT_SOURCE_DIR}/tools/pvg/process.cpp)
+add_executable(vm_pvg pvg_can_main.cpp)
 set_target_properties(vm_pvg PROPERTIES OUTPUT_NAME pvg)
-target_include_directories(vm_pvg PRIVATE ${PROJECT_SOURCE_DIR}/tools/pvg)
-target_link_libraries(vm_pvg PRIVATE CLI11::CLI11 pvg::host_drives pvg::host_common pvg::target_host pvg::warnings)
+target_link_libraries(vm_pvg PRIVATE pvg_cli_can pvg::warnings)
 pvg_vm_static(vm_pvg)
 
 add_executable(vm_check_system_log check_system_log.cpp)

@@ -50,9 +50,13 @@ constexpr std::uint8_t kInjectedMode = 1;      // soft
 // missing). Single gaps as candump stamps them are not that exact: at the group's
 // 2 ns per instruction they come out as ≈ 965 µs four times and ≈ 1160 µs the fifth,
 // every 5 ms (mean 1000.0 µs), a guest timekeeping artefact between the clock the app
-// reads and the one that stamps received frames; each gap must be within
-// ± kSyncToleranceUs, which holds that and catches any missed or doubled SYNC.
-constexpr std::int64_t kSyncToleranceUs = 200;  // 20 % of the period
+// reads and the one that stamps received frames. Now and then one gap is longer: a
+// SYNC 243 µs late was seen once in a CI run (the guest forks cansend while the app
+// runs; icount keeps the guest clock but not every interleaving). Each gap must be
+// within ± kSyncGapToleranceUs, which holds that and still catches any missed (2 000 µs)
+// or doubled (≈ 0 µs) SYNC; the whole run's span keeps the strict kSyncToleranceUs.
+constexpr std::int64_t kSyncToleranceUs = 200;     // 20 % of the period
+constexpr std::int64_t kSyncGapToleranceUs = 400;  // 40 % of the period
 
 struct Injected {
   const char* name;
@@ -336,7 +340,7 @@ Checker system_checker() {
       .count("NMT_START", 1, 1)
       .count("NMT", 0, 0)
       .answered("SDO_REQUEST", "SDO_RESPONSE", 20'000)
-      .period("SYNC", {kPeriodUs, kSyncToleranceUs, kMinTicks, 0.0})
+      .period("SYNC", {kPeriodUs, kSyncGapToleranceUs, kMinTicks, 0.0})
       .per_cycle("SYNC", "FEEDBACK", drives, 1, kMinTicks)
       .per_cycle("SYNC", "COMMAND", {0}, 1, kMinTicks)
       // Telemetry goes out when its cycle is processed, which moves with the drives'

@@ -192,8 +192,11 @@ EpisodeResult SocketCanSession::run_episode(const EpisodeSpec& episode, const Ep
   // Brakes closed, the arm back at the ready pose, drives enabled: carts at their starts.
   if (w.app_state() != app::AppState::disabled) {
     (void)w.command(can::HostCommandKind::disable, 0, "disable");  // "not now" in a fault: enable clears it
-    w.run_until([&] { return w.app_state() == app::AppState::disabled || w.app_state() == app::AppState::fault; },
-                w.can.state_timeout_s);
+    const bool stopped = w.run_until(
+        [&] { return w.app_state() == app::AppState::disabled || w.app_state() == app::AppState::fault; },
+        w.can.state_timeout_s);
+    // Never move the arm under torque.
+    if (!stopped) fail("the app did not disable the drives before the arm is reset: " + w.describe_app());
   }
   const VecN<double, config::kMaxDof> ready = panda_ready_pose();
   w.plant->reset_pose(std::vector<double>(ready.data(), ready.data() + w.arm->dof()));
