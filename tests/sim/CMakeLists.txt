@@ -5,3 +5,14 @@ pvg_add_gtest(sim_episode_test SOURCES sim_episode_test.cpp LIBS pvg::host_sim p
   pvg::host_train)
 # Eigen at -O0 under ASan makes whole episodes slow; -O1 keeps the checks.
 target_compile_options(sim_episode_test PRIVATE $<$<CONFIG:Debug>:-O1>)
+
+# `pvg sim --can` on an interface that cannot be had fails at once and names it: on a
+# kernel without AF_CAN (this machine) as on one without such an interface. (The
+# multi-process run itself is the SocketCAN VM's `sim` group, tests/vm.)
+set(_sim_img ${CMAKE_CURRENT_BINARY_DIR}/sim_cli.img)
+add_test(NAME pvg_cli_sim_can_names_a_missing_interface
+  COMMAND sh -c "\"$1\" pack --guides \"$2\" -o \"$3\" >/dev/null || exit 2; \
+out=$(\"$1\" sim --can pvgnocan9 --image \"$3\" --app-timeout 1 2>&1); rc=$?; echo \"$out\"; \
+[ $rc -ne 0 ] && echo \"$out\" | grep -q 'pvgnocan9'"
+  sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${_sim_img})
+set_tests_properties(pvg_cli_sim_can_names_a_missing_interface PROPERTIES TIMEOUT 60)
