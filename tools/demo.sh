@@ -17,7 +17,7 @@ echo
 echo "== 1. synthesise demonstrations ($out/demos)"
 "$pvg" demos synth -o "$out/demos" --seed 1 --force
 echo "== 2. train guides ($out/guides.json)"
-# with wiggles in which a cart can get stuck (docs/simulation.md).
+# Defaults: the rest at either end of each recording trimmed, Gaussians by BIC (docs/training.md).
 "$pvg" train "$out/demos" -o "$out/guides.json" --no-progress
 echo "== 3. pack the flash image ($out/guides.img)"
 "$pvg" pack --guides "$out/guides.json" -o "$out/guides.img" --mode hard --sequence 1 --created 1700000000

@@ -1,6 +1,7 @@
-# SocketCAN against a real Linux CAN stack: programs linked -static that run inside the
-# test VM (tools/vm/, docs/socketcan-vm.md), and the host-side checks of what they
-# recorded. Static linking rules out the sanitizers, so these are built and run in the
+# SocketCAN against a real Linux CAN stack: programs that run inside the test VM
+# (tools/vm/, docs/socketcan-vm.md) — linked -static, or the CLI with the host's shared
+# libraries (the `sim` group) — and the host-side checks of what they recorded. Neither
+# can carry the sanitizers' runtime into the VM, so these are built and run in the
 # non-sanitized presets (host-release) only.
 if(PVG_SANITIZE)
   message(STATUS "VM tests: not in sanitized builds (their programs are linked -static); see host-release")

@@ -31,6 +31,11 @@ sim_run() {
   cat /tmp/sim.out /tmp/app.out
   pvg_send_file sim.out /tmp/sim.out
   echo "pvg sim exit $sim_rc, pvg app exit $app_rc"
+  # A fault the next episode's enable cleared would not show in the exit code.
+  if ! grep -q ' fault_latched=0 ' /tmp/app.out; then
+    echo "the app latched a fault during the run: $(grep -o 'fault_latched=[0-9]*' /tmp/app.out)"
+    return 1
+  fi
   [ "$sim_rc" = 0 ] && [ "$app_rc" = 0 ]
 }
 

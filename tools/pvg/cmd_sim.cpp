@@ -101,7 +101,10 @@ void run(const SimArgs& a) {
     try {
       r = bus ? bus->run_episode(episodes[k], logs) : host::run_episode(config, episodes[k], logs);
     } catch (const std::exception& e) {
-      if (bus) std::fputs(bus->summary().c_str(), stderr);
+      if (bus) {
+        bus->disable_drives();  // best effort: brakes closed before this process leaves
+        std::fputs(bus->summary().c_str(), stderr);
+      }
       fail(a.image_path + ": episode " + std::to_string(k) + ": " + e.what());
     }
     sim_s += r.sim_time_s;
@@ -152,7 +155,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--switch", a.scenario.switch_fraction, "switch/escape: when, as a fraction of the motion")->capture_default_str();
   cmd->add_option("--push", a.scenario.push_m, "escape: how far off the path the person pushes [m]")->capture_default_str();
   cmd->add_option("--timeout", a.scenario.timeout_s, "Per episode, after the motion starts [s]")->capture_default_str();
-  cmd->add_option("--step-us", a.step_us, "Lockstep granularity [us]")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--step-us", a.step_us, "Lockstep granularity [us] (not with --can: real time)")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--person-stiffness", a.person.stiffness_n_per_m, "The hand's stiffness [N/m]")->capture_default_str();
   cmd->add_option("--person-damping", a.person.damping_ns_per_m, "The hand's damping [N s/m]")->capture_default_str();
   cmd->add_option("--person-force", a.person.max_force_n, "The hand's largest force [N]")->capture_default_str();
@@ -168,7 +171,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--rt-priority", a.rt_priority, "--can: SCHED_FIFO priority (1..99; 0: normal scheduling)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
-  cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle");
+  cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle (--can: per arm step)");
   cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");
   cmd->callback([] { run(a); });
 }

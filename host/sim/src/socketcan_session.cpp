@@ -63,7 +63,8 @@ struct SocketCanSession::World {
   // One wake: the arm up to the clock (the hand pushes before each step), then the
   // drives (they sample the arm at SYNC) and the host link.
   void advance() {
-    const double now = now_s();
+    const hal::Micros now_us = clock.now_us();
+    const double now = static_cast<double>(now_us) * 1e-6;
     const double dt = arm->timestep_s();
     ++wakes;
     max_lag_s = std::max(max_lag_s, now - plant_time_s - dt);
@@ -78,7 +79,7 @@ struct SocketCanSession::World {
       ++plant_steps;
       if (monitor && !episode_done) episode_done = monitor->observe(plant_time_s, sample(), hand);
     }
-    drives->poll(static_cast<hal::Micros>(now * 1e6));
+    drives->poll(now_us);
     link.poll();
   }
 
@@ -99,6 +100,13 @@ struct SocketCanSession::World {
       if (now_s() >= end) return false;
       sleep_until_frame_or_timer();
     }
+  }
+
+  bool no_drive_enabled() const {
+    for (int j = 0; j < drives->count(); ++j) {
+      if (drives->drive(j).state() == can::cia402::PowerState::operation_enabled) return false;
+    }
+    return true;
   }
 
   app::AppState app_state() const {
@@ -195,8 +203,10 @@ EpisodeResult SocketCanSession::run_episode(const EpisodeSpec& episode, const Ep
     const bool stopped = w.run_until(
         [&] { return w.app_state() == app::AppState::disabled || w.app_state() == app::AppState::fault; },
         w.can.state_timeout_s);
-    // Never move the arm under torque.
-    if (!stopped) fail("the app did not disable the drives before the arm is reset: " + w.describe_app());
+    // Never move the arm under torque: the app switches state when it takes the command,
+    // the drives only at the next SYNC that carries the new controlword.
+    const bool braked = stopped && w.run_until([&] { return w.no_drive_enabled(); }, w.can.state_timeout_s);
+    if (!braked) fail("the app did not disable the drives before the arm is reset: " + w.describe_app());
   }
   const VecN<double, config::kMaxDof> ready = panda_ready_pose();
   w.plant->reset_pose(std::vector<double>(ready.data(), ready.data() + w.arm->dof()));
@@ -221,6 +231,16 @@ EpisodeResult SocketCanSession::run_episode(const EpisodeSpec& episode, const Ep
   SimulatedPerson person(config.person, config.tasks, episode, w.arm->tool_position(), w.arm->tool_rotation(), t0);
   EpisodeMonitor monitor(config, episode, *w.arm, *w.plant, person, guide_mean_paths(*w.model), t0, logs);
   const std::uint64_t complete0 = w.link.telemetry().task_complete_events;
+  // The world refers to the person and the monitor only while this episode runs, also
+  // when it ends by an exception (a signal, the app faulting a command).
+  struct EpisodeScope {
+    World& w;
+    ~EpisodeScope() {
+      w.person = nullptr;
+      w.monitor = nullptr;
+      w.arm->clear_wrist_wrench();
+    }
+  } scope{w};
   w.hand = {};
   w.person = &person;
   w.monitor = &monitor;
@@ -228,10 +248,6 @@ EpisodeResult SocketCanSession::run_episode(const EpisodeSpec& episode, const Ep
   const double limit_s = person.motion_start_s() - t0 + episode.timeout_s + episode.hold_s + 5.0;
   const bool finished = w.run_until(
       [&] { return w.episode_done || w.app_state() == app::AppState::fault; }, limit_s);
-  w.person = nullptr;
-  w.monitor = nullptr;
-  w.arm->clear_wrist_wrench();
-
   EpisodeResult res = monitor.finish(w.sample());
   res.task_complete_events = static_cast<std::uint32_t>(w.link.telemetry().task_complete_events - complete0);
   res.sim_time_s = w.now_s() - start_s;
@@ -246,7 +262,8 @@ void SocketCanSession::disable_drives() {
   if (w.app_state() != app::AppState::running) return;
   try {
     (void)w.command(can::HostCommandKind::disable, 0, "disable");
-    w.run_until([&] { return w.app_state() == app::AppState::disabled; }, w.can.state_timeout_s);
+    w.run_until([&] { return w.app_state() == app::AppState::disabled && w.no_drive_enabled(); },
+                w.can.state_timeout_s);
   } catch (const std::runtime_error&) {
     // Leaving anyway: the app's own timeouts handle silent drives.
   }
