@@ -11,12 +11,12 @@ can::NodeId node_of_joint(int joint) { return static_cast<can::NodeId>(joint + 1
 
 // What every node of the process accepts, as the shared socket's kernel filter.
 std::vector<can_filter> socket_filters(int nodes, bool fd) {
-  const canid_t exact = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;  // standard data frames with this id
-  std::vector<can_filter> out{{can::id::kNmt, exact}, {can::id::kSync, exact}};
-  if (fd) out.push_back({can::id::kCommandFd, exact});
+  using target_host::exact_standard_id;
+  std::vector<can_filter> out{exact_standard_id(can::id::kNmt), exact_standard_id(can::id::kSync)};
+  if (fd) out.push_back(exact_standard_id(can::id::kCommandFd));
   for (int j = 0; j < nodes; ++j) {
-    if (!fd) out.push_back({can::id::rpdo1(node_of_joint(j)), exact});
-    out.push_back({can::id::sdo_request(node_of_joint(j)), exact});
+    if (!fd) out.push_back(exact_standard_id(can::id::rpdo1(node_of_joint(j))));
+    out.push_back(exact_standard_id(can::id::sdo_request(node_of_joint(j))));
   }
   return out;
 }

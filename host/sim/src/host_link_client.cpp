@@ -8,10 +8,11 @@ namespace pvg::host {
 std::string HostLinkClient::open(const std::string& iface, can::BusProfile profile) {
   profile_ = profile;
   if (std::string e = socket_.open(iface, profile == can::BusProfile::fd); !e.empty()) return e;
-  const canid_t exact = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-  const std::vector<can_filter> filters{{can::id::kHostStatus, exact}, {can::id::kHostForce, exact},
-                                        {can::id::kHostGuide, exact},  {can::id::kHostCounter, exact},
-                                        {can::id::kHostEvent, exact},  {can::id::kHostAck, exact}};
+  std::vector<can_filter> filters;
+  for (const canid_t id : {can::id::kHostStatus, can::id::kHostForce, can::id::kHostGuide, can::id::kHostCounter,
+                           can::id::kHostEvent, can::id::kHostAck}) {
+    filters.push_back(target_host::exact_standard_id(id));
+  }
   if (std::string e = socket_.set_receive_filters(filters); !e.empty()) return e;
   // The app ignores a command whose sequence number repeats the last one it took, and
   // it may have heard an earlier client: start somewhere that one is unlikely to be.

@@ -18,8 +18,7 @@
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/mujoco_plant.hpp"
-#include "pvg/host/scripted_hand.hpp"
-#include "pvg/host/urdf_chain.hpp"
+#include "pvg/host/sim_arm.hpp"
 #include "pvg/target_host/sim_bus.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
 #include "pvg/target_host/system.hpp"
@@ -42,21 +41,9 @@ std::optional<GuideMode> parse_mode(const std::string& t) {
 
 EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, const EpisodeLogs& logs) {
   const auto wall0 = std::chrono::steady_clock::now();
-  // The robot, as the host tools load it, for the drives' ratings and the app's limits.
-  UrdfChain robot;
-  UrdfError uerr;
-  if (!load_urdf_chain(config.urdf_path, config.world.root_link, config.world.tool_link, robot, uerr)) {
-    throw std::runtime_error(uerr.message);
-  }
-  WorldSpec world = config.world;
-  world.urdf_path = config.urdf_path;
-  std::string err;
-  const std::string mjcf = build_world_mjcf(world, err);
-  if (mjcf.empty()) throw std::runtime_error(err);
-  std::unique_ptr<MujocoArm> arm = MujocoArm::load(mjcf, err);
-  if (!arm) throw std::runtime_error(err);
-  const VecN<double, config::kMaxDof> ready = panda_ready_pose();
-  arm->set_joint_positions(std::vector<double>(ready.data(), ready.data() + arm->dof()));
+  const SimArm loaded = load_sim_arm(config);
+  const UrdfChain& robot = loaded.robot;
+  MujocoArm* const arm = loaded.arm.get();
   MujocoPlant plant(*arm);
 
   // The flash, with the image installed as the host would over the update path.
@@ -160,8 +147,7 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     GuideSample g;
     g.force_n = out.force_n.cast<double>();
     g.force_norm_n = static_cast<double>(out.force_n.norm());
-    g.guides = boot.model().guide_count;
-    for (int n = 0; n < g.guides; ++n) {
+    for (int n = 0; n < boot.model().guide_count; ++n) {
       g.phase[static_cast<std::size_t>(n)] = static_cast<double>(out.phase[static_cast<std::size_t>(n)]);
       g.weight[static_cast<std::size_t>(n)] = static_cast<double>(out.weight[static_cast<std::size_t>(n)]);
     }

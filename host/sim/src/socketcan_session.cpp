@@ -16,9 +16,8 @@
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/mujoco_plant.hpp"
-#include "pvg/host/scripted_hand.hpp"
+#include "pvg/host/sim_arm.hpp"
 #include "pvg/host/socket_drives.hpp"
-#include "pvg/host/urdf_chain.hpp"
 #include "pvg/image/validate.hpp"
 #include "pvg/target_host/system.hpp"
 
@@ -54,7 +53,6 @@ struct SocketCanSession::World {
     GuideSample g;
     g.force_n = Vec3<double>(t.force_n[0], t.force_n[1], t.force_n[2]);
     g.force_norm_n = g.force_n.norm();
-    g.guides = model->guide_count;
     g.phase = t.phase;
     g.weight = t.weight;
     return g;
@@ -141,9 +139,8 @@ SocketCanSession::SocketCanSession(const SimConfig& config, const SocketCanSessi
   World& w = *w_;
   w.config = &config;
   w.can = can;
-  UrdfChain robot;
-  UrdfError uerr;
-  if (!load_urdf_chain(config.urdf_path, config.world.root_link, config.world.tool_link, robot, uerr)) fail(uerr.message);
+  SimArm loaded = load_sim_arm(config);
+  const UrdfChain& robot = loaded.robot;
   if (const image::ImageCheck c = image::load_image(std::span<const std::uint8_t>(config.image), *w.model); !c.ok()) {
     fail("not a valid image: " + describe_image_error(c.error, config.image));
   }
@@ -151,21 +148,14 @@ SocketCanSession::SocketCanSession(const SimConfig& config, const SocketCanSessi
     fail("the image's robot has " + std::to_string(w.model->chain.dof) + " joints, " + config.urdf_path + " has " +
          std::to_string(robot.chain.dof));
   }
-  WorldSpec world = config.world;
-  world.urdf_path = config.urdf_path;
-  std::string err;
-  const std::string mjcf = build_world_mjcf(world, err);
-  if (mjcf.empty()) fail(err);
-  w.arm = MujocoArm::load(mjcf, err);
-  if (!w.arm) fail(err);
-  const VecN<double, config::kMaxDof> ready = panda_ready_pose();
-  w.arm->set_joint_positions(std::vector<double>(ready.data(), ready.data() + w.arm->dof()));
+  w.arm = std::move(loaded.arm);
   w.plant = std::make_unique<MujocoPlant>(*w.arm);
 
   SocketDrivesConfig dc;
   dc.iface = can.iface;
   dc.profile = can.fd ? can::BusProfile::fd : can::BusProfile::classic;
   for (const auto& j : robot.joints) dc.rated_torque_nm.push_back(j.effort_nm);
+  std::string err;
   w.drives = SocketDrives::open(dc, *w.plant, err);
   if (!w.drives) fail(err);
   if (std::string e = w.link.open(can.iface, dc.profile); !e.empty()) fail(e);
@@ -208,8 +198,7 @@ EpisodeResult SocketCanSession::run_episode(const EpisodeSpec& episode, const Ep
     const bool braked = stopped && w.run_until([&] { return w.no_drive_enabled(); }, w.can.state_timeout_s);
     if (!braked) fail("the app did not disable the drives before the arm is reset: " + w.describe_app());
   }
-  const VecN<double, config::kMaxDof> ready = panda_ready_pose();
-  w.plant->reset_pose(std::vector<double>(ready.data(), ready.data() + w.arm->dof()));
+  w.plant->reset_pose(ready_pose(*w.arm));
   if (const can::HostResult r = w.command(can::HostCommandKind::enable, 0, "enable"); r != can::HostResult::accepted) {
     fail("the app refused to enable the drives (result " + std::to_string(static_cast<int>(r)) + "; " + w.describe_app() +
          ")");

@@ -24,7 +24,6 @@ namespace pvg::host {
 struct GuideSample {
   Vec3<double> force_n{Vec3<double>::Zero()};  // F_res [N]
   double force_norm_n = 0;                     // |F_res| [N], as the source computed it
-  int guides = 0;
   std::array<double, config::kMaxGuides> phase{}, weight{};
 };
 

@@ -32,8 +32,8 @@ class HostLinkClient {
   // Reads every waiting frame (non-blocking).
   void poll();
 
-  // Sends a command; its ack arrives later (ack_for). Returns false if the socket
-  // refused the frame.
+  // Sends a command with the next sequence number; its ack arrives later (last_ack).
+  // Returns false if the socket refused the frame.
   bool send(can::HostCommandKind kind, std::uint8_t argument);
   // The app's answer to the last command sent, once it has arrived.
   std::optional<can::HostResult> last_ack() const { return last_ack_; }

@@ -25,6 +25,12 @@ enum class LinuxFrameKind : unsigned char {
   invalid,      // wrong size or length for its kind
 };
 
+// A receive filter passing standard data frames with exactly this identifier (not
+// extended, not remote): what a node's acceptance filter for one message is.
+constexpr can_filter exact_standard_id(canid_t id) noexcept {
+  return {id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG};
+}
+
 // Kernel frame (as read: `bytes` is CAN_MTU or CANFD_MTU) → hal frame.
 LinuxFrameKind from_linux(const canfd_frame& in, std::size_t bytes, hal::CanFrame& out) noexcept;
 
