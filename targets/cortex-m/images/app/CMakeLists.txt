@@ -29,11 +29,13 @@ add_dependencies(pvg_fwapp_data pvg_packed_image)
 configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
 set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
 
-pvg_add_firmware(pvg_app_test SOURCES main.cpp ${_gen}/image_flash.S LIBS pvg::core pvg::cortexm_hal ${_soft})
+pvg_add_firmware(pvg_app_test SOURCES main.cpp ../timing/tick_counter.cpp ${_gen}/image_flash.S
+  LIBS pvg::core pvg::cortexm_hal ${_soft})
 add_dependencies(pvg_app_test pvg_fwapp_data)
-target_include_directories(pvg_app_test PRIVATE ../common ${_gen})
+target_include_directories(pvg_app_test PRIVATE ../common ../timing ${_gen})
 target_compile_definitions(pvg_app_test PRIVATE PVG_APP_FIXED=${_fixed})
 # -icount: virtual time follows the instruction count, so the watchdog (on the virtual
-# clock) cannot fire because the host machine was busy.
-pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 4 TIMEOUT 300)
+# clock) cannot fire because the host machine was busy; shift 6 for the instruction counts
+# the image prints (tick_counter.hpp).
+pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 6 TIMEOUT 300)
 pvg_add_qemu_test(app.corrupt_image IMAGE pvg_app_test ICOUNT 4 ARGS corrupt TIMEOUT 60)

@@ -18,7 +18,9 @@
 //
 // Clock: the app sees the recorded poll times (a replay clock), not SysTick, so that its
 // deadlines fall exactly where the host's did; the board clock itself is checked by the
-// bring-up image.
+// bring-up image. SysTick counts the instructions of every poll instead (-icount shift=6,
+// tick_counter.hpp), and every frame the app sends goes into one SHA-256: the printed
+// digest and counts let two builds be compared (a refactor must keep both).
 #include <cstdint>
 #include <cstring>
 #include <span>
@@ -31,8 +33,10 @@
 #include "pvg/cortexm/board_hal.hpp"
 #include "pvg/cortexm/console.hpp"
 #include "pvg/cortexm/semihosting.hpp"
+#include "pvg/crypto/sha256.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg_fwapp.hpp"
+#include "tick_counter.hpp"
 
 namespace {
 
@@ -88,7 +92,20 @@ struct Tally {
   std::uint32_t commands = 0, frames = 0, exact = 0, telemetry_differing = 0, state_mismatches = 0;
   int max_torque_diff = 0;
   std::uint32_t first_bad_step = 0xFFFFFFFFu;
+  std::uint64_t poll_instructions = 0;
+  std::uint32_t max_poll_instructions = 0;
 };
+
+// Every sent frame as its header (id, flags, length) and payload.
+void digest_frame(crypto::Sha256& h, const hal::CanFrame& f) noexcept {
+  const std::uint8_t head[6] = {static_cast<std::uint8_t>(f.id), static_cast<std::uint8_t>(f.id >> 8),
+                                static_cast<std::uint8_t>(f.id >> 16), static_cast<std::uint8_t>(f.id >> 24),
+                                static_cast<std::uint8_t>((f.extended ? 1u : 0u) | (f.fd ? 2u : 0u) |
+                                                          (f.bit_rate_switch ? 4u : 0u)),
+                                f.length};
+  h.update(head);
+  h.update(std::span<const std::uint8_t>(f.data.data(), f.length));
+}
 
 // Compares one sent frame with the host's; false on a mismatch beyond the tolerance.
 bool compare(const hal::CanFrame& got, const hal::CanFrame& want, Tally& t) noexcept {
@@ -193,16 +210,24 @@ int main() {
   checks.check(g_flash.fits(), "the image-flash region holds the slot geometry");
 
   Tally tally;
+  crypto::Sha256 sent_digest;
+  image_test::TickCounter counter;
+  counter.start();
   std::uint32_t bad_steps = 0, step_index = 0;
   bool reached_running = false;
   for (const pvg_fwapp::Step& s : pvg_fwapp::kSteps) {
     g_clock.set(s.t_us);
     for (std::uint32_t k = 0; k < s.rx_count; ++k) g_port.inject(frame_of(pvg_fwapp::kRx[s.rx_first + k]));
+    const std::uint32_t mark = counter.begin();
     g_app.poll();
+    const std::uint32_t poll_instructions = counter.instructions_since(mark);
+    tally.poll_instructions += poll_instructions;
+    if (poll_instructions > tally.max_poll_instructions) tally.max_poll_instructions = poll_instructions;
     bool ok = true;
     std::uint32_t sent = 0;
     hal::CanFrame f;
     while (g_port.take_sent(f)) {
+      digest_frame(sent_digest, f);
       if (sent < s.tx_count) {
         ok = compare(f, frame_of(pvg_fwapp::kTx[s.tx_first + sent]), tally) && ok;
       } else {
@@ -244,5 +269,14 @@ int main() {
       .udec(tally.telemetry_differing).text(", max torque difference ").udec(static_cast<std::uint32_t>(tally.max_torque_diff))
       .text(" permille; watchdog kicks ").udec(g_watchdog.kicks()).text("; cycles ").udec(g_app.last_cycle().index)
       .endl();
+  const crypto::Sha256Digest d = sent_digest.finish();
+  char hex[2 * d.size() + 1] = {};
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    hex[2 * i] = "0123456789abcdef"[d[i] >> 4];
+    hex[2 * i + 1] = "0123456789abcdef"[d[i] & 0xFu];
+  }
+  out.text("sent frames SHA-256 ").text(hex).endl();
+  out.text("poll instructions: total ").udec(static_cast<std::uint32_t>(tally.poll_instructions)).text(", largest poll ")
+      .udec(tally.max_poll_instructions).endl();
   return checks.summary();
 }
