@@ -1,17 +1,33 @@
 # pvg_core: the portable firmware library. Eigen (fixed-size) and hal/ only.
 configure_file(limits_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pvg/limits_config.hpp @ONLY)
 
+# The scalars the library is compiled for: the board chooses (the Cortex-M toolchain
+# file sets "float;fixed" for the M4F, "fixed" for the FPU-less M3, whose library must
+# hold no floating-point engine: tools/check_soft_float.sh).
+set(PVG_CORE_SCALARS "double;float;fixed" CACHE STRING "Core scalars to instantiate: double, float, fixed")
+set(_scalar_sources double instances/engine_double.cpp float instances/float.cpp fixed instances/fixed.cpp)
+
 add_library(pvg_core STATIC
-  src/engine_instance_fixed.cpp
   src/fixed_tables.cpp
   src/sha256.cpp
   src/can_protocol.cpp
+  src/instances/image.cpp
+  src/app/app_status.cpp
+  src/app/bus_port.cpp
+  src/app/drive_bus.cpp
+  src/app/drive_setup.cpp
+  src/app/fault_reaction.cpp
+  src/app/host_link_server.cpp
 )
-# The floating-point engines; a Cortex-M3 (no FPU) library carries the fixed-point one only,
-# so nothing on it needs soft-float (tools/check_soft_float.sh).
-if(NOT PVG_ARM_CPU STREQUAL "cortex-m3")
-  target_sources(pvg_core PRIVATE src/engine_instances.cpp src/image_instances.cpp src/app_instances.cpp)
-endif()
+foreach(_scalar IN LISTS PVG_CORE_SCALARS)
+  list(FIND _scalar_sources ${_scalar} _at)
+  if(_at LESS 0)
+    message(FATAL_ERROR "PVG_CORE_SCALARS: unknown scalar '${_scalar}' (double, float or fixed)")
+  endif()
+  math(EXPR _at "${_at} + 1")
+  list(GET _scalar_sources ${_at} _source)
+  target_sources(pvg_core PRIVATE src/${_source})
+endforeach()
 add_library(pvg::core ALIAS pvg_core)
 target_include_directories(pvg_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

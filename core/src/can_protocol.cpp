@@ -9,7 +9,7 @@
 #include "pvg/can/nmt.hpp"
 #include "pvg/can/pdo.hpp"
 #include "pvg/can/sdo.hpp"
-#include "pvg/can/signals.hpp"
+#include "pvg/can/messages.hpp"
 #include "pvg/can/sync.hpp"
 
 namespace pvg::can {

@@ -1,66 +1,67 @@
-// Compile-only conformance checks of the HAL concepts: a minimal type that offers
-// each interface passes, and types that get a signature wrong (blocking-capable
-// without noexcept, wrong return type, missing member) are rejected. Built on every
-// preset, so a change to an interface that breaks its contract fails the build.
+// Compile-only conformance checks of the HAL interfaces: an implementation that
+// overrides every method is a concrete class; one that forgets a method stays abstract
+// and cannot be instantiated; every method is noexcept (an override that may throw does
+// not compile: a noexcept virtual cannot be overridden by a potentially-throwing one).
+// Built on every preset, so a change to an interface that breaks its contract fails the
+// build.
+#include <type_traits>
+#include <utility>
+
 #include "pvg/hal/can.hpp"
 #include "pvg/hal/clock.hpp"
+#include "pvg/hal/flash.hpp"
 #include "pvg/hal/log.hpp"
 #include "pvg/hal/watchdog.hpp"
 
 namespace pvg::hal::conformance {
 namespace {
 
-struct GoodCan {
-  SendResult send(const CanFrame&) noexcept { return SendResult::ok; }
-  bool receive(CanFrame&) noexcept { return false; }
-  ErrorState error_state() noexcept { return ErrorState::error_active; }
+struct GoodCan final : Can {
+  SendResult send(const CanFrame&) noexcept override { return SendResult::ok; }
+  bool receive(CanFrame&) noexcept override { return false; }
+  ErrorState error_state() noexcept override { return ErrorState::error_active; }
 };
-struct CanSendMayThrow {
-  SendResult send(const CanFrame&) { return SendResult::ok; }
-  bool receive(CanFrame&) noexcept { return false; }
-  ErrorState error_state() noexcept { return ErrorState::error_active; }
-};
-struct CanSendReturnsBool {
-  bool send(const CanFrame&) noexcept { return true; }
-  bool receive(CanFrame&) noexcept { return false; }
-  ErrorState error_state() noexcept { return ErrorState::error_active; }
-};
-struct CanWithoutErrorState {
-  SendResult send(const CanFrame&) noexcept { return SendResult::ok; }
-  bool receive(CanFrame&) noexcept { return false; }
-};
-static_assert(CanPort<GoodCan>);
-static_assert(!CanPort<CanSendMayThrow>);
-static_assert(!CanPort<CanSendReturnsBool>);
-static_assert(!CanPort<CanWithoutErrorState>);
+struct CanWithoutErrorState : Can {
+  SendResult send(const CanFrame&) noexcept override { return SendResult::ok; }
+  bool receive(CanFrame&) noexcept override { return false; }
 
-struct GoodClock {
-  Micros now_us() noexcept { return 0; }
+ protected:
+  ~CanWithoutErrorState() = default;
 };
-struct ClockInMillis32 {
-  std::uint32_t now_us() noexcept { return 0; }
-};
-static_assert(Clock<GoodClock>);
-static_assert(!Clock<ClockInMillis32>);
+static_assert(!std::is_abstract_v<GoodCan>);
+static_assert(std::is_abstract_v<CanWithoutErrorState>);
+static_assert(noexcept(std::declval<Can&>().send(std::declval<const CanFrame&>())) &&
+              noexcept(std::declval<Can&>().receive(std::declval<CanFrame&>())) &&
+              noexcept(std::declval<Can&>().error_state()));
+// Never deleted or copied through the interface (the app holds the board's one instance).
+static_assert(!std::is_destructible_v<Can> && !std::is_copy_constructible_v<Can>);
 
-struct GoodWatchdog {
-  void start(std::uint32_t) noexcept {}
-  void kick() noexcept {}
+struct GoodClock final : Clock {
+  Micros now_us() noexcept override { return 0; }
 };
-struct WatchdogWithoutStart {
-  void kick() noexcept {}
-};
-static_assert(Watchdog<GoodWatchdog>);
-static_assert(!Watchdog<WatchdogWithoutStart>);
+static_assert(!std::is_abstract_v<GoodClock> && noexcept(std::declval<Clock&>().now_us()));
+static_assert(std::is_same_v<decltype(std::declval<Clock&>().now_us()), std::uint64_t>, "64-bit microseconds");
 
-struct GoodLog {
-  void write(LogLevel, std::string_view) noexcept {}
+struct GoodWatchdog final : Watchdog {
+  void start(std::uint32_t) noexcept override {}
+  void kick() noexcept override {}
 };
-struct LogMayThrow {
-  void write(LogLevel, std::string_view) {}
+struct WatchdogWithoutStart : Watchdog {
+  void kick() noexcept override {}
+
+ protected:
+  ~WatchdogWithoutStart() = default;
 };
-static_assert(LogSink<GoodLog>);
-static_assert(!LogSink<LogMayThrow>);
+static_assert(!std::is_abstract_v<GoodWatchdog>);
+static_assert(std::is_abstract_v<WatchdogWithoutStart>);
+
+struct GoodLog final : Log {
+  void write(LogLevel, std::string_view) noexcept override {}
+};
+static_assert(!std::is_abstract_v<GoodLog>);
+static_assert(noexcept(std::declval<Log&>().write(LogLevel::info, std::string_view{})));
+
+static_assert(std::is_abstract_v<Flash> && !std::is_destructible_v<Flash>);
 
 // Frame validity rules.
 constexpr CanFrame frame(std::uint32_t id, bool ext, bool fd, bool brs, std::uint8_t len) {

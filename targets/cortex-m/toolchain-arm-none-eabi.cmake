@@ -9,10 +9,13 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(PVG_ARM_CPU "cortex-m4f" CACHE STRING "Cortex-M core: cortex-m4f or cortex-m3")
 set_property(CACHE PVG_ARM_CPU PROPERTY STRINGS cortex-m4f cortex-m3)
+# The core scalars the board's library instantiates (core/CMakeLists.txt).
 if(PVG_ARM_CPU STREQUAL "cortex-m4f")
   set(_pvg_arch "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
+  set(PVG_CORE_SCALARS "float;fixed" CACHE STRING "Core scalars to instantiate")
 elseif(PVG_ARM_CPU STREQUAL "cortex-m3")
   set(_pvg_arch "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft")
+  set(PVG_CORE_SCALARS "fixed" CACHE STRING "Core scalars to instantiate")
 else()
   message(FATAL_ERROR "PVG_ARM_CPU must be cortex-m4f or cortex-m3, not '${PVG_ARM_CPU}'")
 endif()

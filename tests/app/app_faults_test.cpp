@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "app_rig.hpp"
+#include "pvg/can/emcy.hpp"
 
 namespace pvg::test {
 namespace {
@@ -308,7 +309,7 @@ TEST_F(RunningApp, DriveFaultLatchesAndTheHostCanRecover) {
   EXPECT_EQ(rig.app().state(), AppState::fault);
   EXPECT_EQ(rig.app().fault_cause(), FaultCause::emergency);
   EXPECT_EQ(c(Counter::emergency), 1u);
-  EXPECT_EQ(rig.app().last_emcy(2), can::emcy_code::kOverCurrent);
+  EXPECT_EQ(rig.app().drive(2).last_emcy, can::emcy_code::kOverCurrent);
   rig.run_cycles(5);
   rig.send_host(can::HostCommandKind::enable, 0);
   ASSERT_TRUE(rig.run_to_running(100'000));
@@ -340,9 +341,9 @@ TEST_F(RunningApp, StarvedAppCountsOverrunsAndTheWatchdogNotices) {
 
 // ---- non-finite: a model whose rail overflows float ----
 
-class OverflowingModel {
+class OverflowingModel final : public app::ModelSource<GuideEngine<float>> {
  public:
-  app::BootResult load(GuideEngine<float>& engine) noexcept {
+  app::BootResult load(GuideEngine<float>& engine) noexcept override {
     ControllerParams<float> p;
     if (engine.configure(p, convert_chain<float>(test_inputs().robot.chain)) != Status::ok) return {false, 1, "configure"};
     engine.clear_guides();
@@ -360,15 +361,15 @@ TEST(AppNonFinite, GuideForceIsZeroedAndOnlyFiniteTorquesAreSent) {
   for (const auto& j : test_inputs().robot.joints) dc.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
   host::DriveRig drives(bus, test_inputs().robot.chain, ready_pose(), dc);
   target_host::SimClock clock(bus);
-  target_host::SimWatchdog wd{hal::ClockRef(clock)};
+  target_host::SimWatchdog wd{clock};
   target_host::MemoryLog log;
   OverflowingModel model;
   app::ControllerApp<float>::Config cfg;
   for (int j = 0; j < 7; ++j) {
     cfg.joints[static_cast<std::size_t>(j)].torque_limit_nm = static_cast<float>(test_inputs().robot.joints[static_cast<std::size_t>(j)].effort_nm);
   }
-  app::ControllerApp<float> app(app::AppHal{hal::CanRef(port), hal::ClockRef(clock), hal::WatchdogRef(wd), hal::LogRef(log)},
-                                cfg, app::ModelSource<GuideEngine<float>>(model));
+  app::ControllerApp<float> app(app::AppHal{port, clock, wd, log},
+                                cfg, model);
   std::uint64_t t = 0;
   std::uint32_t ticked = 0;
   while (t < 600'000'000ull) {

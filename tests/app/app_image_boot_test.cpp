@@ -30,16 +30,16 @@ struct FlashBootedApp {
   target_host::SimCanPort& port = bus.attach("app");
   host::DriveRig drives{bus, test_inputs().robot.chain, ready_pose(), rig_config()};
   target_host::SimClock clock{bus};
-  target_host::SimWatchdog wd{hal::ClockRef(clock)};
+  target_host::SimWatchdog wd{clock};
   target_host::MemoryLog log;
-  app::ImageBoot<> boot;
+  app::ImageBoot<float> boot;
   app::ControllerApp<float> app;
   std::uint64_t t = 0;
 
   explicit FlashBootedApp(hal::Flash& flash)
       : boot(flash, image::split_in_halves(kGeometry)),
-        app(app::AppHal{hal::CanRef(port), hal::ClockRef(clock), hal::WatchdogRef(wd), hal::LogRef(log)}, config(),
-            app::ModelSource<GuideEngine<float>>(boot)) {}
+        app(app::AppHal{port, clock, wd, log}, config(),
+            boot) {}
   static host::DriveRigConfig rig_config() {
     host::DriveRigConfig c;
     for (const auto& j : test_inputs().robot.joints) c.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));

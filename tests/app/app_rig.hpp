@@ -53,10 +53,10 @@ inline VecN<double, config::kMaxDof> ready_pose() {
 // A model source that configures the engine straight from the loaded inputs (what the
 // image loader does on a board from a packed image).
 template <typename S>
-class DirectModel {
+class DirectModel final : public app::ModelSource<GuideEngine<S>> {
  public:
   DirectModel(const TestInputs& in, const ControllerParams<double>& params) : in_(&in), params_(params) {}
-  app::BootResult load(GuideEngine<S>& engine) noexcept {
+  app::BootResult load(GuideEngine<S>& engine) noexcept override {
     if (fail_) return {false, 99, "test: no valid image"};
     if (Status s = engine.configure(convert_params<S>(params_), convert_chain<S>(in_->robot.chain)); s != Status::ok) {
       return {false, static_cast<std::uint16_t>(s), to_string(s)};
@@ -98,10 +98,10 @@ class AppRig {
         drives_(bus_, test_inputs().robot.chain, ready_pose(), rig_config(o)),
         host_port_(bus_.attach("host")),
         clock_(bus_),
-        watchdog_(hal::ClockRef(clock_)),
+        watchdog_(clock_),
         model_(test_inputs(), params_for(o)),
-        app_(app::AppHal{hal::CanRef(app_port_), hal::ClockRef(clock_), hal::WatchdogRef(watchdog_), hal::LogRef(log_)},
-             make_config(o, tweak), app::ModelSource<GuideEngine<S>>(model_)) {}
+        app_(app::AppHal{app_port_, clock_, watchdog_, log_},
+             make_config(o, tweak), model_) {}
 
   // One lockstep step: bus, drives (and plant), app, host port, watchdog.
   void step() {

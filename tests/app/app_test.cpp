@@ -27,7 +27,7 @@ TEST(App, BringsSevenDrivesToOperationEnabled) {
     EXPECT_EQ(d.heartbeat_ms(), 100);
     EXPECT_EQ(d.rpdo_timeout_ms(), 10);
     EXPECT_EQ(d.max_torque_permille(), 1000);  // limit = rated torque (the URDF effort)
-    EXPECT_EQ(rig.app().rated_torque_mnm(j), d.config().rated_torque_mnm);
+    EXPECT_EQ(rig.app().drive(j).rated_mnm, d.config().rated_torque_mnm);
   }
   // The start-up sequence on the bus: NMT reset, boot-ups, SDO, NMT start, then SYNC.
   ASSERT_FALSE(trace.empty());

@@ -1,4 +1,4 @@
-// The protocol table (pvg/can/signals.hpp) against the encoders: every signal decoded
+// The protocol table (pvg/can/messages.hpp) against the encoders: every signal decoded
 // generically from a frame the codec built gives back the value that went in; and the
 // committed docs/pvg.dbc is what the table generates.
 #include <gtest/gtest.h>

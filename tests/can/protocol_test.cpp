@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "pvg/app/counters.hpp"
 #include "pvg/can/cia402.hpp"
 #include "pvg/can/e2e.hpp"
 #include "pvg/can/emcy.hpp"

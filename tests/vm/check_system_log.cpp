@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "pvg/app/status_codes.hpp"
+#include "pvg/app/counters.hpp"
 #include "pvg/can/emcy.hpp"
 #include "pvg/can/host_link.hpp"
 #include "pvg/can/nmt.hpp"

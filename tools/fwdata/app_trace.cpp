@@ -37,20 +37,20 @@ struct TraceStep {
 };
 
 // The app's CAN port, recording what passes through it.
-class RecordingPort {
+class RecordingPort final : public hal::Can {
  public:
   explicit RecordingPort(target_host::SimCanPort& port) : port_(&port) {}
-  hal::SendResult send(const hal::CanFrame& f) noexcept {
+  hal::SendResult send(const hal::CanFrame& f) noexcept override {
     const hal::SendResult r = port_->send(f);
     if (r == hal::SendResult::ok) tx.push_back(f);
     return r;
   }
-  bool receive(hal::CanFrame& f) noexcept {
+  bool receive(hal::CanFrame& f) noexcept override {
     if (!port_->receive(f)) return false;
     rx.push_back(f);
     return true;
   }
-  hal::ErrorState error_state() noexcept { return port_->error_state(); }
+  hal::ErrorState error_state() noexcept override { return port_->error_state(); }
   std::vector<hal::CanFrame> rx, tx;
 
  private:
@@ -115,10 +115,10 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
   host::DriveRig drives(bus, robot.chain, host::panda_ready_pose(), rig);
   target_host::SimCanPort& host_port = bus.attach("host");
   target_host::SimClock clock(bus);
-  target_host::SimWatchdog watchdog{hal::ClockRef(clock)};
+  target_host::SimWatchdog watchdog{clock};
   target_host::MemoryLog log;
   RecordingPort port(app_port);
-  app::ImageBoot<> boot(*flash, layout);
+  app::ImageBoot<S> boot(*flash, layout);
   typename App::Config config;
   config.drives = robot.chain.dof;
   config.profile = can::BusProfile::fd;
@@ -127,8 +127,8 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     config.joints[static_cast<std::size_t>(j)].torque_limit_nm =
         math::cst<S>(robot.joints[static_cast<std::size_t>(j)].effort_nm);
   }
-  App app(app::AppHal{hal::CanRef(port), hal::ClockRef(clock), hal::WatchdogRef(watchdog), hal::LogRef(log)}, config,
-          app::ModelSource<GuideEngine<S>>(boot));
+  App app(app::AppHal{port, clock, watchdog, log}, config,
+          boot);
 
   std::vector<TraceStep> steps;
   std::uint64_t now_ns = 0;

@@ -23,6 +23,7 @@
 #include "process.hpp"
 #include "pvg/app/controller_app.hpp"
 #include "pvg/app/image_boot.hpp"
+#include "pvg/can/sync.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
 #include "pvg/target_host/socketcan.hpp"
@@ -50,26 +51,26 @@ struct AppArgs {
 }
 
 // The app's CAN port: the SocketCAN socket, noting when each SYNC went out.
-class PacedPort {
+class PacedPort final : public hal::Can {
  public:
-  PacedPort(target_host::SocketCanPort& port, hal::ClockRef clock) : port_(&port), clock_(clock) {}
-  hal::SendResult send(const hal::CanFrame& f) noexcept {
+  PacedPort(target_host::SocketCanPort& port, hal::Clock& clock) : port_(&port), clock_(&clock) {}
+  hal::SendResult send(const hal::CanFrame& f) noexcept override {
     const hal::SendResult r = port_->send(f);
     std::uint8_t counter = 0;
     if (r == hal::SendResult::ok && can::decode_sync(f, counter)) {
-      last_sync_us_ = clock_.now_us();
+      last_sync_us_ = clock_->now_us();
       ++syncs_;
     }
     return r;
   }
-  bool receive(hal::CanFrame& f) noexcept { return port_->receive(f); }
-  hal::ErrorState error_state() noexcept { return port_->error_state(); }
+  bool receive(hal::CanFrame& f) noexcept override { return port_->receive(f); }
+  hal::ErrorState error_state() noexcept override { return port_->error_state(); }
   std::uint64_t syncs() const { return syncs_; }
   hal::Micros last_sync_us() const { return last_sync_us_; }
 
  private:
   target_host::SocketCanPort* port_;
-  hal::ClockRef clock_;
+  hal::Clock* clock_;
   hal::Micros last_sync_us_ = 0;
   std::uint64_t syncs_ = 0;
 };
@@ -86,7 +87,7 @@ hal::FlashGeometry flash_for(std::size_t image_bytes) {
 struct Board {
   explicit Board(const hal::FlashGeometry& g) : flash(g), boot(flash, image::split_in_halves(g)) {}
   target_host::SimulatedNorFlash flash;
-  app::ImageBoot<> boot;
+  app::ImageBoot<float> boot;
   target_host::SocketCanPort socket;
   target_host::SteadyClock clock;
   std::unique_ptr<PacedPort> port;
@@ -178,8 +179,8 @@ int run(const AppArgs& a) {
 
   const bool fd = a.bus != "classic";
   if (std::string e = b.socket.open(a.can, fd); !e.empty()) fail(e);
-  b.port = std::make_unique<PacedPort>(b.socket, hal::ClockRef(b.clock));
-  b.watchdog = std::make_unique<target_host::SimWatchdog>(hal::ClockRef(b.clock));
+  b.port = std::make_unique<PacedPort>(b.socket, b.clock);
+  b.watchdog = std::make_unique<target_host::SimWatchdog>(b.clock);
 
   // The drive count is the image's: peek at the model the boot will load.
   auto peek = std::make_unique<image::ImageModel<>>();
@@ -187,8 +188,8 @@ int run(const AppArgs& a) {
       image::load_image({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()}, *peek);
   if (!check.ok()) fail(a.image_path + ": " + image::to_string(check.error.reason));
   b.app = std::make_unique<App>(
-      app::AppHal{hal::CanRef(*b.port), hal::ClockRef(b.clock), hal::WatchdogRef(*b.watchdog), hal::LogRef(b.log)},
-      make_config(a, peek->chain.dof), app::ModelSource<App::Engine>(b.boot));
+      app::AppHal{*b.port, b.clock, *b.watchdog, b.log},
+      make_config(a, peek->chain.dof), b.boot);
 
   if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
   stop_on_signals();

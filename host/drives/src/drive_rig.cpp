@@ -36,7 +36,7 @@ void DriveRig::attach_drives(target_host::SimBus& bus) {
       dc.rated_torque_mnm = config_.rated_torque_mnm[static_cast<std::size_t>(j)];
     }
     ports_.push_back(&bus.attach("drive" + std::to_string(j + 1)));
-    drives_.push_back(std::make_unique<SimDrive>(dc, hal::CanRef(*ports_.back()), *plant_, j));
+    drives_.push_back(std::make_unique<SimDrive>(dc, *ports_.back(), *plant_, j));
   }
 }
 

@@ -14,8 +14,8 @@ using can::cia402::PowerState;
 namespace obj = can::cia402::object;
 namespace abort_code = can::sdo_abort;
 
-SimDrive::SimDrive(const SimDriveConfig& config, hal::CanRef port, DrivePlant& plant, int joint)
-    : config_(config), port_(port), plant_(&plant), joint_(joint) {
+SimDrive::SimDrive(const SimDriveConfig& config, hal::Can& port, DrivePlant& plant, int joint)
+    : config_(config), port_(&port), plant_(&plant), joint_(joint) {
   boot_at_us_ = config.boot_delay_us;
   update_outputs();
 }
@@ -34,7 +34,7 @@ std::uint16_t SimDrive::statusword() const {
 
 void SimDrive::send(const hal::CanFrame& f) {
   if (mute_) return;
-  (void)port_.send(f);  // a full queue loses the frame, as on a real controller
+  (void)port_->send(f);  // a full queue loses the frame, as on a real controller
 }
 
 void SimDrive::send_emcy(std::uint16_t code) {
@@ -242,7 +242,8 @@ void SimDrive::handle_sdo(const hal::CanFrame& f) {
   const std::uint32_t response_id = can::id::sdo_response(config_.node);
   if (!can::decode_sdo(f, false, m)) {
     ++counters_.sdo_aborts;
-    send(can::encode_sdo_abort(response_id, {can::get_u16(f.data, 1), f.data[3]}, abort_code::kBadCommand));
+    const auto raw = can::get_record<can::SdoPayload>(f);
+    send(can::encode_sdo_abort(response_id, {raw.index, raw.subindex}, abort_code::kBadCommand));
     return;
   }
   std::uint32_t code = 0;
@@ -352,7 +353,7 @@ void SimDrive::handle(const hal::CanFrame& f, hal::Micros now) {
 
 void SimDrive::poll(hal::Micros now) {
   // Bus-off: this drive can no longer hear its master. Torque off at once.
-  const bool bus_off = port_.error_state() == hal::ErrorState::bus_off;
+  const bool bus_off = port_->error_state() == hal::ErrorState::bus_off;
   if (bus_off && !bus_off_seen_) {
     bus_off_seen_ = true;
     enter_fault(can::emcy_code::kCommunication);
@@ -371,7 +372,7 @@ void SimDrive::poll(hal::Micros now) {
   }
 
   hal::CanFrame f;
-  while (port_.receive(f)) handle(f, now);
+  while (port_->receive(f)) handle(f, now);
 
   if (state_ == PowerState::fault_reaction_active) state_ = PowerState::fault;  // reaction done: torque is off
   if (state_ == PowerState::quick_stop_active && plant_->brake(joint_)) state_ = PowerState::switch_on_disabled;

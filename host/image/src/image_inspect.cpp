@@ -14,11 +14,11 @@ namespace {
 
 using nlohmann::json;
 
-template <image::wire::Record R>
+template <wire::Record R>
 bool decode_at(std::span<const std::uint8_t> bytes, std::uint64_t offset, R& out) {
-  constexpr std::size_t n = image::wire::size_of<R>();
+  constexpr std::size_t n = wire::size_of<R>();
   if (offset > bytes.size() || bytes.size() - offset < n) return false;
-  return image::wire::decode(bytes.subspan(static_cast<std::size_t>(offset), n), out);
+  return wire::decode(bytes.subspan(static_cast<std::size_t>(offset), n), out);
 }
 
 std::string hex(std::span<const std::uint8_t> b) {

@@ -68,16 +68,16 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   DriveRig drives(bus, plant, rc);
   target_host::SimCanPort& host_port = bus.attach("host");
   target_host::SimClock clock(bus);
-  target_host::SimWatchdog watchdog{hal::ClockRef(clock)};
+  target_host::SimWatchdog watchdog{clock};
   target_host::MemoryLog log;
-  app::ImageBoot<> boot(flash, image::split_in_halves(kFlash));
+  app::ImageBoot<float> boot(flash, image::split_in_halves(kFlash));
   app::ControllerApp<float>::Config ac;
   ac.drives = robot.chain.dof;
   for (int j = 0; j < ac.drives; ++j) {
     ac.joints[static_cast<std::size_t>(j)].torque_limit_nm = static_cast<float>(robot.joints[static_cast<std::size_t>(j)].effort_nm);
   }
-  app::ControllerApp<float> app(app::AppHal{hal::CanRef(app_port), hal::ClockRef(clock), hal::WatchdogRef(watchdog), hal::LogRef(log)},
-                                ac, app::ModelSource<GuideEngine<float>>(boot));
+  app::ControllerApp<float> app(app::AppHal{app_port, clock, watchdog, log},
+                                ac, boot);
 
   std::uint64_t can_frames = 0;
   if (logs.candump) {

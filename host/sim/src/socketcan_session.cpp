@@ -10,7 +10,7 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "pvg/app/status_codes.hpp"
+#include "pvg/app/counters.hpp"
 #include "pvg/host/episode_monitor.hpp"
 #include "pvg/host/host_link_client.hpp"
 #include "pvg/host/image_inspect.hpp"

@@ -15,7 +15,7 @@ add_library(pvg_cortexm_runtime STATIC
 add_library(pvg::cortexm_runtime ALIAS pvg_cortexm_runtime)
 target_include_directories(pvg_cortexm_runtime PUBLIC include)
 target_compile_features(pvg_cortexm_runtime PUBLIC cxx_std_20)
-target_link_libraries(pvg_cortexm_runtime PRIVATE pvg::warnings)
+target_link_libraries(pvg_cortexm_runtime PUBLIC pvg::hal PRIVATE pvg::warnings)
 
 set(PVG_CORTEXM_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/src/mps2.ld CACHE INTERNAL "")
 target_link_options(pvg_cortexm_runtime INTERFACE

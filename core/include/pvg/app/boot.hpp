@@ -1,14 +1,11 @@
 // The seam between the app and whatever gives it its model. At boot the app asks a
 // ModelSource to configure its GuideEngine (controller parameters, chain, guides);
-// on a board that is "load the newest valid image from the flash slots", in tests it
-// can be a model built directly. The source reports success or a numbered reason that
-// the app logs and keeps (the numbering is the source's own).
+// on a board that is "load the newest valid image from the flash slots" (ImageBoot), in
+// tests it can be a model built directly. The source reports success or a numbered
+// reason that the app logs and keeps (the numbering is the source's own).
 #pragma once
 
-#include <concepts>
 #include <cstdint>
-
-#include "pvg/guide/engine.hpp"
 
 namespace pvg::app {
 
@@ -18,24 +15,18 @@ struct BootResult {
   const char* reason = "";      // static text naming the problem
 };
 
-template <typename T, typename Engine>
-concept EngineLoader = requires(T& loader, Engine& engine) {
-  { loader.load(engine) } noexcept -> std::same_as<BootResult>;
-};
-
-// A non-owning reference to any EngineLoader for this engine type.
+// A HAL-style interface (docs/architecture.md, "Hardware interfaces"); the app holds the
+// board's one source by reference and never deletes it.
 template <typename Engine>
 class ModelSource {
  public:
-  template <EngineLoader<Engine> T>
-    requires(!std::same_as<T, ModelSource>)
-  explicit ModelSource(T& loader) noexcept
-      : self_(&loader), load_([](void* s, Engine& e) noexcept { return static_cast<T*>(s)->load(e); }) {}
-  BootResult load(Engine& engine) noexcept { return load_(self_, engine); }
+  virtual BootResult load(Engine& engine) noexcept = 0;
 
- private:
-  void* self_;
-  BootResult (*load_)(void*, Engine&) noexcept;
+ protected:
+  ModelSource() = default;
+  ModelSource(const ModelSource&) = default;
+  ModelSource& operator=(const ModelSource&) = default;
+  ~ModelSource() = default;
 };
 
 }  // namespace pvg::app

@@ -9,7 +9,6 @@
 
 #include "pvg/can/busload.hpp"
 #include "pvg/can/cia402.hpp"
-#include "pvg/guide/params.hpp"
 #include "pvg/math/scalar.hpp"
 
 namespace pvg::app {
@@ -129,6 +128,23 @@ ConfigCheck check_app_config(const AppConfig<S, MaxDof>& c, int chain_dof, std::
     return ConfigCheck::fault_timing;
   }
   return ConfigCheck::ok;
+}
+
+// What the app derives from the image's tick rate at boot (a configuration that passed
+// check_app_config).
+struct CycleTiming {
+  std::uint32_t period_us = 1000;    // SYNC period
+  std::uint32_t deadline_us = 800;   // feedback deadline after SYNC
+  std::uint32_t telemetry_every = 0; // cycles between telemetry frames
+};
+
+template <typename S, int MaxDof>
+constexpr CycleTiming cycle_timing(const AppConfig<S, MaxDof>& c, std::uint32_t tick_rate_hz) noexcept {
+  CycleTiming t;
+  t.period_us = 1'000'000u / tick_rate_hz;
+  t.deadline_us = static_cast<std::uint32_t>(std::uint64_t{t.period_us} * c.feedback_deadline_permille / 1000u);
+  t.telemetry_every = tick_rate_hz / c.telemetry_hz;
+  return t;
 }
 
 }  // namespace pvg::app

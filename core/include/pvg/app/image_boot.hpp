@@ -13,17 +13,17 @@
 #include <cstdint>
 
 #include "pvg/app/boot.hpp"
+#include "pvg/guide/engine.hpp"
 #include "pvg/image/slots.hpp"
 
 namespace pvg::app {
 
-template <typename L = DefaultLimits>
-class ImageBoot {
+template <typename S, typename L = DefaultLimits>
+class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
  public:
   ImageBoot(hal::Flash& flash, image::SlotLayout layout) noexcept : slots_(flash, layout) {}
 
-  template <typename S>
-  BootResult load(GuideEngine<S, L>& engine) noexcept {
+  BootResult load(GuideEngine<S, L>& engine) noexcept override {
     last_ = slots_.boot(model_);
     if (!last_.ok()) {
       const auto s0 = static_cast<unsigned>(last_.slots[0].state);

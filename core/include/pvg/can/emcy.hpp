@@ -4,8 +4,9 @@
 
 #include <cstdint>
 
-#include "pvg/can/bytes.hpp"
+#include "pvg/can/frame_io.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
 #include "pvg/can/profile.hpp"
 
 namespace pvg::can {
@@ -21,27 +22,16 @@ inline constexpr std::uint16_t kPdoLength = 0x8210;         // PDO not processed
 inline constexpr std::uint16_t kRpdoTimeout = 0x8250;       // RPDO deadline (0x1400:05) missed
 }  // namespace emcy_code
 
-struct Emergency {
-  std::uint16_t error_code = 0;
-  std::uint8_t error_register = 0;  // object 0x1001
-  std::uint8_t vendor[5] = {};
-};
-
+// The payload: Emergency (payloads.hpp).
 constexpr hal::CanFrame encode_emcy(NodeId node, const Emergency& e) noexcept {
-  hal::CanFrame f = classic_frame(id::emcy(node), 8);
-  put_u16(f.data, 0, e.error_code);
-  f.data[2] = e.error_register;
-  for (int i = 0; i < 5; ++i) f.data[static_cast<std::size_t>(3 + i)] = e.vendor[i];
-  return f;
+  return encode_classic(id::emcy(node), e);
 }
 
 constexpr bool decode_emcy(const hal::CanFrame& f, NodeId& node, Emergency& e) noexcept {
   const NodeId n = id::node_of(f.id, id::kEmcyBase);
-  if (n == 0 || !has_classic_format(f, 8)) return false;
+  if (n == 0 || !has_classic_format(f, static_cast<std::uint8_t>(wire::size_of<Emergency>()))) return false;
   node = n;
-  e.error_code = get_u16(f.data, 0);
-  e.error_register = f.data[2];
-  for (int i = 0; i < 5; ++i) e.vendor[i] = f.data[static_cast<std::size_t>(3 + i)];
+  e = get_record<Emergency>(f);
   return true;
 }
 

@@ -4,7 +4,9 @@
 
 #include <cstdint>
 
+#include "pvg/can/frame_io.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
 #include "pvg/can/profile.hpp"
 
 namespace pvg::can {
@@ -27,10 +29,7 @@ enum class NmtState : std::uint8_t {
 inline constexpr NodeId kAllNodes = 0;
 
 constexpr hal::CanFrame encode_nmt(NmtCommand cmd, NodeId node) noexcept {
-  hal::CanFrame f = classic_frame(id::kNmt, 2);
-  f.data[0] = static_cast<std::uint8_t>(cmd);
-  f.data[1] = node;
-  return f;
+  return encode_classic(id::kNmt, NmtPayload{static_cast<std::uint8_t>(cmd), node});
 }
 
 constexpr bool is_nmt_command(std::uint8_t cs) noexcept {
@@ -39,16 +38,16 @@ constexpr bool is_nmt_command(std::uint8_t cs) noexcept {
 
 // True for a well-formed NMT frame; node 0 addresses all nodes.
 constexpr bool decode_nmt(const hal::CanFrame& f, NmtCommand& cmd, NodeId& node) noexcept {
-  if (f.id != id::kNmt || !has_classic_format(f, 2) || !is_nmt_command(f.data[0]) || f.data[1] > 127) return false;
-  cmd = static_cast<NmtCommand>(f.data[0]);
-  node = f.data[1];
+  if (f.id != id::kNmt || !has_classic_format(f, static_cast<std::uint8_t>(wire::size_of<NmtPayload>()))) return false;
+  const auto p = get_record<NmtPayload>(f);
+  if (!is_nmt_command(p.command) || p.node > 127) return false;
+  cmd = static_cast<NmtCommand>(p.command);
+  node = p.node;
   return true;
 }
 
 constexpr hal::CanFrame encode_heartbeat(NodeId node, NmtState state) noexcept {
-  hal::CanFrame f = classic_frame(id::heartbeat(node), 1);
-  f.data[0] = static_cast<std::uint8_t>(state);
-  return f;
+  return encode_classic(id::heartbeat(node), HeartbeatPayload{static_cast<std::uint8_t>(state)});
 }
 
 constexpr bool is_nmt_state(std::uint8_t s) noexcept { return s == 0x00 || s == 0x04 || s == 0x05 || s == 0x7F; }
@@ -56,9 +55,11 @@ constexpr bool is_nmt_state(std::uint8_t s) noexcept { return s == 0x00 || s == 
 // True for a heartbeat (or boot-up) frame of a node 1..127.
 constexpr bool decode_heartbeat(const hal::CanFrame& f, NodeId& node, NmtState& state) noexcept {
   const NodeId n = id::node_of(f.id, id::kHeartbeatBase);
-  if (n == 0 || !has_classic_format(f, 1) || !is_nmt_state(f.data[0] & 0x7Fu)) return false;
+  if (n == 0 || !has_classic_format(f, static_cast<std::uint8_t>(wire::size_of<HeartbeatPayload>()))) return false;
+  const std::uint8_t s = get_record<HeartbeatPayload>(f).state & 0x7Fu;  // bit 7 is the (unused) toggle bit
+  if (!is_nmt_state(s)) return false;
   node = n;
-  state = static_cast<NmtState>(f.data[0] & 0x7Fu);  // bit 7 is the (unused) toggle bit
+  state = static_cast<NmtState>(s);
   return true;
 }
 

@@ -1,46 +1,40 @@
 // The fixed PDO mapping of the cyclic exchange (CiA 402 cyclic synchronous torque).
-// Every frame starts with the E2E header [crc][counter]; the counter is the SYNC
-// counter of the cycle the frame belongs to, so a frame from another cycle is seen.
+// Every frame is an E2E header [CRC][counter] and a body (payloads.hpp); the counter is
+// the SYNC counter of the cycle the frame belongs to, so a frame from another cycle is
+// seen.
 //
-//   command, fd       0x200        [crc][ctr] then per drive slot i = node−1:
-//                                  controlword 0x6040 u16, target torque 0x6071 i16 [‰ of
-//                                  rated torque]; padded with zeros to an FD length
-//   command, classic  0x200+node   [crc][ctr][controlword u16][target torque i16]  6 bytes
-//   feedback, fd      0x180+node   [crc][ctr][statusword 0x6041 u16][position actual
-//                                  0x6064 i32 [counts]][velocity actual 0x606C i32
-//                                  [counts/s]]                                     12 bytes
-//   feedback, classic 0x180+node   [crc][ctr][statusword u16][position i32]         8 bytes
-//                     0x280+node   [crc][ctr][velocity i32]                         6 bytes
+//   command, fd       0x200        DriveCommand for every drive, node n in slot n−1;
+//                                  padded with zeros to an FD length
+//   command, classic  0x200+node   one DriveCommand
+//   feedback, fd      0x180+node   DriveFeedback
+//   feedback, classic 0x180+node   FeedbackStatusPosition
+//                     0x280+node   FeedbackVelocity
+// Byte offsets: the records; docs/can-protocol.md's frame table is generated from them.
 #pragma once
 
 #include <cstdint>
 
-#include "pvg/can/bytes.hpp"
 #include "pvg/can/e2e.hpp"
+#include "pvg/can/frame_io.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
 #include "pvg/can/profile.hpp"
 
 namespace pvg::can {
 
-struct DriveCommand {
-  std::uint16_t controlword = 0;
-  std::int16_t torque_permille = 0;  // target torque [‰ of the drive's rated torque]
-};
-
-struct DriveFeedback {
-  std::uint16_t statusword = 0;
-  std::int32_t position_counts = 0;        // [encoder counts]
-  std::int32_t velocity_counts_per_s = 0;  // [counts/s]
-};
-
-inline constexpr std::uint8_t kCommandSlotBytes = 4;
-inline constexpr std::uint8_t kClassicCommandBytes = 6;
-inline constexpr std::uint8_t kFdFeedbackBytes = 12;
-inline constexpr std::uint8_t kClassicFeedback1Bytes = 8;
-inline constexpr std::uint8_t kClassicFeedback2Bytes = 6;
+inline constexpr std::uint8_t kCommandSlotBytes = static_cast<std::uint8_t>(wire::size_of<DriveCommand>());
+inline constexpr std::uint8_t kClassicCommandBytes = kPvgPayloadBytes<DriveCommand>;
+inline constexpr std::uint8_t kFdFeedbackBytes = kPvgPayloadBytes<DriveFeedback>;
+inline constexpr std::uint8_t kClassicFeedback1Bytes = kPvgPayloadBytes<FeedbackStatusPosition>;
+inline constexpr std::uint8_t kClassicFeedback2Bytes = kPvgPayloadBytes<FeedbackVelocity>;
 
 constexpr std::uint8_t fd_command_payload_bytes(int drives) noexcept {
   return static_cast<std::uint8_t>(kE2eHeaderBytes + kCommandSlotBytes * drives);
+}
+
+// Byte offset of drive `node`'s slot in the FD command frame.
+constexpr std::size_t fd_command_slot(NodeId node) noexcept {
+  return kE2eHeaderBytes + kCommandSlotBytes * static_cast<std::size_t>(node - 1);
 }
 
 // ---- command ----
@@ -48,21 +42,13 @@ constexpr std::uint8_t fd_command_payload_bytes(int drives) noexcept {
 // FD: all drives in one frame (drives ≤ kMaxDrives).
 inline hal::CanFrame encode_fd_command(std::uint8_t counter, const DriveCommand* cmds, int drives) noexcept {
   hal::CanFrame f = pvg_frame(BusProfile::fd, id::kCommandFd, fd_command_payload_bytes(drives));
-  for (int i = 0; i < drives; ++i) {
-    const std::size_t at = kE2eHeaderBytes + kCommandSlotBytes * static_cast<std::size_t>(i);
-    put_u16(f.data, at, cmds[i].controlword);
-    put_i16(f.data, at + 2, cmds[i].torque_permille);
-  }
+  for (int i = 0; i < drives; ++i) put_record(f, fd_command_slot(static_cast<NodeId>(i + 1)), cmds[i]);
   e2e_protect(f, counter);
   return f;
 }
 
 inline hal::CanFrame encode_classic_command(NodeId node, std::uint8_t counter, const DriveCommand& cmd) noexcept {
-  hal::CanFrame f = pvg_frame(BusProfile::classic, id::rpdo1(node), kClassicCommandBytes);
-  put_u16(f.data, 2, cmd.controlword);
-  put_i16(f.data, 4, cmd.torque_permille);
-  e2e_protect(f, counter);
-  return f;
+  return encode_pvg(BusProfile::classic, id::rpdo1(node), counter, cmd);
 }
 
 enum class PdoDecode : std::uint8_t {
@@ -76,21 +62,20 @@ enum class PdoDecode : std::uint8_t {
 // whenever the CRC is good.
 inline PdoDecode decode_command(const hal::CanFrame& f, BusProfile p, NodeId node, int drives,
                                 DriveCommand& cmd, std::uint8_t& counter) noexcept {
-  std::size_t at = 2;
+  std::size_t at = kE2eHeaderBytes;
   if (p == BusProfile::fd) {
     if (f.id != id::kCommandFd) return PdoDecode::not_mine;
     if (!has_pvg_format(f, p, fd_command_payload_bytes(drives)) || node < 1 || node > drives) {
       return PdoDecode::wrong_format;
     }
-    at = kE2eHeaderBytes + kCommandSlotBytes * static_cast<std::size_t>(node - 1);
+    at = fd_command_slot(node);
   } else {
     if (f.id != id::rpdo1(node)) return PdoDecode::not_mine;
     if (!has_pvg_format(f, p, kClassicCommandBytes)) return PdoDecode::wrong_format;
   }
   if (!e2e_crc_ok(f)) return PdoDecode::wrong_crc;
   counter = e2e_counter(f);
-  cmd.controlword = get_u16(f.data, at);
-  cmd.torque_permille = get_i16(f.data, at + 2);
+  cmd = get_record<DriveCommand>(f, at);
   return PdoDecode::ok;
 }
 
@@ -112,24 +97,12 @@ struct FeedbackFrames {
 inline FeedbackFrames encode_feedback(BusProfile p, NodeId node, std::uint8_t counter, const DriveFeedback& fb) noexcept {
   FeedbackFrames out;
   if (p == BusProfile::fd) {
-    hal::CanFrame f = pvg_frame(p, id::tpdo1(node), kFdFeedbackBytes);
-    put_u16(f.data, 2, fb.statusword);
-    put_i32(f.data, 4, fb.position_counts);
-    put_i32(f.data, 8, fb.velocity_counts_per_s);
-    e2e_protect(f, counter);
-    out.frames[0] = f;
+    out.frames[0] = encode_pvg(p, id::tpdo1(node), counter, fb);
     out.count = 1;
     return out;
   }
-  hal::CanFrame a = pvg_frame(p, id::tpdo1(node), kClassicFeedback1Bytes);
-  put_u16(a.data, 2, fb.statusword);
-  put_i32(a.data, 4, fb.position_counts);
-  e2e_protect(a, counter);
-  hal::CanFrame b = pvg_frame(p, id::tpdo2(node), kClassicFeedback2Bytes);
-  put_i32(b.data, 2, fb.velocity_counts_per_s);
-  e2e_protect(b, counter);
-  out.frames[0] = a;
-  out.frames[1] = b;
+  out.frames[0] = encode_pvg(p, id::tpdo1(node), counter, FeedbackStatusPosition{fb.statusword, fb.position_counts});
+  out.frames[1] = encode_pvg(p, id::tpdo2(node), counter, FeedbackVelocity{fb.velocity_counts_per_s});
   out.count = 2;
   return out;
 }
@@ -158,16 +131,15 @@ inline PdoDecode decode_feedback(const hal::CanFrame& f, BusProfile p, int drive
   out.counter = e2e_counter(f);
   if (p == BusProfile::fd) {
     out.parts = kAllFeedback;
-    out.values.statusword = get_u16(f.data, 2);
-    out.values.position_counts = get_i32(f.data, 4);
-    out.values.velocity_counts_per_s = get_i32(f.data, 8);
+    out.values = get_record<DriveFeedback>(f, kE2eHeaderBytes);
   } else if (first) {
     out.parts = kStatusAndPosition;
-    out.values.statusword = get_u16(f.data, 2);
-    out.values.position_counts = get_i32(f.data, 4);
+    const auto sp = get_record<FeedbackStatusPosition>(f, kE2eHeaderBytes);
+    out.values.statusword = sp.statusword;
+    out.values.position_counts = sp.position_counts;
   } else {
     out.parts = kVelocity;
-    out.values.velocity_counts_per_s = get_i32(f.data, 2);
+    out.values.velocity_counts_per_s = get_record<FeedbackVelocity>(f, kE2eHeaderBytes).velocity_counts_per_s;
   }
   return PdoDecode::ok;
 }

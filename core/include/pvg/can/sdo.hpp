@@ -1,6 +1,6 @@
 // Expedited SDO (CiA 301 §7.2.4): reads and writes of up to 4 bytes of one object,
-// client request on 0x600+node, server response on 0x580+node, always 8 bytes:
-//   [command][index u16][subindex][data u32]
+// client request on 0x600+node, server response on 0x580+node, always 8 bytes
+// (SdoPayload, payloads.hpp: [command][index u16][subindex][data u32]):
 //   download request   0x23/0x27/0x2B/0x2F (4/3/2/1 data bytes)   response 0x60
 //   upload request     0x40                response 0x43/0x47/0x4B/0x4F (4/3/2/1 bytes)
 //   abort (either way) 0x80 with a 32-bit abort code in the data bytes
@@ -9,8 +9,9 @@
 
 #include <cstdint>
 
-#include "pvg/can/bytes.hpp"
+#include "pvg/can/frame_io.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
 #include "pvg/can/profile.hpp"
 
 namespace pvg::can {
@@ -51,12 +52,7 @@ struct SdoMessage {
 
 namespace detail {
 constexpr hal::CanFrame sdo_frame(std::uint32_t can_id, std::uint8_t cmd, const SdoAddress& a, std::uint32_t v) noexcept {
-  hal::CanFrame f = classic_frame(can_id, 8);
-  f.data[0] = cmd;
-  put_u16(f.data, 1, a.index);
-  f.data[3] = a.subindex;
-  put_u32(f.data, 4, v);
-  return f;
+  return encode_classic(can_id, SdoPayload{cmd, a.index, a.subindex, v});
 }
 constexpr std::uint32_t mask_bytes(std::uint32_t v, std::uint8_t size) noexcept {
   return size >= 4 ? v : (v & ((1u << (8u * size)) - 1u));
@@ -88,10 +84,11 @@ constexpr hal::CanFrame encode_sdo_abort(std::uint32_t can_id, SdoAddress a, std
 // Decodes the 8 bytes of an SDO frame (either direction). False for a frame that is not
 // an expedited SDO message (wrong length, segmented transfer, unknown command).
 constexpr bool decode_sdo(const hal::CanFrame& f, bool from_server, SdoMessage& m) noexcept {
-  if (!has_classic_format(f, 8)) return false;
-  const std::uint8_t cmd = f.data[0];
-  m.address = {get_u16(f.data, 1), f.data[3]};
-  const std::uint32_t raw = get_u32(f.data, 4);
+  if (!has_classic_format(f, static_cast<std::uint8_t>(wire::size_of<SdoPayload>()))) return false;
+  const auto p = get_record<SdoPayload>(f);
+  const std::uint8_t cmd = p.command;
+  m.address = {p.index, p.subindex};
+  const std::uint32_t raw = p.data;
   const std::uint8_t size = static_cast<std::uint8_t>(4u - ((cmd >> 2) & 0x3u));
   const bool exp_with_size = (cmd & 0x3u) == 0x3u && (cmd & 0x10u) == 0;
   const std::uint8_t cs = static_cast<std::uint8_t>(cmd >> 5);

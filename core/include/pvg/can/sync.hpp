@@ -4,7 +4,9 @@
 
 #include <cstdint>
 
+#include "pvg/can/frame_io.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
 #include "pvg/can/profile.hpp"
 
 namespace pvg::can {
@@ -19,16 +21,15 @@ constexpr std::uint8_t previous_sync_counter(std::uint8_t c) noexcept {
 }
 
 constexpr hal::CanFrame encode_sync(std::uint8_t counter) noexcept {
-  hal::CanFrame f = classic_frame(id::kSync, 1);
-  f.data[0] = counter;
-  return f;
+  return encode_classic(id::kSync, SyncPayload{counter});
 }
 
 // True (and the counter) for a SYNC frame with a counter in 1..240.
 constexpr bool decode_sync(const hal::CanFrame& f, std::uint8_t& counter) noexcept {
-  if (f.id != id::kSync || !has_classic_format(f, 1)) return false;
-  if (f.data[0] < 1 || f.data[0] > kSyncCounterMax) return false;
-  counter = f.data[0];
+  if (f.id != id::kSync || !has_classic_format(f, static_cast<std::uint8_t>(wire::size_of<SyncPayload>()))) return false;
+  const std::uint8_t c = get_record<SyncPayload>(f).counter;
+  if (c < 1 || c > kSyncCounterMax) return false;
+  counter = c;
   return true;
 }
 

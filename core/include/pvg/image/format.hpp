@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "pvg/image/wire_io.hpp"
+#include "pvg/wire/wire_io.hpp"
 #include "pvg/limits.hpp"
 
 namespace pvg::image {

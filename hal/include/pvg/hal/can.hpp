@@ -1,11 +1,10 @@
 // The CAN controller a board gives the app: classic and FD frames, a non-blocking
 // send that says what happened, receive by polling, and the controller's error state.
-// Std only; no heap. A port type conforms by satisfying the CanPort concept, and the
-// app holds it through CanRef (a non-owning reference, two words, no virtuals).
+// Std only; no heap. A port implements the abstract class Can (docs/architecture.md,
+// "Hardware interfaces": every HAL interface is a virtual class like this one).
 #pragma once
 
 #include <array>
-#include <concepts>
 #include <cstdint>
 
 namespace pvg::hal {
@@ -84,35 +83,19 @@ constexpr const char* to_string(ErrorState s) noexcept {
 //   send(frame)     queue one frame, or say why not
 //   receive(frame)  take the oldest received frame: true, or false when none is waiting
 //   error_state()   the controller's fault-confinement state now
-template <typename T>
-concept CanPort = requires(T& port, const CanFrame& out_frame, CanFrame& in_frame) {
-  { port.send(out_frame) } noexcept -> std::same_as<SendResult>;
-  { port.receive(in_frame) } noexcept -> std::same_as<bool>;
-  { port.error_state() } noexcept -> std::same_as<ErrorState>;
-};
-
-// A non-owning reference to any CanPort; the port must outlive it.
-class CanRef {
+// The app holds the board's one port by reference; it is never deleted through this
+// interface, hence the protected destructor.
+class Can {
  public:
-  template <CanPort P>
-    requires(!std::same_as<P, CanRef>)  // copies use the copy constructor
-  explicit CanRef(P& port) noexcept
-      : self_(&port),
-        send_([](void* s, const CanFrame& f) noexcept { return static_cast<P*>(s)->send(f); }),
-        receive_([](void* s, CanFrame& f) noexcept { return static_cast<P*>(s)->receive(f); }),
-        state_([](void* s) noexcept { return static_cast<P*>(s)->error_state(); }) {}
+  virtual SendResult send(const CanFrame& frame) noexcept = 0;
+  virtual bool receive(CanFrame& frame) noexcept = 0;
+  virtual ErrorState error_state() noexcept = 0;
 
-  SendResult send(const CanFrame& f) noexcept { return send_(self_, f); }
-  bool receive(CanFrame& f) noexcept { return receive_(self_, f); }
-  ErrorState error_state() noexcept { return state_(self_); }
-
- private:
-  void* self_;
-  SendResult (*send_)(void*, const CanFrame&) noexcept;
-  bool (*receive_)(void*, CanFrame&) noexcept;
-  ErrorState (*state_)(void*) noexcept;
+ protected:
+  Can() = default;
+  Can(const Can&) = default;
+  Can& operator=(const Can&) = default;
+  ~Can() = default;
 };
-
-static_assert(CanPort<CanRef>, "CanRef is itself a CanPort");
 
 }  // namespace pvg::hal

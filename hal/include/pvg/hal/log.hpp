@@ -2,7 +2,6 @@
 // write() must not block: a board sink copies into a ring buffer and drops on overflow.
 #pragma once
 
-#include <concepts>
 #include <cstdint>
 #include <string_view>
 
@@ -20,25 +19,15 @@ constexpr const char* to_string(LogLevel l) noexcept {
   return "?";
 }
 
-template <typename T>
-concept LogSink = requires(T& sink, LogLevel level, std::string_view message) {
-  { sink.write(level, message) } noexcept -> std::same_as<void>;
-};
-
-class LogRef {
+class Log {
  public:
-  template <LogSink L>
-    requires(!std::same_as<L, LogRef>)  // copies use the copy constructor
-  explicit LogRef(L& sink) noexcept
-      : self_(&sink),
-        write_([](void* s, LogLevel l, std::string_view m) noexcept { static_cast<L*>(s)->write(l, m); }) {}
-  void write(LogLevel level, std::string_view message) noexcept { write_(self_, level, message); }
+  virtual void write(LogLevel level, std::string_view message) noexcept = 0;
 
- private:
-  void* self_;
-  void (*write_)(void*, LogLevel, std::string_view) noexcept;
+ protected:
+  Log() = default;
+  Log(const Log&) = default;
+  Log& operator=(const Log&) = default;
+  ~Log() = default;
 };
-
-static_assert(LogSink<LogRef>, "LogRef is itself a LogSink");
 
 }  // namespace pvg::hal

@@ -3,34 +3,20 @@
 // completed control cycle, so a stuck or starved app stops the board.
 #pragma once
 
-#include <concepts>
 #include <cstdint>
 
 namespace pvg::hal {
 
-template <typename T>
-concept Watchdog = requires(T& wd, std::uint32_t timeout_us) {
-  { wd.start(timeout_us) } noexcept -> std::same_as<void>;  // arm with this timeout [µs]
-  { wd.kick() } noexcept -> std::same_as<void>;             // restart the timeout
-};
-
-class WatchdogRef {
+class Watchdog {
  public:
-  template <Watchdog W>
-    requires(!std::same_as<W, WatchdogRef>)  // copies use the copy constructor
-  explicit WatchdogRef(W& wd) noexcept
-      : self_(&wd),
-        start_([](void* s, std::uint32_t t) noexcept { static_cast<W*>(s)->start(t); }),
-        kick_([](void* s) noexcept { static_cast<W*>(s)->kick(); }) {}
-  void start(std::uint32_t timeout_us) noexcept { start_(self_, timeout_us); }
-  void kick() noexcept { kick_(self_); }
+  virtual void start(std::uint32_t timeout_us) noexcept = 0;  // arm with this timeout [µs]
+  virtual void kick() noexcept = 0;                           // restart the timeout
 
- private:
-  void* self_;
-  void (*start_)(void*, std::uint32_t) noexcept;
-  void (*kick_)(void*) noexcept;
+ protected:
+  Watchdog() = default;
+  Watchdog(const Watchdog&) = default;
+  Watchdog& operator=(const Watchdog&) = default;
+  ~Watchdog() = default;
 };
-
-static_assert(Watchdog<WatchdogRef>, "WatchdogRef is itself a Watchdog");
 
 }  // namespace pvg::hal

@@ -53,9 +53,9 @@ constexpr bool kExactFrames = false;
 using App = app::ControllerApp<Scalar>;
 
 // The replay clock: the time of the recorded poll.
-class ReplayClock {
+class ReplayClock final : public hal::Clock {
  public:
-  hal::Micros now_us() noexcept { return t_us_; }
+  hal::Micros now_us() noexcept override { return t_us_; }
   void set(hal::Micros t) noexcept { t_us_ = t; }
 
  private:
@@ -161,9 +161,9 @@ cortexm::FrameQueuePort<64, 32> g_port;
 ReplayClock g_clock;
 cortexm::CmsdkWatchdog g_watchdog(board::kCoreClockHz);
 cortexm::ConsoleLog g_log;
-app::ImageBoot<> g_boot(g_flash, image::split_in_halves(kGeometry));
-App g_app(app::AppHal{hal::CanRef(g_port), hal::ClockRef(g_clock), hal::WatchdogRef(g_watchdog), hal::LogRef(g_log)},
-          app_config(), app::ModelSource<GuideEngine<Scalar>>(g_boot));
+app::ImageBoot<Scalar> g_boot(g_flash, image::split_in_halves(kGeometry));
+App g_app(app::AppHal{g_port, g_clock, g_watchdog, g_log},
+          app_config(), g_boot);
 
 }  // namespace
 

@@ -19,11 +19,11 @@ void SimWatchdog::start(std::uint32_t timeout_us) noexcept {
   started_ = true;
   expired_ = false;
   timeout_us_ = timeout_us;
-  last_kick_us_ = clock_.now_us();
+  last_kick_us_ = clock_->now_us();
 }
 
 void SimWatchdog::kick() noexcept {
-  const hal::Micros now = clock_.now_us();
+  const hal::Micros now = clock_->now_us();
   if (started_ && now - last_kick_us_ > longest_gap_us_) longest_gap_us_ = now - last_kick_us_;
   last_kick_us_ = now;
   expired_ = false;
@@ -31,7 +31,7 @@ void SimWatchdog::kick() noexcept {
 
 bool SimWatchdog::check() noexcept {
   if (!started_) return false;
-  if (clock_.now_us() - last_kick_us_ > timeout_us_) {
+  if (clock_->now_us() - last_kick_us_ > timeout_us_) {
     if (!expired_) ++expiries_;
     expired_ = true;
   }

@@ -1,6 +1,6 @@
 // The pvg CAN protocol (docs/can-protocol.md) as the log checker sees it. Each frame of
 // a candump log is looked up in the protocol table the DBC is generated from
-// (pvg/can/signals.hpp: identifier, length, classic or FD) and then decoded with the
+// (pvg/can/messages.hpp: identifier, length, classic or FD) and then decoded with the
 // core's own decoders (pvg/can/), E2E CRC included — the same code the firmware and
 // the drives use. A frame that fails either is not a protocol frame.
 #pragma once

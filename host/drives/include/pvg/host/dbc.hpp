@@ -1,4 +1,4 @@
-// Host-side views of the protocol table (pvg/can/signals.hpp): the DBC file that
+// Host-side views of the protocol table (pvg/can/messages.hpp): the DBC file that
 // describes every frame (docs/pvg.dbc is `pvg dbc` for the FD profile, 7 drives), and a
 // generic signal decoder for logs (candump) that uses the same table.
 #pragma once
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "pvg/can/signals.hpp"
+#include "pvg/can/messages.hpp"
 #include "pvg/hal/can.hpp"
 
 namespace pvg::host {

@@ -4,7 +4,7 @@
 // expedited SDO server for its objects, synchronous PDOs with the pvg E2E header,
 // the power state machine driven by the controlword, EMCY on faults, and the
 // lost-communication reaction of object 0x6007 when SYNC (0x1006) or its command
-// (0x1400:05) stops arriving. It takes a hal::CanRef, so it runs on the simulated bus
+// (0x1400:05) stops arriving. It takes any hal::Can, so it runs on the simulated bus
 // or on SocketCAN alike.
 #pragma once
 
@@ -45,7 +45,7 @@ struct SimDriveCounters {
 
 class SimDrive {
  public:
-  SimDrive(const SimDriveConfig& config, hal::CanRef port, DrivePlant& plant, int joint);
+  SimDrive(const SimDriveConfig& config, hal::Can& port, DrivePlant& plant, int joint);
 
   // Handles every received frame and the drive's timers at time `now`.
   void poll(hal::Micros now_us);
@@ -89,7 +89,7 @@ class SimDrive {
   std::uint32_t sdo_read(can::SdoAddress a, std::uint32_t& value, std::uint8_t& size) const;
 
   SimDriveConfig config_;
-  hal::CanRef port_;
+  hal::Can* port_;
   DrivePlant* plant_;
   int joint_;
 

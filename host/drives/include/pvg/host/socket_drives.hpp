@@ -41,14 +41,14 @@ class SocketDrives {
   std::string summary(const char* who) const;
 
  private:
-  // One node's hal::CanPort on the shared socket: sends go straight out, receives come
+  // One node's hal::Can on the shared socket: sends go straight out, receives come
   // from the node's inbox.
-  class NodePort {
+  class NodePort final : public hal::Can {
    public:
     explicit NodePort(target_host::SocketCanPort& socket) : socket_(&socket) {}
-    hal::SendResult send(const hal::CanFrame& f) noexcept { return socket_->send(f); }
-    bool receive(hal::CanFrame& f) noexcept;
-    hal::ErrorState error_state() noexcept { return socket_->error_state(); }
+    hal::SendResult send(const hal::CanFrame& f) noexcept override { return socket_->send(f); }
+    bool receive(hal::CanFrame& f) noexcept override;
+    hal::ErrorState error_state() noexcept override { return socket_->error_state(); }
     void deliver(const hal::CanFrame& f) { inbox_.push_back(f); }
 
    private:

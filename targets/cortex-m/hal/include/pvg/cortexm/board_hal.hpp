@@ -11,8 +11,3 @@
 #include "pvg/cortexm/frame_queue_port.hpp"
 #include "pvg/cortexm/memory_flash.hpp"
 #include "pvg/cortexm/systick_clock.hpp"
-#include "pvg/hal/clock.hpp"
-
-namespace pvg::cortexm {
-static_assert(hal::Clock<SysTickClock>);
-}  // namespace pvg::cortexm

@@ -11,11 +11,11 @@
 
 namespace pvg::cortexm {
 
-class CmsdkWatchdog {
+class CmsdkWatchdog final : public hal::Watchdog {
  public:
   explicit constexpr CmsdkWatchdog(std::uint32_t clock_hz) noexcept : clock_hz_(clock_hz) {}
-  void start(std::uint32_t timeout_us) noexcept;
-  void kick() noexcept;
+  void start(std::uint32_t timeout_us) noexcept override;
+  void kick() noexcept override;
   void stop() noexcept;  // for test images only: a real app never stops it
   bool started() const noexcept { return started_; }
   std::uint32_t kicks() const noexcept { return kicks_; }
@@ -26,7 +26,5 @@ class CmsdkWatchdog {
   bool started_ = false;
   std::uint32_t kicks_ = 0;
 };
-
-static_assert(hal::Watchdog<CmsdkWatchdog>);
 
 }  // namespace pvg::cortexm

@@ -11,10 +11,10 @@
 
 namespace pvg::cortexm {
 
-class ConsoleLog {
+class ConsoleLog final : public hal::Log {
  public:
   explicit constexpr ConsoleLog(hal::LogLevel least = hal::LogLevel::info) noexcept : least_(least) {}
-  void write(hal::LogLevel level, std::string_view message) noexcept;
+  void write(hal::LogLevel level, std::string_view message) noexcept override;
   std::uint32_t lines() const noexcept { return lines_; }
   std::uint32_t errors() const noexcept { return errors_; }
 
@@ -23,7 +23,5 @@ class ConsoleLog {
   std::uint32_t lines_ = 0;
   std::uint32_t errors_ = 0;
 };
-
-static_assert(hal::LogSink<ConsoleLog>);
 
 }  // namespace pvg::cortexm

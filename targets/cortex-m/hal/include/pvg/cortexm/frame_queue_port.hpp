@@ -40,17 +40,17 @@ class FrameRing {
 };
 
 template <std::size_t RxFrames = 64, std::size_t TxFrames = 32>
-class FrameQueuePort {
+class FrameQueuePort final : public hal::Can {
  public:
-  // ---- hal::CanPort ----
-  hal::SendResult send(const hal::CanFrame& f) noexcept {
+  // ---- hal::Can ----
+  hal::SendResult send(const hal::CanFrame& f) noexcept override {
     if (state_ == hal::ErrorState::bus_off) return hal::SendResult::bus_off;
     if (!hal::is_valid(f)) return hal::SendResult::invalid_frame;
     if (f.fd && !fd_enabled_) return hal::SendResult::fd_not_enabled;
     return tx_.push(f) ? hal::SendResult::ok : hal::SendResult::queue_full;
   }
-  bool receive(hal::CanFrame& f) noexcept { return rx_.pop(f); }
-  hal::ErrorState error_state() noexcept { return state_; }
+  bool receive(hal::CanFrame& f) noexcept override { return rx_.pop(f); }
+  hal::ErrorState error_state() noexcept override { return state_; }
 
   // ---- the bus side (the test image) ----
   // A frame arriving from the bus; false (and counted) when the receive queue is full.
@@ -74,7 +74,5 @@ class FrameQueuePort {
   bool fd_enabled_ = true;
   std::uint32_t rx_overruns_ = 0;
 };
-
-static_assert(hal::CanPort<FrameQueuePort<>>);
 
 }  // namespace pvg::cortexm

@@ -1,5 +1,5 @@
 // An in-process CAN bus for the host target: deterministic, stepped by simulated time.
-// Nodes attach and get a SimCanPort (a hal::CanPort). When the bus is idle, the head
+// Nodes attach and get a SimCanPort (a hal::Can). When the bus is idle, the head
 // frames of every port's transmit queue that were queued by then arbitrate: the lowest
 // identifier wins (base id first; a standard frame beats an extended one with the same
 // base id); ties between ports go to the first attached. A frame occupies the bus for
@@ -26,12 +26,11 @@ namespace pvg::target_host {
 
 class SimBus;
 
-class SimCanPort {
+class SimCanPort final : public hal::Can {
  public:
-  // hal::CanPort
-  hal::SendResult send(const hal::CanFrame& frame) noexcept;
-  bool receive(hal::CanFrame& frame) noexcept;
-  hal::ErrorState error_state() noexcept;
+  hal::SendResult send(const hal::CanFrame& frame) noexcept override;
+  bool receive(hal::CanFrame& frame) noexcept override;
+  hal::ErrorState error_state() noexcept override;
 
   const std::string& name() const { return name_; }
   std::uint32_t tx_error_counter() const { return tec_; }
@@ -66,8 +65,6 @@ class SimCanPort {
   int failing_tx_ = 0;
   std::uint64_t sent_ = 0, received_ = 0, rx_overflows_ = 0;
 };
-
-static_assert(hal::CanPort<SimCanPort>, "the simulated port implements the HAL CAN interface");
 
 struct SimBusConfig {
   can::BitRates rates{};
@@ -164,10 +161,10 @@ class SimBus {
 };
 
 // A hal::Clock that reads the bus's simulated time.
-class SimClock {
+class SimClock final : public hal::Clock {
  public:
   explicit SimClock(const SimBus& bus) : bus_(&bus) {}
-  hal::Micros now_us() noexcept { return bus_->now_ns() / 1000u; }
+  hal::Micros now_us() noexcept override { return bus_->now_ns() / 1000u; }
 
  private:
   const SimBus* bus_;

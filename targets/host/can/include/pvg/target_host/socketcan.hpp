@@ -1,4 +1,4 @@
-// The SocketCAN backend of hal::CanPort: a raw CAN socket on a Linux interface
+// The SocketCAN backend of hal::Can: a raw CAN socket on a Linux interface
 // (can0, vcan0, ...), non-blocking, CAN FD when asked, with the controller's error
 // frames turned into the error state. The frame conversions are free functions so
 // they can be tested where the kernel has no CAN support.
@@ -38,7 +38,7 @@ LinuxFrameKind from_linux(const canfd_frame& in, std::size_t bytes, hal::CanFram
 // on either counter, back to error-active on CAN_ERR_CRTL_ACTIVE or a restart.
 hal::ErrorState next_error_state(hal::ErrorState now, const canfd_frame& error_frame) noexcept;
 
-class SocketCanPort {
+class SocketCanPort final : public hal::Can {
  public:
   SocketCanPort() = default;
   SocketCanPort(SocketCanPort&& other) noexcept;
@@ -60,10 +60,9 @@ class SocketCanPort {
   // The socket, for a program's own poll()/select() loop (-1 when closed).
   int native_handle() const { return fd_; }
 
-  // hal::CanPort
-  hal::SendResult send(const hal::CanFrame& frame) noexcept;
-  bool receive(hal::CanFrame& frame) noexcept;
-  hal::ErrorState error_state() noexcept { return state_; }
+  hal::SendResult send(const hal::CanFrame& frame) noexcept override;
+  bool receive(hal::CanFrame& frame) noexcept override;
+  hal::ErrorState error_state() noexcept override { return state_; }
 
   std::uint64_t error_frames() const { return error_frames_; }
   std::uint64_t dropped_frames() const { return dropped_; }  // remote or malformed frames read
@@ -76,7 +75,5 @@ class SocketCanPort {
   std::uint64_t error_frames_ = 0;
   std::uint64_t dropped_ = 0;
 };
-
-static_assert(hal::CanPort<SocketCanPort>, "the SocketCAN port implements the HAL CAN interface");
 
 }  // namespace pvg::target_host

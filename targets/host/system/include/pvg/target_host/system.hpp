@@ -1,8 +1,8 @@
 // The host target's clock, watchdog and log sinks.
 //   SteadyClock     hal::Clock on std::chrono::steady_clock (real time, for SocketCAN runs)
 //   SimWatchdog     hal::Watchdog on any clock: records expiries instead of resetting
-//   MemoryLog       hal::LogSink that keeps the lines (tests, tools)
-//   StderrLog       hal::LogSink that prints them
+//   MemoryLog       hal::Log that keeps the lines (tests, tools)
+//   StderrLog       hal::Log that prints them
 #pragma once
 
 #include <cstdint>
@@ -15,20 +15,20 @@
 
 namespace pvg::target_host {
 
-class SteadyClock {
+class SteadyClock final : public hal::Clock {
  public:
   SteadyClock();
-  hal::Micros now_us() noexcept;
+  hal::Micros now_us() noexcept override;
 
  private:
   std::int64_t start_ns_;
 };
 
-class SimWatchdog {
+class SimWatchdog final : public hal::Watchdog {
  public:
-  explicit SimWatchdog(hal::ClockRef clock) : clock_(clock) {}
-  void start(std::uint32_t timeout_us) noexcept;
-  void kick() noexcept;
+  explicit SimWatchdog(hal::Clock& clock) : clock_(&clock) {}
+  void start(std::uint32_t timeout_us) noexcept override;
+  void kick() noexcept override;
   // Checks the timeout at the clock's time; counts an expiry once per missed deadline.
   bool check() noexcept;
   bool started() const { return started_; }
@@ -37,7 +37,7 @@ class SimWatchdog {
   hal::Micros longest_gap_us() const { return longest_gap_us_; }
 
  private:
-  hal::ClockRef clock_;
+  hal::Clock* clock_;
   bool started_ = false;
   bool expired_ = false;
   std::uint32_t timeout_us_ = 0;
@@ -46,9 +46,9 @@ class SimWatchdog {
   std::uint32_t expiries_ = 0;
 };
 
-class MemoryLog {
+class MemoryLog final : public hal::Log {
  public:
-  void write(hal::LogLevel level, std::string_view message) noexcept;
+  void write(hal::LogLevel level, std::string_view message) noexcept override;
   const std::vector<std::string>& lines() const { return lines_; }
   bool contains(std::string_view text) const;
 
@@ -56,14 +56,9 @@ class MemoryLog {
   std::vector<std::string> lines_;
 };
 
-class StderrLog {
+class StderrLog final : public hal::Log {
  public:
-  void write(hal::LogLevel level, std::string_view message) noexcept;
+  void write(hal::LogLevel level, std::string_view message) noexcept override;
 };
-
-static_assert(hal::Clock<SteadyClock>);
-static_assert(hal::Watchdog<SimWatchdog>);
-static_assert(hal::LogSink<MemoryLog>);
-static_assert(hal::LogSink<StderrLog>);
 
 }  // namespace pvg::target_host

@@ -1,12 +1,20 @@
-// Little-endian encoding of fixed-size records, defined once per record.
+// Little-endian encoding of fixed-size records, defined once per record: the flash
+// image's sections (pvg/image/format.hpp) and every CAN payload (pvg/can/payloads.hpp).
 //
 // A record type R lists its fields, in wire order, in one static member:
 //   template <typename Io, typename Self> static constexpr void fields(Io& io, Self& r);
-// and the visitors below walk that list to measure it (size, field offsets), write it
-// or read it. Writer and reader therefore cannot disagree about the layout, and the
-// layout can be pinned at compile time (format.hpp static_asserts the offsets).
-// Scalars on the wire: u8, u16, u32, u64 (little-endian) and IEEE 754 binary32
-// (its bit pattern, little-endian). No padding: records are packed in field order.
+// and the visitors below walk that list to measure it (size, field offsets), write it,
+// read it or describe it (pvg/wire/signals.hpp). Writer and reader therefore cannot
+// disagree about the layout, and the layout can be pinned at compile time with
+// static_asserts on offset_of().
+//
+// A field may carry a Signal (name, scale, unit): `io(r.force, {"ForceX", 0.01, "N"})`.
+// Writer, Reader and Measure ignore it; the describer turns it into a signal row (the
+// DBC file and the protocol docs are generated from those rows).
+//
+// Scalars on the wire: u8, u16, u32, u64, i8, i16, i32 (two's complement), IEEE 754
+// binary32 (its bit pattern), and enums over one of the integer types, all
+// little-endian. No padding: records are packed in field order.
 #pragma once
 
 #include <array>
@@ -18,25 +26,64 @@
 #include <span>
 #include <type_traits>
 
-namespace pvg::image::wire {
+namespace pvg::wire {
+
+namespace detail {
+template <typename T>
+concept Integer = std::same_as<T, std::uint8_t> || std::same_as<T, std::uint16_t> ||
+                  std::same_as<T, std::uint32_t> || std::same_as<T, std::uint64_t> ||
+                  std::same_as<T, std::int8_t> || std::same_as<T, std::int16_t> || std::same_as<T, std::int32_t>;
+template <typename T>
+struct Underlying {
+  using type = T;
+};
+template <typename T>
+  requires std::is_enum_v<T>
+struct Underlying<T> {
+  using type = std::underlying_type_t<T>;
+};
+}  // namespace detail
 
 template <typename T>
-concept Scalar = std::same_as<T, std::uint8_t> || std::same_as<T, std::uint16_t> ||
-                 std::same_as<T, std::uint32_t> || std::same_as<T, std::uint64_t> ||
-                 std::same_as<T, float>;
+concept Scalar = detail::Integer<T> || std::same_as<T, float> ||
+                 (std::is_enum_v<T> && detail::Integer<std::underlying_type_t<T>>);
 
 template <typename T>
 concept Record = requires { typename T::IsWireRecord; };
 
 static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559,
-              "the image stores IEEE 754 binary32 values");
+              "records store IEEE 754 binary32 values");
+
+// What a field means, for the generated descriptions: name, physical value = raw ·
+// factor, unit. Optional: the image format's fields carry none.
+struct Signal {
+  const char* name = "";
+  double factor = 1;
+  const char* unit = "";
+};
+
+// The unsigned integer of the same width that holds a scalar's bits on the wire.
+template <Scalar T>
+using Bits = std::make_unsigned_t<std::conditional_t<std::same_as<T, float>, std::uint32_t,
+                                                     typename detail::Underlying<T>::type>>;
 
 template <Scalar T>
-constexpr auto to_bits(T v) noexcept {
+constexpr Bits<T> to_bits(T v) noexcept {
   if constexpr (std::same_as<T, float>) {
     return std::bit_cast<std::uint32_t>(v);
   } else {
-    return v;
+    return static_cast<Bits<T>>(v);
+  }
+}
+
+template <Scalar T>
+constexpr T from_bits(Bits<T> bits) noexcept {
+  if constexpr (std::same_as<T, float>) {
+    return std::bit_cast<float>(bits);
+  } else if constexpr (std::is_enum_v<T>) {
+    return static_cast<T>(static_cast<typename detail::Underlying<T>::type>(bits));
+  } else {
+    return static_cast<T>(bits);  // two's complement (C++20)
   }
 }
 
@@ -47,12 +94,12 @@ class Measure {
   constexpr explicit Measure(const void* target) : target_(target) {}
 
   template <Scalar T>
-  constexpr void operator()(const T& v) noexcept {
+  constexpr void operator()(const T& v, const Signal& = {}) noexcept {
     note(&v);
     bytes_ += sizeof(T);
   }
   template <typename T, std::size_t N>
-  constexpr void operator()(const std::array<T, N>& a) noexcept {
+  constexpr void operator()(const std::array<T, N>& a, const Signal& = {}) noexcept {
     note(&a);
     for (const T& v : a) (*this)(v);
   }
@@ -103,7 +150,7 @@ class Writer {
   constexpr explicit Writer(std::span<std::uint8_t> out) noexcept : out_(out) {}
 
   template <Scalar T>
-  constexpr void operator()(const T& v) noexcept {
+  constexpr void operator()(const T& v, const Signal& = {}) noexcept {
     const auto bits = to_bits(v);
     if (pos_ + sizeof(T) > out_.size()) {
       failed_ = true;
@@ -115,7 +162,7 @@ class Writer {
     pos_ += sizeof(T);
   }
   template <typename T, std::size_t N>
-  constexpr void operator()(const std::array<T, N>& a) noexcept {
+  constexpr void operator()(const std::array<T, N>& a, const Signal& = {}) noexcept {
     for (const T& v : a) (*this)(v);
   }
   template <Record R>
@@ -138,24 +185,20 @@ class Reader {
   constexpr explicit Reader(std::span<const std::uint8_t> in) noexcept : in_(in) {}
 
   template <Scalar T>
-  constexpr void operator()(T& v) noexcept {
+  constexpr void operator()(T& v, const Signal& = {}) noexcept {
     if (pos_ + sizeof(T) > in_.size()) {
       failed_ = true;
       return;
     }
-    decltype(to_bits(v)) bits = 0;
+    Bits<T> bits = 0;
     for (std::size_t i = 0; i < sizeof(T); ++i) {
-      bits = static_cast<decltype(bits)>(bits | (static_cast<decltype(bits)>(in_[pos_ + i]) << (8 * i)));
+      bits = static_cast<Bits<T>>(bits | (static_cast<Bits<T>>(in_[pos_ + i]) << (8 * i)));
     }
-    if constexpr (std::same_as<T, float>) {
-      v = std::bit_cast<float>(bits);
-    } else {
-      v = bits;
-    }
+    v = from_bits<T>(bits);
     pos_ += sizeof(T);
   }
   template <typename T, std::size_t N>
-  constexpr void operator()(std::array<T, N>& a) noexcept {
+  constexpr void operator()(std::array<T, N>& a, const Signal& = {}) noexcept {
     for (T& v : a) (*this)(v);
   }
   template <Record R>
@@ -187,4 +230,4 @@ constexpr bool decode(std::span<const std::uint8_t> in, R& r) noexcept {
   return !rd.failed();
 }
 
-}  // namespace pvg::image::wire
+}  // namespace pvg::wire

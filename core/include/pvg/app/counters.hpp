@@ -1,35 +1,17 @@
-// The app's states, latched fault causes and fault counters, as numbered on the host
-// link (docs/can-protocol.md lists the same values).
+// The app's fault counters, as numbered on the host link (docs/can-protocol.md lists the
+// same values), with its states and fault causes (pvg/app_state.hpp), and the one set of
+// counters the app's parts share.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
+#include "pvg/app/torque_output.hpp"
+#include "pvg/app_state.hpp"
+#include "pvg/safety/faults.hpp"
+
 namespace pvg::app {
-
-enum class AppState : std::uint8_t {
-  booting = 0,             // waiting for the model (image) to load
-  resetting_nodes = 1,     // NMT reset communication sent, waiting for every drive's boot-up
-  configuring_drives = 2,  // SDO writes: CST mode, lost-communication reaction, timeouts
-  enabling_drives = 3,     // NMT start sent, SYNC running, CiA 402 state machine stepping up
-  running = 4,             // every drive Operation Enabled, the guide engine ticking
-  disabled = 5,            // drives Switched On, no torque (host asked, or after boot if told so)
-  fault = 6,               // a fault latched: drives stopped, waiting for the host's enable
-};
-
-// Why the app latched a fault (the first cause is kept until the host's enable clears it).
-enum class FaultCause : std::uint8_t {
-  none = 0,
-  boot_failed = 1,          // no valid model: the image loader's status is logged
-  config_rejected = 2,      // app configuration invalid (e.g. bus load over 70 %)
-  sdo_failed = 3,           // a drive aborted or did not answer a configuration write
-  drive_not_enabling = 4,   // a drive did not reach Operation Enabled in time
-  feedback_lost = 5,        // feedback missing for the latch time (20 ms)
-  bus_off = 6,              // the master's CAN controller went bus-off
-  heartbeat_lost = 7,       // a drive's heartbeat was not seen within the consumer time
-  drive_fault = 8,          // a drive's statusword showed Fault, or it left Operation Enabled
-  emergency = 9,            // a drive sent an EMCY with a non-zero error code
-  boot_timeout = 10,        // a drive did not send its boot-up message
-};
 
 enum class Counter : std::uint8_t {
   feedback_missing = 0,     // cycles with at least one drive's feedback missing at the deadline
@@ -63,36 +45,6 @@ enum class Counter : std::uint8_t {
 
 inline constexpr int kCounterCount = static_cast<int>(Counter::count_);
 
-constexpr const char* to_string(AppState s) noexcept {
-  switch (s) {
-    case AppState::booting: return "booting";
-    case AppState::resetting_nodes: return "resetting nodes";
-    case AppState::configuring_drives: return "configuring drives";
-    case AppState::enabling_drives: return "enabling drives";
-    case AppState::running: return "running";
-    case AppState::disabled: return "disabled";
-    case AppState::fault: return "fault";
-  }
-  return "?";
-}
-
-constexpr const char* to_string(FaultCause c) noexcept {
-  switch (c) {
-    case FaultCause::none: return "none";
-    case FaultCause::boot_failed: return "boot failed (no valid model)";
-    case FaultCause::config_rejected: return "configuration rejected";
-    case FaultCause::sdo_failed: return "drive configuration (SDO) failed";
-    case FaultCause::drive_not_enabling: return "drive did not reach Operation Enabled";
-    case FaultCause::feedback_lost: return "drive feedback lost";
-    case FaultCause::bus_off: return "CAN bus-off";
-    case FaultCause::heartbeat_lost: return "drive heartbeat lost";
-    case FaultCause::drive_fault: return "drive fault";
-    case FaultCause::emergency: return "drive emergency message";
-    case FaultCause::boot_timeout: return "drive did not boot";
-  }
-  return "?";
-}
-
 constexpr const char* to_string(Counter c) noexcept {
   switch (c) {
     case Counter::feedback_missing: return "feedback_missing";
@@ -124,6 +76,30 @@ constexpr const char* to_string(Counter c) noexcept {
     case Counter::count_: break;
   }
   return "?";
+}
+
+// Every counter, counted by whichever part of the app sees the event; read by the host
+// link (on request) and by tests and tools. Counts wrap at 2³².
+class Counters {
+ public:
+  void count(Counter c) noexcept { ++values_[static_cast<std::size_t>(c)]; }
+  std::uint32_t operator[](Counter c) const noexcept { return values_[static_cast<std::size_t>(c)]; }
+  // By the number the host link uses (0 .. kCounterCount − 1).
+  std::uint32_t value(std::uint8_t kind) const noexcept { return kind < kCounterCount ? values_[kind] : 0; }
+
+ private:
+  std::array<std::uint32_t, kCounterCount> values_{};
+};
+
+// What a running cycle met: the tick's degradations (the NaN/inf kinds together) and the
+// output stage's limits (a rate limit counted once, by the tick or by the stage).
+inline void count_limits(Counters& c, TickFaults f, Clipped clipped) noexcept {
+  if (f.has(TickFault::non_finite_input) || f.has(TickFault::non_finite_force) || f.has(TickFault::non_finite_torque)) {
+    c.count(Counter::non_finite);
+  }
+  if (f.has(TickFault::force_capped)) c.count(Counter::force_capped);
+  if (f.has(TickFault::torque_rate_limited) || clipped.rate_limited) c.count(Counter::torque_rate_limited);
+  if (clipped.saturated) c.count(Counter::torque_saturated);
 }
 
 }  // namespace pvg::app

@@ -1,0 +1,34 @@
+// The app's side of the board's CAN controller. Every frame the app's parts send goes
+// through here, so that nothing is sent while the controller is bus-off and every frame
+// the port refuses is counted (tx_failed); and the controller's fault-confinement state
+// is read once per poll, counting each entry into error-passive and bus-off.
+#pragma once
+
+#include <cstdint>
+
+#include "pvg/app/counters.hpp"
+#include "pvg/hal/can.hpp"
+
+namespace pvg::app {
+
+class BusPort {
+ public:
+  BusPort(hal::Can& can, Counters& counters) noexcept : can_(&can), counters_(&counters) {}
+
+  void send(const hal::CanFrame& f) noexcept;
+  bool receive(hal::CanFrame& f) noexcept { return can_->receive(f); }
+
+  enum class Change : std::uint8_t { none, entered_bus_off, left_bus_off };
+  // Reads the controller's state; says when bus-off began or ended since the last call.
+  Change watch() noexcept;
+  bool bus_off() const noexcept { return bus_off_; }
+  bool error_passive() const noexcept { return error_passive_; }
+
+ private:
+  hal::Can* can_;
+  Counters* counters_;
+  bool bus_off_ = false;
+  bool error_passive_ = false;
+};
+
+}  // namespace pvg::app

@@ -1,0 +1,129 @@
+// Every frame of the protocol as a row of one table: identifier, sender, frame format,
+// payload length and signals, all derived from the wire records of payloads.hpp (the
+// lengths from their sizes, the signal rows from their fields). The table is the source
+// of docs/pvg.dbc (`pvg dbc`), of the frame table in docs/can-protocol.md and of the
+// generic decoders (candump checks); tests keep the committed docs equal to what it
+// generates and check each row against the encoders.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "pvg/can/host_link.hpp"
+#include "pvg/can/ids.hpp"
+#include "pvg/can/payloads.hpp"
+#include "pvg/can/pdo.hpp"
+#include "pvg/wire/signals.hpp"
+
+namespace pvg::can {
+
+using wire::SignalSpec;
+
+// Which frame format a message has.
+enum class FrameFormat : std::uint8_t {
+  classic,           // always classic (CANopen services)
+  pvg,               // FD with BRS on the FD profile, classic on the classic profile
+  fd_profile_only,   // only on the FD profile (FD with BRS)
+  classic_profile_only,
+};
+
+struct MessageSpec {
+  const char* name;
+  std::uint32_t id;           // base identifier; + node when per_node
+  bool per_node;
+  std::uint8_t bytes;         // payload bytes (the FD command: the header; + one slot per drive)
+  FrameFormat format;
+  const char* sender;         // "APP", "DRIVE", "HOST"
+  const SignalSpec* signals;
+  int signal_count;
+  const char* comment;
+};
+
+// The signal rows of each payload: E2E header + body for pvg frames, the record for
+// CANopen services.
+namespace sig {
+inline constexpr auto kNmt = wire::signals_of<NmtPayload>();
+inline constexpr auto kSync = wire::signals_of<SyncPayload>();
+inline constexpr auto kEmcy = wire::signals_of<Emergency>();
+inline constexpr auto kFeedbackFd = wire::signals_of<E2eHeader, DriveFeedback>();
+inline constexpr auto kCommandFd = wire::signals_with_slots<E2eHeader, DriveCommand>();
+inline constexpr auto kCommandClassic = wire::signals_of<E2eHeader, DriveCommand>();
+inline constexpr auto kVelocityClassic = wire::signals_of<E2eHeader, FeedbackVelocity>();
+inline constexpr auto kSdo = wire::signals_of<SdoPayload>();
+inline constexpr auto kHeartbeat = wire::signals_of<HeartbeatPayload>();
+inline constexpr auto kHostCommand = wire::signals_of<E2eSequenceHeader, HostCommandBody>();
+inline constexpr auto kHostAck = wire::signals_of<E2eHeader, HostAckBody>();
+inline constexpr auto kHostStatus = wire::signals_of<E2eHeader, HostStatus>();
+inline constexpr auto kHostForce = wire::signals_of<E2eHeader, HostForce>();
+inline constexpr auto kHostGuide = wire::signals_of<E2eHeader, HostGuide>();
+inline constexpr auto kHostCounter = wire::signals_of<E2eHeader, HostCounterValue>();
+inline constexpr auto kHostEvent = wire::signals_of<E2eHeader, HostEventMessage>();
+}  // namespace sig
+
+template <wire::Record R>
+inline constexpr std::uint8_t kRecordBytes = static_cast<std::uint8_t>(wire::size_of<R>());
+
+template <std::size_t N>
+constexpr int count_of(const std::array<SignalSpec, N>&) noexcept {
+  return static_cast<int>(N);
+}
+
+inline constexpr MessageSpec kMessages[] = {
+    {"NMT", id::kNmt, false, kRecordBytes<NmtPayload>, FrameFormat::classic, "APP", sig::kNmt.data(),
+     count_of(sig::kNmt),
+     "NMT command: 1 start, 2 stop, 128 pre-operational, 129 reset node, 130 reset communication; node 0 = all"},
+    {"SYNC", id::kSync, false, kRecordBytes<SyncPayload>, FrameFormat::classic, "APP", sig::kSync.data(),
+     count_of(sig::kSync), "SYNC with counter 1..240; the counter of every cyclic PDO of the cycle"},
+    {"EMCY", id::kEmcyBase, true, kRecordBytes<Emergency>, FrameFormat::classic, "DRIVE", sig::kEmcy.data(),
+     count_of(sig::kEmcy), "Emergency: CiA 301 error code, error register, vendor bytes"},
+    {"FEEDBACK", id::kTpdo1Base, true, kFdFeedbackBytes, FrameFormat::pvg, "DRIVE", sig::kFeedbackFd.data(),
+     count_of(sig::kFeedbackFd),
+     "TPDO1, E2E protected. FD profile: 12 bytes as here. Classic profile: the first 8 bytes (no Velocity)"},
+    {"COMMAND", id::kCommandFd, false, kE2eHeaderBytes, FrameFormat::fd_profile_only, "APP", sig::kCommandFd.data(),
+     count_of(sig::kCommandFd), "All drives' commands, E2E protected; drive n at bytes 2+4(n-1) (FD profile)"},
+    {"COMMAND", id::kRpdo1Base, true, kClassicCommandBytes, FrameFormat::classic_profile_only, "APP",
+     sig::kCommandClassic.data(), count_of(sig::kCommandClassic), "RPDO1 of one drive, E2E protected (classic profile)"},
+    {"VELOCITY", id::kTpdo2Base, true, kClassicFeedback2Bytes, FrameFormat::classic_profile_only, "DRIVE",
+     sig::kVelocityClassic.data(), count_of(sig::kVelocityClassic),
+     "TPDO2: velocity actual, E2E protected (classic profile)"},
+    {"SDO_RESPONSE", id::kSdoResponseBase, true, kRecordBytes<SdoPayload>, FrameFormat::classic, "DRIVE",
+     sig::kSdo.data(), count_of(sig::kSdo), "Expedited SDO, server to client"},
+    {"HOST_COMMAND", id::kHostCommand, false, kHostCommandBytes, FrameFormat::pvg, "HOST", sig::kHostCommand.data(),
+     count_of(sig::kHostCommand),
+     "Host command: 1 set mode (0 zero, 1 soft, 2 hard), 2 enable, 3 disable, 4 read counter"},
+    {"HOST_STATUS", id::kHostStatus, false, kHostStatusBytes, FrameFormat::pvg, "APP", sig::kHostStatus.data(),
+     count_of(sig::kHostStatus), "Telemetry: app state, mode, flags, latched fault, guide count, drives enabled"},
+    {"HOST_FORCE", id::kHostForce, false, kHostForceBytes, FrameFormat::pvg, "APP", sig::kHostForce.data(),
+     count_of(sig::kHostForce), "Telemetry: resultant guide force"},
+    {"HOST_GUIDE", id::kHostGuide, false, kHostGuideBytes, FrameFormat::pvg, "APP", sig::kHostGuide.data(),
+     count_of(sig::kHostGuide), "Telemetry: one frame per guide, phase and weight"},
+    {"HOST_COUNTER", id::kHostCounter, false, kHostCounterBytes, FrameFormat::pvg, "APP", sig::kHostCounter.data(),
+     count_of(sig::kHostCounter), "A fault counter, on request"},
+    {"HOST_EVENT", id::kHostEvent, false, kHostEventBytes, FrameFormat::pvg, "APP", sig::kHostEvent.data(),
+     count_of(sig::kHostEvent), "Event: 1 task complete (a guide's phase passed 0.9)"},
+    {"HOST_ACK", id::kHostAck, false, kHostAckBytes, FrameFormat::pvg, "APP", sig::kHostAck.data(),
+     count_of(sig::kHostAck), "Answer to a host command: 0 accepted, 1 unknown command, 2 bad argument, 3 not now"},
+    {"SDO_REQUEST", id::kSdoRequestBase, true, kRecordBytes<SdoPayload>, FrameFormat::classic, "APP",
+     sig::kSdo.data(), count_of(sig::kSdo), "Expedited SDO, client to server"},
+    {"HEARTBEAT", id::kHeartbeatBase, true, kRecordBytes<HeartbeatPayload>, FrameFormat::classic, "DRIVE",
+     sig::kHeartbeat.data(), count_of(sig::kHeartbeat),
+     "NMT state: 0 boot-up, 4 stopped, 5 operational, 127 pre-operational"},
+};
+
+inline constexpr int kMessageCount = static_cast<int>(sizeof kMessages / sizeof kMessages[0]);
+
+// The payload length of a message on a profile for `drives` drives (0: not on it).
+constexpr std::uint8_t message_length(const MessageSpec& m, BusProfile p, int drives) noexcept {
+  if (m.format == FrameFormat::fd_profile_only && p != BusProfile::fd) return 0;
+  if (m.format == FrameFormat::classic_profile_only && p != BusProfile::classic) return 0;
+  if (m.id == id::kCommandFd && !m.per_node) return hal::fd_length_for(fd_command_payload_bytes(drives));
+  if (m.id == id::kTpdo1Base && p == BusProfile::classic) return kClassicFeedback1Bytes;
+  const bool fd = m.format == FrameFormat::fd_profile_only || (m.format == FrameFormat::pvg && p == BusProfile::fd);
+  return fd ? hal::fd_length_for(m.bytes) : m.bytes;
+}
+
+constexpr bool message_is_fd(const MessageSpec& m, BusProfile p) noexcept {
+  return m.format == FrameFormat::fd_profile_only || (m.format == FrameFormat::pvg && p == BusProfile::fd);
+}
+
+}  // namespace pvg::can
