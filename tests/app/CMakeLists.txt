@@ -8,3 +8,7 @@ pvg_add_gtest(app_image_boot_test SOURCES app_image_boot_test.cpp
   LIBS pvg::host_drives pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
 target_compile_options(app_image_boot_test PRIVATE $<$<CONFIG:Debug>:-O1>)
 pvg_add_gtest(app_scalar_io_test SOURCES scalar_io_test.cpp LIBS pvg::core)
+# The app's parts on their own (no bus, drives or clock): pvg::core and a scripted port.
+pvg_add_gtest(app_parts_test SOURCES parts/drive_bus_test.cpp parts/host_link_server_test.cpp
+  parts/fault_reaction_test.cpp parts/torque_output_test.cpp parts/command_stage_test.cpp
+  LIBS pvg::core pvg::target_host)
