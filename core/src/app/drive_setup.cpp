@@ -115,7 +115,8 @@ LogLine describe_failure(int drive, const DriveSetup& setup) noexcept {
   LogLine l;
   l << "app: drive " << static_cast<std::uint32_t>(drive + 1) << " setup failed at object ";
   l.hex(setup.current_object().index, 4) << ":" << std::uint32_t{setup.current_object().subindex};
-  if (setup.failure() == SetupFailure::abort) l.hex(setup.abort_code(), 8);
+  if (setup.failure() == SetupFailure::abort) (l << ": SDO abort ").hex(setup.abort_code(), 8);
+  if (setup.failure() == SetupFailure::timeout) l << ": no answer";
   return l;
 }
 

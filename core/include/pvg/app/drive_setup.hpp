@@ -75,7 +75,8 @@ class DriveSetup {
   bool retried_ = false;
 };
 
-// "app: drive N setup failed at object 0xIIII:S" (and the abort code), for the log.
+// "app: drive N setup failed at object 0xIIII:S" and why (the abort code, no answer), for
+// the log.
 LogLine describe_failure(int drive, const DriveSetup& setup) noexcept;
 
 }  // namespace pvg::app

@@ -94,6 +94,8 @@ struct Tally {
   std::uint32_t first_bad_step = 0xFFFFFFFFu;
   std::uint64_t poll_instructions = 0;
   std::uint32_t max_poll_instructions = 0;
+  std::uint64_t tick_poll_instructions = 0;  // polls that ran the engine on a cycle
+  std::uint32_t tick_polls = 0, max_tick_poll_instructions = 0;
 };
 
 // Every sent frame as its header (id, flags, length) and payload.
@@ -218,11 +220,17 @@ int main() {
   for (const pvg_fwapp::Step& s : pvg_fwapp::kSteps) {
     g_clock.set(s.t_us);
     for (std::uint32_t k = 0; k < s.rx_count; ++k) g_port.inject(frame_of(pvg_fwapp::kRx[s.rx_first + k]));
+    const std::uint32_t cycles_before = g_app.last_cycle().index;
     const std::uint32_t mark = counter.begin();
     g_app.poll();
     const std::uint32_t poll_instructions = counter.instructions_since(mark);
     tally.poll_instructions += poll_instructions;
     if (poll_instructions > tally.max_poll_instructions) tally.max_poll_instructions = poll_instructions;
+    if (g_app.last_cycle().index != cycles_before && g_app.last_cycle().ticked) {
+      ++tally.tick_polls;
+      tally.tick_poll_instructions += poll_instructions;
+      if (poll_instructions > tally.max_tick_poll_instructions) tally.max_tick_poll_instructions = poll_instructions;
+    }
     bool ok = true;
     std::uint32_t sent = 0;
     hal::CanFrame f;
@@ -278,5 +286,8 @@ int main() {
   out.text("sent frames SHA-256 ").text(hex).endl();
   out.text("poll instructions: total ").udec(static_cast<std::uint32_t>(tally.poll_instructions)).text(", largest poll ")
       .udec(tally.max_poll_instructions).endl();
+  out.text("engine-tick polls: ").udec(tally.tick_polls).text(", instructions total ")
+      .udec(static_cast<std::uint32_t>(tally.tick_poll_instructions)).text(", largest ")
+      .udec(tally.max_tick_poll_instructions).endl();
   return checks.summary();
 }
