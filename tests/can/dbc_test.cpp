@@ -102,3 +102,32 @@ TEST(ProtocolTable, CommittedDbcIsTheGeneratedOne) {
 
 }  // namespace
 }  // namespace pvg::host
+
+namespace pvg::host {
+namespace {
+
+std::string doc_section(const std::string& doc, const std::string& name) {
+  const std::string begin = "<!-- " + name + ":begin -->\n", end = "<!-- " + name + ":end -->";
+  const std::size_t a = doc.find(begin), b = doc.find(end);
+  if (a == std::string::npos || b == std::string::npos || b < a) return "(no " + name + " section)";
+  return doc.substr(a + begin.size(), b - a - begin.size());
+}
+
+TEST(ProtocolTable, TheDocsFrameTableIsTheGeneratedOne) {
+  std::string doc, err;
+  ASSERT_TRUE(read_file(std::string(PVG_DATA_DIR) + "/../../docs/can-protocol.md", doc, err)) << err;
+  EXPECT_EQ(doc_section(doc, "frame-table"), make_frame_table(7))
+      << "regenerate the table in docs/can-protocol.md with: pvg dbc --markdown";
+}
+
+TEST(ProtocolTable, TheFrameTableNamesEveryMessageAndItsLayout) {
+  const std::string t = make_frame_table(7);
+  for (const can::MessageSpec& m : can::kMessages) EXPECT_NE(t.find(std::string("| ") + m.name + " |"), std::string::npos) << m.name;
+  EXPECT_NE(t.find("| 0x200 | COMMAND | app | 32 FD | — |"), std::string::npos) << "2 + 4 · 7 bytes, FD length 32";
+  EXPECT_NE(t.find("4–7 Position [counts] (signed)"), std::string::npos);
+  EXPECT_NE(t.find("drive n at 2+4(n−1): +0–1 Controlword · +2–3 TargetTorque"), std::string::npos);
+  EXPECT_NE(make_frame_table(3).find("| 0x200 | COMMAND | app | 16 FD |"), std::string::npos) << "2 + 4 · 3 → 16";
+}
+
+}  // namespace
+}  // namespace pvg::host

@@ -14,11 +14,14 @@ void add_dbc_command(CLI::App& app) {
   static int drives = 7;
   static std::string bus = "fd";
   static std::string out;
+  static bool markdown = false;
   cmd->add_option("--joints", drives, "Drives on the bus (1..15)")->check(CLI::Range(1, 15));
+  cmd->add_flag("--markdown", markdown, "The frame table of docs/can-protocol.md instead (both profiles)");
   cmd->add_option("--bus", bus, "Bus profile")->check(CLI::IsMember({"fd", "classic"}));
   cmd->add_option("-o,--output", out, "Output file (default: standard output)");
   cmd->callback([] {
-    const std::string text = host::make_dbc(bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic, drives);
+    const std::string text = markdown ? host::make_frame_table(drives)
+                                      : host::make_dbc(bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic, drives);
     if (out.empty()) {
       std::fwrite(text.data(), 1, text.size(), stdout);
       return;

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <string>
 
 namespace pvg::host {
 namespace {
@@ -43,16 +44,26 @@ void signal_line(std::ostringstream& o, const can::SignalSpec& s, const std::str
 struct ValueTable {
   const char* message;
   const char* signal;
-  const char* values;
+  std::string values;
 };
-constexpr ValueTable kValues[] = {
+
+// The app's states as the status frame numbers them (pvg/app_state.hpp).
+std::string app_state_values() {
+  std::string v;
+  for (int s = 0; s <= static_cast<int>(app::AppState::fault); ++s) {
+    std::string name = app::to_string(static_cast<app::AppState>(s));
+    for (char& c : name) c = c == ' ' ? '_' : c;
+    v += (s > 0 ? " " : "") + std::to_string(s) + " \"" + name + "\"";
+  }
+  return v;
+}
+
+const ValueTable kValues[] = {
     {"NMT", "Command", "1 \"start\" 2 \"stop\" 128 \"pre_operational\" 129 \"reset_node\" 130 \"reset_communication\""},
     {"HEARTBEAT", "State", "0 \"boot_up\" 4 \"stopped\" 5 \"operational\" 127 \"pre_operational\""},
     {"HOST_COMMAND", "Command", "1 \"set_mode\" 2 \"enable\" 3 \"disable\" 4 \"read_counter\""},
     {"HOST_ACK", "Result", "0 \"accepted\" 1 \"unknown_command\" 2 \"bad_argument\" 3 \"not_now\""},
-    {"HOST_STATUS", "State",
-     "0 \"booting\" 1 \"resetting_nodes\" 2 \"configuring_drives\" 3 \"enabling_drives\" 4 \"running\" 5 \"disabled\" 6 "
-     "\"fault\""},
+    {"HOST_STATUS", "State", app_state_values()},
     {"HOST_STATUS", "Mode", "0 \"zero\" 1 \"soft\" 2 \"hard\""},
     {"HOST_EVENT", "Event", "1 \"task_complete\""},
 };
@@ -103,6 +114,63 @@ std::string make_dbc(can::BusProfile profile, int drives) {
   o << "BA_DEF_DEF_ \"BusType\" \"CAN\";\n";
   o << "BA_ \"BusType\" \"" << (profile == can::BusProfile::fd ? "CAN FD" : "CAN") << "\";\n";
   o << attributes.str() << "\n" << values.str();
+  return o.str();
+}
+
+namespace {
+
+std::string hex_id(std::uint32_t id) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%03X", static_cast<unsigned>(id));
+  return buf;
+}
+
+std::string bytes_on(const can::MessageSpec& m, can::BusProfile p, int drives) {
+  const std::uint8_t len = can::message_length(m, p, drives);
+  if (len == 0) return "—";
+  return std::to_string(len) + (can::message_is_fd(m, p) ? " FD" : "");
+}
+
+std::string byte_range(int first, int bits) {
+  const int last = first + bits / 8 - 1;
+  return last == first ? std::to_string(first) : std::to_string(first) + "–" + std::to_string(last);
+}
+
+std::string layout(const can::MessageSpec& m) {
+  std::string out;
+  bool slots_named = false;
+  for (int i = 0; i < m.signal_count; ++i) {
+    const can::SignalSpec& s = m.signals[i];
+    if (!out.empty()) out += " · ";
+    if (s.slot_stride != 0 && !slots_named) {
+      out += "drive n at " + std::to_string(s.start_byte) + "+" + std::to_string(s.slot_stride) + "(n−1): ";
+      slots_named = true;
+    }
+    out += (s.slot_stride != 0 ? "+" + byte_range(s.start_byte - m.bytes, s.bits) : byte_range(s.start_byte, s.bits)) +
+           " " + s.name;
+    const bool scaled = s.factor != 1.0;
+    if (scaled || s.unit[0] != '\0') {
+      out += " [";
+      if (scaled) out += number(s.factor) + (s.unit[0] != '\0' ? " " : "");
+      out += std::string(s.unit) + "]";
+    }
+    if (s.is_signed) out += " (signed)";
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string make_frame_table(int drives) {
+  std::ostringstream o;
+  o << "| id | frame | sender | bytes, fd profile | bytes, classic profile | payload: byte(s) field [scale unit] |\n";
+  o << "|---|---|---|---|---|---|\n";
+  for (const can::MessageSpec& m : can::kMessages) {
+    const std::string sender = std::string(m.sender) == "DRIVE" ? "drive n" : (std::string(m.sender) == "APP" ? "app" : "host");
+    o << "| " << hex_id(m.id) << (m.per_node ? "+n" : "") << " | " << m.name << " | " << sender << " | "
+      << bytes_on(m, can::BusProfile::fd, drives) << " | " << bytes_on(m, can::BusProfile::classic, drives) << " | "
+      << layout(m) << " |\n";
+  }
   return o.str();
 }
 

@@ -1,6 +1,7 @@
 // Host-side views of the protocol table (pvg/can/messages.hpp): the DBC file that
-// describes every frame (docs/pvg.dbc is `pvg dbc` for the FD profile, 7 drives), and a
-// generic signal decoder for logs (candump) that uses the same table.
+// describes every frame (docs/pvg.dbc is `pvg dbc` for the FD profile, 7 drives), the
+// frame table of docs/can-protocol.md (`pvg dbc --markdown`), and a generic signal
+// decoder for logs (candump) that uses the same table.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,10 @@
 namespace pvg::host {
 
 std::string make_dbc(can::BusProfile profile, int drives);
+
+// Every frame with its identifier, sender, payload length on both profiles and byte
+// layout, as a Markdown table (`drives` sets the FD command's length).
+std::string make_frame_table(int drives);
 
 // The message an identifier is on this profile (nullptr: the protocol has none);
 // `node` is set for per-node messages.
