@@ -8,9 +8,9 @@ set(PVG_CORE_SCALARS "double;float;fixed" CACHE STRING "Core scalars to instanti
 set(_scalar_sources double instances/engine_double.cpp float instances/float.cpp fixed instances/fixed.cpp)
 
 add_library(pvg_core STATIC
-  src/fixed_tables.cpp
-  src/sha256.cpp
-  src/can_protocol.cpp
+  src/math/fixed_tables.cpp
+  src/crypto/sha256.cpp
+  src/can/protocol_checks.cpp
   src/instances/image.cpp
   src/app/app_status.cpp
   src/app/bus_port.cpp

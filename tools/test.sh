@@ -12,6 +12,9 @@ t0=$SECONDS
 section() { printf '== [%2d:%02d] %s\n' $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) "$*"; }
 trap 'section "end (exit $?)"' EXIT
 
+section "layers: every include in core against the module map (docs/architecture.md)"
+bash tools/check_layers.sh
+
 section "host-debug (ASan + UBSan): build and test"
 bash tools/build.sh host-debug
 ctest --preset host-debug -j "$jobs"

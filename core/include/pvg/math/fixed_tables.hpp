@@ -1,5 +1,5 @@
 // Lookup tables of the fixed-point elementary functions (defined in
-// core/src/fixed_tables.cpp, computed at compile time). Each is at most 1 KiB.
+// core/src/math/fixed_tables.cpp, computed at compile time). Each is at most 1 KiB.
 #pragma once
 
 #include <array>
