@@ -13,7 +13,6 @@ add_library(pvg_core STATIC
   src/can/protocol_checks.cpp
   src/instances/image.cpp
   src/app/app_status.cpp
-  src/app/bus_port.cpp
   src/app/drive_bus.cpp
   src/app/drive_setup.cpp
   src/app/fault_reaction.cpp

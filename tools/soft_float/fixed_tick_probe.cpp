@@ -1,5 +1,5 @@
 // Entry point of the fixed-point tick-path probe (see CMakeLists.txt): calls the tick of
-// the library's explicit instance (core/src/engine_instance_fixed.cpp) and nothing else.
+// the library's explicit instance (core/src/instances/fixed.cpp) and nothing else.
 #include "pvg/fixed/engine.hpp"
 
 namespace pvg {

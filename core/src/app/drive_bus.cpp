@@ -148,8 +148,7 @@ void DriveBus::on_feedback(const can::FeedbackPiece& p) noexcept {
   counters_->count(Counter::e2e_wrong_sequence);
 }
 
-bool DriveBus::close_cycle_if_due(hal::Micros now) noexcept {
-  if (!cycle_open_) return false;
+bool DriveBus::close_cycle(hal::Micros now) noexcept {
   bool complete = true;
   for (int j = 0; j < count_; ++j) complete = complete && drives_[idx(j)].parts_current == can::kAllFeedback;
   if (!(complete || now - sync_sent_us_ >= deadline_us_ || now >= next_sync_us_)) return false;
@@ -183,8 +182,7 @@ bool DriveBus::close_cycle_if_due(hal::Micros now) noexcept {
   return true;
 }
 
-void DriveBus::open_cycle_if_due(hal::Micros now) noexcept {
-  if (!sync_started_ || now < next_sync_us_) return;
+void DriveBus::open_cycle(hal::Micros now) noexcept {
   if (now - next_sync_us_ >= period_us_) {
     // Polled too late for one or more SYNCs: count them and re-align, never burst.
     const hal::Micros missed = (now - next_sync_us_) / period_us_;

@@ -86,21 +86,9 @@ void HostLinkServer::send_counter(std::uint8_t kind) noexcept {
   port_->send(can::encode_host_counter(profile_, tx_counter_++, {kind, counters_->value(kind)}));
 }
 
-void HostLinkServer::continue_counter_dump() noexcept {
+void HostLinkServer::send_counter_pair() noexcept {
   for (int k = 0; k < 2 && dump_next_ < kCounterCount; ++k, ++dump_next_) send_counter(static_cast<std::uint8_t>(dump_next_));
 }
 
-void HostLinkServer::send_status(const can::HostStatus& s) noexcept {
-  port_->send(can::encode_host_status(profile_, tx_counter_++, s));
-}
-void HostLinkServer::send_force(const can::HostForce& f) noexcept {
-  port_->send(can::encode_host_force(profile_, tx_counter_++, f));
-}
-void HostLinkServer::send_guide(const can::HostGuide& g) noexcept {
-  port_->send(can::encode_host_guide(profile_, tx_counter_++, g));
-}
-void HostLinkServer::send_event(const can::HostEventMessage& e) noexcept {
-  port_->send(can::encode_host_event(profile_, tx_counter_++, e));
-}
 
 }  // namespace pvg::app

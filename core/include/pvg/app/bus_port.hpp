@@ -15,12 +15,27 @@ class BusPort {
  public:
   BusPort(hal::Can& can, Counters& counters) noexcept : can_(&can), counters_(&counters) {}
 
-  void send(const hal::CanFrame& f) noexcept;
+  void send(const hal::CanFrame& f) noexcept {
+    if (!bus_off_ && can_->send(f) != hal::SendResult::ok) counters_->count(Counter::tx_failed);
+  }
   bool receive(hal::CanFrame& f) noexcept { return can_->receive(f); }
 
   enum class Change : std::uint8_t { none, entered_bus_off, left_bus_off };
   // Reads the controller's state; says when bus-off began or ended since the last call.
-  Change watch() noexcept;
+  // Once per poll: inline.
+  Change watch() noexcept {
+    const hal::ErrorState es = can_->error_state();
+    Change change = Change::none;
+    if ((es == hal::ErrorState::bus_off) != bus_off_) {
+      bus_off_ = !bus_off_;
+      if (bus_off_) counters_->count(Counter::bus_off);
+      change = bus_off_ ? Change::entered_bus_off : Change::left_bus_off;
+    }
+    const bool passive = es == hal::ErrorState::error_passive;
+    if (passive && !error_passive_) counters_->count(Counter::error_passive);
+    error_passive_ = passive;
+    return change;
+  }
   bool bus_off() const noexcept { return bus_off_; }
   bool error_passive() const noexcept { return error_passive_; }
 

@@ -165,6 +165,7 @@ class ControllerApp {
 
   void dispatch(const hal::CanFrame& f, hal::Micros now) noexcept {
     const DriveBus::Event ev = bus_.on_frame(f, now);
+    if (ev.kind == DriveBus::Event::Kind::consumed) return;  // most frames: feedback, SDO
     if (ev.kind == DriveBus::Event::Kind::heartbeat && ev.nmt == can::NmtState::boot_up &&
         status_.state() == AppState::resetting_nodes) {
       bus_.mark_booted(ev.drive);

@@ -94,11 +94,14 @@ class DriveBus {
 
   // ---- cycle ----
   // Closes the open cycle when it is due; true when it did (the record is filled; a cycle
-  // with feedback missing is counted, and so is the run of them).
-  bool close_cycle_if_due(hal::Micros now) noexcept;
+  // with feedback missing is counted, and so is the run of them). Polled often: the
+  // common "nothing due" answer is inline.
+  bool close_cycle_if_due(hal::Micros now) noexcept { return cycle_open_ && close_cycle(now); }
   void forget_missing_feedback() noexcept { missing_run_ = 0; }  // the host re-enabled the drives
   // Sends SYNC when it is due, opening the next cycle.
-  void open_cycle_if_due(hal::Micros now) noexcept;
+  void open_cycle_if_due(hal::Micros now) noexcept {
+    if (sync_started_ && now >= next_sync_us_) open_cycle(now);
+  }
   // The first drive whose heartbeat was not heard within the timeout (counted as
   // heartbeat_lost), or −1.
   int check_heartbeats(hal::Micros now, std::uint64_t timeout_us) noexcept;
@@ -120,6 +123,8 @@ class DriveBus {
  private:
   static constexpr std::size_t idx(int j) noexcept { return static_cast<std::size_t>(j); }
   void on_feedback(const can::FeedbackPiece& p) noexcept;
+  bool close_cycle(hal::Micros now) noexcept;
+  void open_cycle(hal::Micros now) noexcept;
 
   BusPort* port_;
   Counters* counters_;

@@ -62,14 +62,20 @@ class HostLinkServer {
 
   void send_counter(std::uint8_t kind) noexcept;
   void start_counter_dump() noexcept { dump_next_ = 0; }
-  void continue_counter_dump() noexcept;  // once per poll
+  void continue_counter_dump() noexcept {  // once per poll
+    if (dump_next_ < kCounterCount) send_counter_pair();
+  }
 
-  void send_status(const can::HostStatus& s) noexcept;
-  void send_force(const can::HostForce& f) noexcept;
-  void send_guide(const can::HostGuide& g) noexcept;
-  void send_event(const can::HostEventMessage& e) noexcept;
+  void send_status(const can::HostStatus& s) noexcept { port_->send(can::encode_host_status(profile_, tx_counter_++, s)); }
+  void send_force(const can::HostForce& f) noexcept { port_->send(can::encode_host_force(profile_, tx_counter_++, f)); }
+  void send_guide(const can::HostGuide& g) noexcept { port_->send(can::encode_host_guide(profile_, tx_counter_++, g)); }
+  void send_event(const can::HostEventMessage& e) noexcept {
+    port_->send(can::encode_host_event(profile_, tx_counter_++, e));
+  }
 
  private:
+  void send_counter_pair() noexcept;
+
   BusPort* port_;
   Counters* counters_;
   can::BusProfile profile_;

@@ -14,17 +14,20 @@
 
 namespace pvg::can {
 
-// Writes `r` at byte `at` of the payload (records are at most 64 bytes: always fits).
+// Writes `r` at byte `at` of the payload. Every caller places a record inside the
+// payload length of its frame (≤ 64 bytes, checked by the payload-length constants).
 template <wire::Record R>
 constexpr void put_record(hal::CanFrame& f, std::size_t at, const R& r) noexcept {
-  (void)wire::encode(r, std::span<std::uint8_t>(f.data).subspan(at));
+  wire::RawWriter w(f.data.data() + at);
+  w(r);
 }
 
-// The record at byte `at` of the payload.
+// The record at byte `at` of the payload (the caller checked the frame's length).
 template <wire::Record R>
 constexpr R get_record(const hal::CanFrame& f, std::size_t at = 0) noexcept {
   R r{};
-  (void)wire::decode(std::span<const std::uint8_t>(f.data).subspan(at), r);
+  wire::RawReader rd(f.data.data() + at);
+  rd(r);
   return r;
 }
 

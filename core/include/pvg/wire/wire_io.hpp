@@ -215,6 +215,52 @@ class Reader {
   bool failed_ = false;
 };
 
+// Writes and reads records at a pointer into a buffer the caller has sized for them (a
+// CAN frame's 64-byte payload), without the per-field bounds checks of Writer and Reader:
+// the same field list, for the encoders that run every control cycle.
+class RawWriter {
+ public:
+  constexpr explicit RawWriter(std::uint8_t* out) noexcept : out_(out) {}
+  template <Scalar T>
+  constexpr void operator()(const T& v, const Signal& = {}) noexcept {
+    const auto bits = to_bits(v);
+    for (std::size_t i = 0; i < sizeof(T); ++i) *out_++ = static_cast<std::uint8_t>(bits >> (8 * i));
+  }
+  template <typename T, std::size_t N>
+  constexpr void operator()(const std::array<T, N>& a, const Signal& = {}) noexcept {
+    for (const T& v : a) (*this)(v);
+  }
+  template <Record R>
+  constexpr void operator()(const R& r) noexcept {
+    R::fields(*this, r);
+  }
+
+ private:
+  std::uint8_t* out_;
+};
+
+class RawReader {
+ public:
+  constexpr explicit RawReader(const std::uint8_t* in) noexcept : in_(in) {}
+  template <Scalar T>
+  constexpr void operator()(T& v, const Signal& = {}) noexcept {
+    Bits<T> bits = 0;
+    for (std::size_t i = 0; i < sizeof(T); ++i) bits = static_cast<Bits<T>>(bits | (static_cast<Bits<T>>(*in_++) << (8 * i)));
+    v = from_bits<T>(bits);
+  }
+  template <typename T, std::size_t N>
+  constexpr void operator()(std::array<T, N>& a, const Signal& = {}) noexcept {
+    for (T& v : a) (*this)(v);
+  }
+  template <Record R>
+  constexpr void operator()(R& r) noexcept {
+    R::fields(*this, r);
+  }
+
+ private:
+  const std::uint8_t* in_;
+};
+
 // Whole-record helpers.
 template <Record R>
 constexpr bool encode(const R& r, std::span<std::uint8_t> out) noexcept {
