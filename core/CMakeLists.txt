@@ -31,7 +31,10 @@ add_library(pvg::core ALIAS pvg_core)
 target_include_directories(pvg_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(pvg_core PUBLIC pvg::eigen pvg::hal PRIVATE pvg::warnings)
+# hal::fatal, where a broken precondition ends (pvg/check.hpp): the board's target defines
+# pvg_board_fatal. Checks are on in host debug builds and on the boards.
+target_link_libraries(pvg_core PUBLIC pvg::eigen pvg::hal pvg_board_fatal PRIVATE pvg::warnings)
+target_compile_definitions(pvg_core PUBLIC PVG_DCHECKS=$<OR:$<CONFIG:Debug>,$<BOOL:${CMAKE_CROSSCOMPILING}>>)
 target_compile_features(pvg_core PUBLIC cxx_std_20)
 # The hot code is small fixed-size Eigen: keep it at -O2 even in size-optimised builds.
 target_compile_options(pvg_core PRIVATE $<$<CONFIG:MinSizeRel>:-O2>)

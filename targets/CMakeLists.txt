@@ -1,5 +1,8 @@
 # Board targets. The host target (Linux HAL, simulated bus) is built with the host
 # parts; the Cortex-M boards by their cross presets (cortex-m4f, cortex-m3).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(host/fatal)  # hal::fatal for every host build
+endif()
 if(PVG_BUILD_HOST)
   add_subdirectory(host)
 endif()

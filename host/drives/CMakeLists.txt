@@ -5,3 +5,10 @@ target_include_directories(pvg_host_drives PUBLIC include)
 target_link_libraries(pvg_host_drives PUBLIC pvg::core pvg::hal pvg::target_host PRIVATE pvg::warnings)
 # Eigen at -O0 is very slow; the closed-loop tests run the plant for many steps under ASan.
 target_compile_options(pvg_host_drives PRIVATE $<$<CONFIG:Debug>:-O1>)
+
+# The app in lockstep with the drives (app_rig.hpp), on a robot loaded from its URDF:
+# apart from pvg_host_drives, whose statically linked users (the VM's pvg) have no URDF.
+add_library(pvg_host_app_rig STATIC src/app_rig.cpp)
+add_library(pvg::host_app_rig ALIAS pvg_host_app_rig)
+target_link_libraries(pvg_host_app_rig PUBLIC pvg::host_drives pvg::host_robot PRIVATE pvg::warnings)
+target_compile_options(pvg_host_app_rig PRIVATE $<$<CONFIG:Debug>:-O1>)

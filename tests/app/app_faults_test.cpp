@@ -355,33 +355,22 @@ class OverflowingModel final : public app::ModelSource<GuideEngine<float>> {
 };
 
 TEST(AppNonFinite, GuideForceIsZeroedAndOnlyFiniteTorquesAreSent) {
-  target_host::SimBus bus(target_host::SimBusConfig{{1'000'000, 5'000'000}});
-  auto& port = bus.attach("app");
-  host::DriveRigConfig dc;
-  for (const auto& j : test_inputs().robot.joints) dc.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
-  host::DriveRig drives(bus, test_inputs().robot.chain, ready_pose(), dc);
-  target_host::SimClock clock(bus);
-  target_host::SimWatchdog wd{clock};
-  target_host::MemoryLog log;
   OverflowingModel model;
-  app::ControllerApp<float>::Config cfg;
-  for (int j = 0; j < 7; ++j) {
-    cfg.joints[static_cast<std::size_t>(j)].torque_limit_nm = static_cast<float>(test_inputs().robot.joints[static_cast<std::size_t>(j)].effort_nm);
-  }
-  app::ControllerApp<float> app(app::AppHal{port, clock, wd, log},
-                                cfg, model);
-  std::uint64_t t = 0;
+  host::AppRig<float>::Options o;
+  o.drives.plant_step_s = 1e-4;
+  o.drives.rated_torque_mnm = host::rated_torques_mnm(test_inputs().robot);
+  host::AppRig<float> rig(test_inputs().robot, ready_pose(), model,
+                          host::app_config<float>(test_inputs().robot, can::BusProfile::fd, o.rates), o);
+  auto& app = rig.app();
+  auto& drives = rig.drives();
   std::uint32_t ticked = 0;
-  while (t < 600'000'000ull) {
-    t += 10'000;
-    bus.advance_to(t);
-    drives.advance_to(t);
-    app.poll();
-    if (app.last_cycle().ticked && app.last_cycle().index > ticked) {
-      ticked = app.last_cycle().index;
+  rig.on_cycle([&](const host::AppRig<float>::App::CycleReport& r) {
+    if (r.ticked && r.index > ticked) {
+      ticked = r.index;
       EXPECT_EQ(app.engine().last_output().force_n.norm(), 0.0f);
     }
-  }
+  });
+  rig.run_us(600'000);
   ASSERT_EQ(app.state(), app::AppState::running) << app::to_string(app.fault_cause());
   EXPECT_GT(app.counter(Counter::non_finite), 100u);
   // Gravity compensation still held the arm.

@@ -25,42 +25,26 @@ std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode) {
   return img;
 }
 
+// The board's boot path: the app's engine from the newest valid image in the flash
+// slots, on the host's lockstep rig.
 struct FlashBootedApp {
-  target_host::SimBus bus{target_host::SimBusConfig{{1'000'000, 5'000'000}}};
-  target_host::SimCanPort& port = bus.attach("app");
-  host::DriveRig drives{bus, test_inputs().robot.chain, ready_pose(), rig_config()};
-  target_host::SimClock clock{bus};
-  target_host::SimWatchdog wd{clock};
-  target_host::MemoryLog log;
   app::ImageBoot<float> boot;
-  app::ControllerApp<float> app;
-  std::uint64_t t = 0;
+  host::AppRig<float> rig_;
+  app::ControllerApp<float>& app = rig_.app();
+  host::DriveRig& drives = rig_.drives();
+  target_host::MemoryLog& log = rig_.log();
 
   explicit FlashBootedApp(hal::Flash& flash)
       : boot(flash, image::split_in_halves(kGeometry)),
-        app(app::AppHal{port, clock, wd, log}, config(),
-            boot) {}
-  static host::DriveRigConfig rig_config() {
-    host::DriveRigConfig c;
-    for (const auto& j : test_inputs().robot.joints) c.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
-    return c;
+        rig_(test_inputs().robot, ready_pose(), boot,
+             host::app_config<float>(test_inputs().robot, can::BusProfile::fd, {1'000'000, 5'000'000}), options()) {}
+  static host::AppRig<float>::Options options() {
+    host::AppRig<float>::Options o;
+    o.drives.plant_step_s = 1e-4;
+    o.drives.rated_torque_mnm = host::rated_torques_mnm(test_inputs().robot);
+    return o;
   }
-  static app::ControllerApp<float>::Config config() {
-    app::ControllerApp<float>::Config c;
-    for (int j = 0; j < 7; ++j) {
-      c.joints[static_cast<std::size_t>(j)].torque_limit_nm =
-          static_cast<float>(test_inputs().robot.joints[static_cast<std::size_t>(j)].effort_nm);
-    }
-    return c;
-  }
-  void run_us(std::uint64_t us) {
-    for (const std::uint64_t end = t + us * 1000; t < end;) {
-      t += 10'000;
-      bus.advance_to(t);
-      drives.advance_to(t);
-      app.poll();
-    }
-  }
+  void run_us(std::uint64_t us) { rig_.run_us(us); }
 };
 
 TEST(AppImageBoot, RunsOnTheNewestValidImageInTheSlots) {

@@ -1,5 +1,6 @@
 // Test support: the controller app on the host target, against seven simulated drives
-// on a simulated bus, with a host-link port, stepped in lockstep by simulated time.
+// on a simulated bus, with a host-link port, stepped in lockstep by simulated time
+// (host::AppRig), on the bundled robot and guides.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,7 +10,8 @@
 #include <vector>
 
 #include "pvg/app/controller_app.hpp"
-#include "pvg/host/drive_rig.hpp"
+#include "pvg/host/app_rig.hpp"
+#include "pvg/host/torque_limits.hpp"
 #include "pvg/host/guide_set.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "pvg/target_host/sim_bus.hpp"
@@ -87,87 +89,36 @@ struct RigOptions {
 };
 
 template <typename S>
-class AppRig {
+struct DirectModelHolder {
+  DirectModel<S> model_;
+};
+
+// The host's lockstep app rig (host/drives app_rig.hpp) on the bundled arm at the ready
+// pose, its model given directly, every frame the app sends to the host kept.
+template <typename S>
+class AppRig : private DirectModelHolder<S>, public host::AppRig<S> {
  public:
   using App = app::ControllerApp<S>;
 
   explicit AppRig(const RigOptions& o = {}, const std::function<void(typename App::Config&)>& tweak = {})
-      : options_(o),
-        bus_(target_host::SimBusConfig{o.rates}),
-        app_port_(bus_.attach("app")),
-        drives_(bus_, test_inputs().robot.chain, ready_pose(), rig_config(o)),
-        host_port_(bus_.attach("host")),
-        clock_(bus_),
-        watchdog_(clock_),
-        model_(test_inputs(), params_for(o)),
-        app_(app::AppHal{app_port_, clock_, watchdog_, log_},
-             make_config(o, tweak), model_) {}
+      : DirectModelHolder<S>{DirectModel<S>(test_inputs(), params_for(o))},
+        host::AppRig<S>(test_inputs().robot, ready_pose(), this->model_, make_config(o, tweak), rig_options(o)) {}
 
-  // One lockstep step: bus, drives (and plant), app, host port, watchdog.
-  void step() {
-    now_ns_ += options_.step_ns;
-    bus_.advance_to(now_ns_);
-    if (before_drives_) before_drives_();
-    drives_.advance_to(now_ns_);
-    if (!app_paused_) app_.poll();
-    hal::CanFrame f;
-    while (host_port_.receive(f)) host_rx_.push_back(f);
-    watchdog_.check();
-    if (app_.last_cycle().index != seen_cycle_) {
-      seen_cycle_ = app_.last_cycle().index;
-      if (on_cycle_) on_cycle_(app_.last_cycle());
-    }
-  }
-  void run_us(std::uint64_t us) {
-    const std::uint64_t end = now_ns_ + us * 1000;
-    while (now_ns_ < end) step();
-  }
-  // Runs until pred() holds or timeout; returns whether it held.
-  bool run_until(const std::function<bool()>& pred, std::uint64_t timeout_us) {
-    const std::uint64_t end = now_ns_ + timeout_us * 1000;
-    while (now_ns_ < end) {
-      if (pred()) return true;
-      step();
-    }
-    return pred();
-  }
-  bool run_to_running(std::uint64_t timeout_us = 500'000) {
-    return run_until([&] { return app_.state() == app::AppState::running; }, timeout_us);
-  }
-  // Runs whole cycles.
-  void run_cycles(std::uint32_t n) {
-    const std::uint32_t target = app_.last_cycle().index + n;
-    while (app_.last_cycle().index < target) step();
-  }
+  DirectModel<S>& model() { return this->model_; }
   void send_host(can::HostCommandKind kind, std::uint8_t arg) {
-    ASSERT_EQ(host_port_.send(can::encode_host_command(options_.profile, {host_seq_++, kind, arg})), hal::SendResult::ok);
+    ASSERT_EQ(host::AppRig<S>::send_host(kind, arg), hal::SendResult::ok);
   }
-
-  App& app() { return app_; }
-  host::DriveRig& drives() { return drives_; }
-  target_host::SimBus& bus() { return bus_; }
-  target_host::SimCanPort& app_port() { return app_port_; }
-  target_host::SimCanPort& host_port() { return host_port_; }
-  target_host::SimWatchdog& watchdog() { return watchdog_; }
-  target_host::MemoryLog& log() { return log_; }
-  DirectModel<S>& model() { return model_; }
-  std::vector<hal::CanFrame>& host_rx() { return host_rx_; }
-  std::uint64_t now_ns() const { return now_ns_; }
-  hal::Micros now_us() const { return now_ns_ / 1000; }
-  void on_cycle(std::function<void(const typename App::CycleReport&)> f) { on_cycle_ = std::move(f); }
-  void before_drives(std::function<void()> f) { before_drives_ = std::move(f); }
-  void pause_app(bool p) { app_paused_ = p; }
-  const RigOptions& options() const { return options_; }
 
  private:
-  static host::DriveRigConfig rig_config(const RigOptions& o) {
-    host::DriveRigConfig c;
-    c.profile = o.profile;
-    c.plant_step_s = o.plant_step_s;
-    for (const auto& j : test_inputs().robot.joints) {
-      c.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
-    }
-    return c;
+  static typename host::AppRig<S>::Options rig_options(const RigOptions& o) {
+    typename host::AppRig<S>::Options r;
+    r.profile = o.profile;
+    r.rates = o.rates;
+    r.step_ns = o.step_ns;
+    r.drives.plant_step_s = o.plant_step_s;
+    r.drives.rated_torque_mnm = host::rated_torques_mnm(test_inputs().robot);
+    r.keep_host_frames = true;
+    return r;
   }
   static ControllerParams<double> params_for(const RigOptions& o) {
     ControllerParams<double> p = o.params;
@@ -175,35 +126,10 @@ class AppRig {
     return p;
   }
   static typename App::Config make_config(const RigOptions& o, const std::function<void(typename App::Config&)>& tweak) {
-    typename App::Config c;
-    c.drives = test_inputs().robot.chain.dof;
-    c.profile = o.profile;
-    c.rates = o.rates;
-    for (int j = 0; j < c.drives; ++j) {
-      c.joints[static_cast<std::size_t>(j)].torque_limit_nm =
-          math::cst<S>(test_inputs().robot.joints[static_cast<std::size_t>(j)].effort_nm);
-    }
+    typename App::Config c = host::app_config<S>(test_inputs().robot, o.profile, o.rates);
     if (tweak) tweak(c);
     return c;
   }
-
-  RigOptions options_;
-  target_host::SimBus bus_;
-  target_host::SimCanPort& app_port_;
-  host::DriveRig drives_;
-  target_host::SimCanPort& host_port_;
-  target_host::SimClock clock_;
-  target_host::SimWatchdog watchdog_;
-  target_host::MemoryLog log_;
-  DirectModel<S> model_;
-  App app_;
-  std::uint64_t now_ns_ = 0;
-  std::uint32_t seen_cycle_ = 0;
-  std::vector<hal::CanFrame> host_rx_;
-  std::uint8_t host_seq_ = 1;
-  bool app_paused_ = false;
-  std::function<void(const typename App::CycleReport&)> on_cycle_;
-  std::function<void()> before_drives_;
 };
 
 }  // namespace pvg::test

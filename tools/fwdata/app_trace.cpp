@@ -15,46 +15,20 @@
 #include "pvg/app/image_boot.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/host/atomic_write.hpp"
-#include "pvg/host/drive_rig.hpp"
+#include "pvg/host/app_rig.hpp"
 #include "pvg/host/scripted_hand.hpp"
+#include "pvg/host/torque_limits.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "pvg/target_host/file_flash.hpp"
-#include "pvg/target_host/sim_bus.hpp"
-#include "pvg/target_host/system.hpp"
 
 namespace pvg::fwdata {
 
 namespace {
 
-struct TraceFrame {
-  hal::CanFrame frame;
-};
-
 struct TraceStep {
   hal::Micros t_us = 0;
   std::vector<hal::CanFrame> rx, tx;
   std::uint8_t state = 0;
-};
-
-// The app's CAN port, recording what passes through it.
-class RecordingPort final : public hal::Can {
- public:
-  explicit RecordingPort(target_host::SimCanPort& port) : port_(&port) {}
-  hal::SendResult send(const hal::CanFrame& f) noexcept override {
-    const hal::SendResult r = port_->send(f);
-    if (r == hal::SendResult::ok) tx.push_back(f);
-    return r;
-  }
-  bool receive(hal::CanFrame& f) noexcept override {
-    if (!port_->receive(f)) return false;
-    rx.push_back(f);
-    return true;
-  }
-  hal::ErrorState error_state() noexcept override { return port_->error_state(); }
-  std::vector<hal::CanFrame> rx, tx;
-
- private:
-  target_host::SimCanPort* port_;
 };
 
 struct Options {
@@ -105,59 +79,35 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     }
   }
 
-  using App = app::ControllerApp<S>;
-  target_host::SimBus bus(target_host::SimBusConfig{can::BitRates{1'000'000, 5'000'000}});
-  target_host::SimCanPort& app_port = bus.attach("app");
-  host::DriveRigConfig rig;
-  rig.profile = can::BusProfile::fd;
-  rig.plant_step_s = 2.5e-4;
-  for (const auto& j : robot.joints) rig.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
-  host::DriveRig drives(bus, robot.chain, host::panda_ready_pose(), rig);
-  target_host::SimCanPort& host_port = bus.attach("host");
-  target_host::SimClock clock(bus);
-  target_host::SimWatchdog watchdog{clock};
-  target_host::MemoryLog log;
-  RecordingPort port(app_port);
   app::ImageBoot<S> boot(*flash, layout);
-  typename App::Config config;
-  config.drives = robot.chain.dof;
-  config.profile = can::BusProfile::fd;
-  config.rates = {1'000'000, 5'000'000};
-  for (int j = 0; j < config.drives; ++j) {
-    config.joints[static_cast<std::size_t>(j)].torque_limit_nm =
-        math::cst<S>(robot.joints[static_cast<std::size_t>(j)].effort_nm);
-  }
-  App app(app::AppHal{port, clock, watchdog, log}, config,
-          boot);
+  typename host::AppRig<S>::Options options;
+  options.drives.plant_step_s = 2.5e-4;
+  options.drives.rated_torque_mnm = host::rated_torques_mnm(robot);
+  host::AppRig<S> rig(robot, host::panda_ready_pose(), boot,
+                      host::app_config<S>(robot, options.profile, options.rates), options);
+  auto& app = rig.app();
+  rig.app_tap().record(true);
 
   std::vector<TraceStep> steps;
-  std::uint64_t now_ns = 0;
   std::uint8_t last_state = 0xFF;
   std::uint32_t running_from = 0;
   std::uint64_t running_ns = 0;
   bool sent_mode = false;
+  rig.before_drives([&] {
+    if (running_from == 0) return;
+    // The user's hand: a scripted push at the tool that moves the arm through the
+    // guides' field, so the torques carry the guide forces, not only gravity.
+    const double t = static_cast<double>(rig.now_ns() - running_ns) * 1e-9;
+    const double w = 2 * 3.141592653589793 * o.push_hz;
+    rig.drives().plant().set_tool_force(o.push_n * Vec3<double>(std::sin(w * t), std::cos(w * t) - 1, 0.5 * std::sin(2 * w * t)));
+  });
   const std::uint64_t limit_ns = 5'000'000'000ull;
-  while (now_ns < limit_ns) {
-    now_ns += 10'000;
-    bus.advance_to(now_ns);
-    if (running_from != 0) {
-      // The user's hand: a scripted push at the tool that moves the arm through the
-      // guides' field, so the torques carry the guide forces, not only gravity.
-      const double t = static_cast<double>(now_ns - running_ns) * 1e-9;
-      const double w = 2 * 3.141592653589793 * o.push_hz;
-      drives.plant().set_tool_force(o.push_n * Vec3<double>(std::sin(w * t), std::cos(w * t) - 1, 0.5 * std::sin(2 * w * t)));
-    }
-    drives.advance_to(now_ns);
-    port.rx.clear();
-    port.tx.clear();
-    app.poll();
-    hal::CanFrame f;
-    while (host_port.receive(f)) {
-    }
-    watchdog.check();
+  while (rig.now_ns() < limit_ns) {
+    rig.step();
     const auto state = static_cast<std::uint8_t>(app.state());
-    if (!port.rx.empty() || !port.tx.empty() || state != last_state) {
-      steps.push_back({now_ns / 1000, port.rx, port.tx, state});
+    const host::AppPort& tap = rig.app_tap();
+    if (!tap.received.empty() || !tap.sent.empty() || state != last_state) {
+      steps.push_back({rig.now_us(), tap.received, tap.sent, state});
       last_state = state;
     }
     if (app.state() == app::AppState::fault) {
@@ -166,13 +116,14 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     }
     if (app.state() == app::AppState::running && running_from == 0) {
       running_from = app.last_cycle().index;
-      running_ns = now_ns;
+      running_ns = rig.now_ns();
     }
     if (running_from != 0) {
       const std::uint32_t ran = app.last_cycle().index - running_from;
       if (!sent_mode && ran >= o.mode_change_at) {
-        const can::HostCommand c{1, can::HostCommandKind::set_mode, static_cast<std::uint8_t>(GuideMode::soft)};
-        if (host_port.send(can::encode_host_command(config.profile, c)) != hal::SendResult::ok) return 1;
+        if (rig.send_host(can::HostCommandKind::set_mode, static_cast<std::uint8_t>(GuideMode::soft)) != hal::SendResult::ok) {
+          return 1;
+        }
         sent_mode = true;
       }
       if (ran >= o.cycles) break;
@@ -196,7 +147,7 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     << "struct Step { std::uint64_t t_us; std::uint32_t rx_first; std::uint16_t rx_count; std::uint32_t tx_first; "
        "std::uint16_t tx_count; std::uint8_t state; };\n\n"
     << "inline constexpr const char* kScalar = \"" << o.scalar << "\";\n"
-    << "inline constexpr int kDrives = " << config.drives << ";\n"
+    << "inline constexpr int kDrives = " << app.config().drives << ";\n"
     << "inline constexpr std::uint32_t kNominalBps = 1000000, kDataBps = 5000000;\n"
     << "inline constexpr std::uint32_t kRunningCycles = " << o.cycles << ", kModeChangeAt = " << o.mode_change_at
     << ";\n"
@@ -204,7 +155,7 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     << ", kProgramUnit = " << o.program_unit << ";\n"
     << "inline constexpr double kTorqueLimitNm[] = {";
   h.precision(17);
-  for (int j = 0; j < config.drives; ++j) h << robot.joints[static_cast<std::size_t>(j)].effort_nm << ", ";
+  for (const double limit_nm : host::torque_limits_nm(robot)) h << limit_nm << ", ";
   h << "};\n\ninline constexpr Step kSteps[] = {\n";
   std::size_t rx_first = 0, tx_first = 0;
   for (const TraceStep& s : steps) {
@@ -224,8 +175,8 @@ int run(const Options& o, const host::UrdfChain& robot, const std::vector<std::u
     for (const hal::CanFrame& f : st.tx) {
       can::DriveCommand c;
       std::uint8_t counter = 0;
-      for (int n = 1; n <= config.drives; ++n) {
-        if (can::decode_command(f, config.profile, static_cast<can::NodeId>(n), config.drives, c, counter) ==
+      for (int n = 1; n <= app.config().drives; ++n) {
+        if (can::decode_command(f, app.config().profile, static_cast<can::NodeId>(n), app.config().drives, c, counter) ==
             can::PdoDecode::ok) {
           low = std::min<int>(low, c.torque_permille);
           high = std::max<int>(high, c.torque_permille);

@@ -9,6 +9,7 @@ namespace pvg::app {
 using can::cia402::PowerState;
 
 void DriveBus::reset(int drives, can::BusProfile profile, std::uint32_t period_us, std::uint32_t deadline_us) noexcept {
+  PVG_DCHECK(drives >= 1 && drives <= kMaxDrives && period_us > 0 && deadline_us < period_us);
   count_ = drives;
   profile_ = profile;
   period_us_ = period_us;
@@ -25,6 +26,7 @@ int DriveBus::first_not_booted() const noexcept {
 }
 
 void DriveBus::start_setup(int drive, const DriveSetupValues& values, std::uint32_t timeout_us) noexcept {
+  PVG_DCHECK(drive >= 0 && drive < count_);
   drives_[idx(drive)].setup.start(static_cast<can::NodeId>(drive + 1), values, timeout_us);
 }
 
@@ -46,6 +48,7 @@ int DriveBus::poll_setup(hal::Micros now, bool& done) noexcept {
 }
 
 void DriveBus::set_command_limits(int drive, const PermilleLimits& limits) noexcept {
+  PVG_DCHECK(drive >= 0 && drive < count_ && limits.limit >= 0 && limits.step >= 1);
   Drive& d = drives_[idx(drive)];
   d.rated_mnm = d.setup.rated_torque_mnm();
   d.limits = limits;

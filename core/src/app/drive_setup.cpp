@@ -1,5 +1,7 @@
 #include "pvg/app/drive_setup.hpp"
 
+#include "pvg/check.hpp"
+
 namespace pvg::app {
 namespace {
 
@@ -19,6 +21,7 @@ constexpr int kStepCount = static_cast<int>(sizeof kSteps / sizeof kSteps[0]);
 }  // namespace
 
 void DriveSetup::start(can::NodeId node, const DriveSetupValues& v, std::uint32_t timeout_us) noexcept {
+  PVG_DCHECK(node >= 1 && node <= 127 && timeout_us > 0);
   node_ = node;
   values_ = v;
   timeout_us_ = timeout_us;

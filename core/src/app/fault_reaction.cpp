@@ -1,9 +1,12 @@
 #include "pvg/app/fault_reaction.hpp"
 
+#include "pvg/check.hpp"
+
 namespace pvg::app {
 
 FaultTiming fault_timing(int hold_cycles, std::uint32_t ramp_done_us, std::uint32_t latch_us,
                          std::uint32_t period_us) noexcept {
+  PVG_DCHECK(period_us > 0);
   FaultTiming t;
   t.hold_cycles = hold_cycles;
   t.ramp_zero_cycle = static_cast<int>(ramp_done_us / period_us) + 1;

@@ -1,5 +1,7 @@
 #include "pvg/app/host_link_server.hpp"
 
+#include "pvg/check.hpp"
+
 namespace pvg::app {
 
 namespace {
@@ -83,6 +85,7 @@ void HostLinkServer::answer(const can::HostCommand& c, can::HostResult r) noexce
 }
 
 void HostLinkServer::send_counter(std::uint8_t kind) noexcept {
+  PVG_DCHECK(kind < kCounterCount);
   port_->send(can::encode_host_counter(profile_, tx_counter_++, {kind, counters_->value(kind)}));
 }
 

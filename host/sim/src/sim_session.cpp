@@ -13,15 +13,14 @@
 #include "pvg/app/image_boot.hpp"
 #include "pvg/canlog/protocol.hpp"
 #include "pvg/canlog/write.hpp"
-#include "pvg/host/drive_rig.hpp"
+#include "pvg/host/app_rig.hpp"
 #include "pvg/host/episode_monitor.hpp"
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/mujoco_plant.hpp"
 #include "pvg/host/sim_arm.hpp"
-#include "pvg/target_host/sim_bus.hpp"
+#include "pvg/host/torque_limits.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
-#include "pvg/target_host/system.hpp"
 
 namespace pvg::host {
 namespace {
@@ -60,28 +59,18 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     }
   }
 
-  target_host::SimBus bus(target_host::SimBusConfig{can::BitRates{}});
-  target_host::SimCanPort& app_port = bus.attach("app");
-  DriveRigConfig rc;
-  rc.plant_step_s = arm->timestep_s();
-  for (const auto& j : robot.joints) rc.rated_torque_mnm.push_back(static_cast<std::uint32_t>(j.effort_nm * 1000));
-  DriveRig drives(bus, plant, rc);
-  target_host::SimCanPort& host_port = bus.attach("host");
-  target_host::SimClock clock(bus);
-  target_host::SimWatchdog watchdog{clock};
-  target_host::MemoryLog log;
   app::ImageBoot<float> boot(flash, image::split_in_halves(kFlash));
-  app::ControllerApp<float>::Config ac;
-  ac.drives = robot.chain.dof;
-  for (int j = 0; j < ac.drives; ++j) {
-    ac.joints[static_cast<std::size_t>(j)].torque_limit_nm = static_cast<float>(robot.joints[static_cast<std::size_t>(j)].effort_nm);
-  }
-  app::ControllerApp<float> app(app::AppHal{app_port, clock, watchdog, log},
-                                ac, boot);
+  AppRig<float>::Options options;
+  options.rates = can::BitRates{};
+  options.step_ns = config.step_ns;
+  options.drives.plant_step_s = arm->timestep_s();
+  options.drives.rated_torque_mnm = rated_torques_mnm(robot);
+  AppRig<float> rig(plant, boot, app_config<float>(robot, options.profile, options.rates), options);
+  AppRig<float>::App& app = rig.app();
 
   std::uint64_t can_frames = 0;
   if (logs.candump) {
-    bus.set_monitor([&](const target_host::BusTraceEntry& e) {
+    rig.bus().set_monitor([&](const target_host::BusTraceEntry& e) {
       if (e.error) return;
       ++can_frames;
       *logs.candump += canlog::format_line(logs.time_offset_us + e.end_ns / 1000u, kIface, canlog::from_hal(e.frame));
@@ -89,54 +78,37 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     });
   }
 
-  std::uint64_t now_ns = 0;
   std::uint64_t next_plant_ns = 0;
   const std::uint64_t plant_ns = static_cast<std::uint64_t>(std::llround(arm->timestep_s() * 1e9));
   SimulatedPerson* person = nullptr;
   std::unique_ptr<SimulatedPerson> person_store;
   SimulatedPerson::Wrench hand;
-  std::uint32_t seen_cycle = 0;
-  const auto step = [&](const std::function<void()>& on_cycle) {
-    now_ns += config.step_ns;
-    bus.advance_to(now_ns);
-    if (now_ns >= next_plant_ns) {  // the rig steps the arm in this advance: the hand pushes first
-      next_plant_ns += plant_ns;
-      if (person) {
-        const double t = static_cast<double>(now_ns) * 1e-9;
-        hand = person->wrench(t, arm->tool_position(), arm->tool_velocity(), arm->tool_rotation(), arm->tool_angular_velocity());
-        arm->set_wrist_wrench(hand.force_n, hand.moment_nm);
-      }
+  rig.before_drives([&] {
+    if (rig.now_ns() < next_plant_ns) return;  // the rig steps the arm in this advance: the hand pushes first
+    next_plant_ns += plant_ns;
+    if (person) {
+      const double t = static_cast<double>(rig.now_ns()) * 1e-9;
+      hand = person->wrench(t, arm->tool_position(), arm->tool_velocity(), arm->tool_rotation(), arm->tool_angular_velocity());
+      arm->set_wrist_wrench(hand.force_n, hand.moment_nm);
     }
-    drives.advance_to(now_ns);
-    app.poll();
-    hal::CanFrame f;
-    while (host_port.receive(f)) {
-    }
-    watchdog.check();
-    if (app.last_cycle().index != seen_cycle) {
-      seen_cycle = app.last_cycle().index;
-      if (on_cycle) on_cycle();
-    }
-  };
+  });
 
   // Boot, bring the drives up, set the mode over the host link.
   const auto boot_end = static_cast<std::uint64_t>(config.boot_timeout_s * 1e9);
-  while (app.state() != app::AppState::running && now_ns < boot_end) step({});
+  while (app.state() != app::AppState::running && rig.now_ns() < boot_end) rig.step();
   if (app.state() != app::AppState::running) {
     throw std::runtime_error(std::string("the app did not reach running: ") + app::to_string(app.state()) + " / " +
                              app::to_string(app.fault_cause()) + (app.boot_result().ok ? "" : std::string(" (") + app.boot_result().reason + ")"));
   }
-  if (config.mode) {
-    if (host_port.send(can::encode_host_command(can::BusProfile::fd, {1, can::HostCommandKind::set_mode,
-                                                                     static_cast<std::uint8_t>(*config.mode)})) != hal::SendResult::ok) {
-      throw std::runtime_error("the host link refused the mode command");
-    }
+  if (config.mode && rig.send_host(can::HostCommandKind::set_mode, static_cast<std::uint8_t>(*config.mode)) !=
+                         hal::SendResult::ok) {
+    throw std::runtime_error("the host link refused the mode command");
   }
-  const std::uint64_t settle_end = now_ns + static_cast<std::uint64_t>(config.settle_s * 1e9);
-  while (now_ns < settle_end) step({});
+  const std::uint64_t settle_end = rig.now_ns() + static_cast<std::uint64_t>(config.settle_s * 1e9);
+  while (rig.now_ns() < settle_end) rig.step();
   if (config.mode && app.mode() != *config.mode) throw std::runtime_error("the app did not take the mode");
 
-  const double t0 = static_cast<double>(now_ns) * 1e-9;
+  const double t0 = static_cast<double>(rig.now_ns()) * 1e-9;
   person_store = std::make_unique<SimulatedPerson>(config.person, config.tasks, episode, arm->tool_position(),
                                                    arm->tool_rotation(), t0);
   person = person_store.get();
@@ -154,13 +126,15 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     return g;
   };
   bool done = false;
-  const auto on_cycle = [&] { done = monitor.observe(static_cast<double>(now_ns) * 1e-9, sample(), hand); };
-  while (!done) step(on_cycle);
+  rig.on_cycle([&](const AppRig<float>::App::CycleReport&) {
+    done = monitor.observe(static_cast<double>(rig.now_ns()) * 1e-9, sample(), hand);
+  });
+  while (!done) rig.step();
 
   EpisodeResult res = monitor.finish(sample());
   res.can_frames = can_frames;
   res.task_complete_events = app.counter(app::Counter::task_complete) - complete0;
-  res.sim_time_s = static_cast<double>(now_ns) * 1e-9;
+  res.sim_time_s = static_cast<double>(rig.now_ns()) * 1e-9;
   res.app_state = app::to_string(app.state());
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

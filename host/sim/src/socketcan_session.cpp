@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "pvg/app/counters.hpp"
+#include "pvg/host/torque_limits.hpp"
 #include "pvg/host/episode_monitor.hpp"
 #include "pvg/host/host_link_client.hpp"
 #include "pvg/host/image_inspect.hpp"
@@ -154,7 +155,7 @@ SocketCanSession::SocketCanSession(const SimConfig& config, const SocketCanSessi
   SocketDrivesConfig dc;
   dc.iface = can.iface;
   dc.profile = can.fd ? can::BusProfile::fd : can::BusProfile::classic;
-  for (const auto& j : robot.joints) dc.rated_torque_nm.push_back(j.effort_nm);
+  dc.rated_torque_nm = torque_limits_nm(robot);
   std::string err;
   w.drives = SocketDrives::open(dc, *w.plant, err);
   if (!w.drives) fail(err);

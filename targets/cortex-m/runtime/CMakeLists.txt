@@ -8,11 +8,15 @@ add_library(pvg_cortexm_runtime STATIC
   src/runtime_init.cpp
   src/fault.cpp
   src/assert_hook.cpp
+  src/hal_fatal.cpp
   src/semihosting.cpp
   src/console.cpp
   src/systick_clock.cpp
 )
 add_library(pvg::cortexm_runtime ALIAS pvg_cortexm_runtime)
+# The runtime defines hal::fatal (src/hal_fatal.cpp) and every image links it; the core
+# library names this target for it (pvg/check.hpp).
+add_library(pvg_board_fatal INTERFACE)
 target_include_directories(pvg_cortexm_runtime PUBLIC include)
 target_compile_features(pvg_cortexm_runtime PUBLIC cxx_std_20)
 target_link_libraries(pvg_cortexm_runtime PUBLIC pvg::hal PRIVATE pvg::warnings)

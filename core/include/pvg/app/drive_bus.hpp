@@ -26,6 +26,7 @@
 #include "pvg/can/cia402.hpp"
 #include "pvg/can/nmt.hpp"
 #include "pvg/can/pdo.hpp"
+#include "pvg/check.hpp"
 #include "pvg/hal/clock.hpp"
 #include "pvg/limits.hpp"
 
@@ -78,7 +79,10 @@ class DriveBus {
   // ---- start-up ----
   // Forgets every drive and sends NMT reset communication to all nodes.
   void reset(int drives, can::BusProfile profile, std::uint32_t period_us, std::uint32_t deadline_us) noexcept;
-  void mark_booted(int drive) noexcept { drives_[idx(drive)].booted = true; }
+  void mark_booted(int drive) noexcept {
+    PVG_DCHECK(drive >= 0 && drive < count_);
+    drives_[idx(drive)].booted = true;
+  }
   int first_not_booted() const noexcept;  // −1: every drive has booted
   void start_setup(int drive, const DriveSetupValues& values, std::uint32_t timeout_us) noexcept;
   // Sends the set-up requests that are due. Returns the first drive whose set-up failed,

@@ -19,6 +19,7 @@
 #include "pvg/guide/numerics.hpp"
 #include "pvg/guide/params.hpp"
 #include "pvg/guide/virtual_mechanism.hpp"
+#include "pvg/check.hpp"
 #include "pvg/limits.hpp"
 #include "pvg/robot/chain.hpp"
 #include "pvg/safety/envelope.hpp"
@@ -101,7 +102,10 @@ class GuideEngine {
   bool configured() const noexcept { return configured_; }
   const Params& params() const noexcept { return params_; }
   const Chain& chain() const noexcept { return chain_; }
-  const Model& guide(int n) const noexcept { return guides_[static_cast<std::size_t>(n)]; }
+  const Model& guide(int n) const noexcept {
+    PVG_DCHECK(n >= 0 && n < guide_count_);
+    return guides_[static_cast<std::size_t>(n)];
+  }
   const Output& last_output() const noexcept { return out_; }
   S tick_period_s() const noexcept { return dt_s_; }
 

@@ -4,7 +4,7 @@ if(PVG_BOARD_HAS_FPU)
 else()
   set(_soft_float ALLOW_SOFT_FLOAT)
 endif()
-pvg_add_firmware(pvg_bringup SOURCES main.cpp fault_probes.cpp LIBS pvg::eigen pvg::cortexm_hal ${_soft_float})
+pvg_add_firmware(pvg_bringup SOURCES main.cpp fault_probes.cpp LIBS pvg::core pvg::cortexm_hal ${_soft_float})
 target_include_directories(pvg_bringup PRIVATE ../common)
 
 pvg_add_qemu_test(bringup IMAGE pvg_bringup TIMEOUT 60)
@@ -21,6 +21,8 @@ pvg_add_qemu_test(fault.stack_overflow IMAGE pvg_bringup ARGS fault=stack-overfl
   EXPECT_OUTPUT "FAULT: MemManage" "MSTKERR" "main stack overflow" TIMEOUT 30)
 pvg_add_qemu_test(fault.assert IMAGE pvg_bringup ARGS fault=assert EXPECT_STATUS 255
   EXPECT_OUTPUT "FATAL: g_zero == 1 && \"the probe's assertion\" at .*fault_probes.cpp:[0-9]+" TIMEOUT 30)
+pvg_add_qemu_test(fault.dcheck IMAGE pvg_bringup ARGS fault=dcheck EXPECT_STATUS 255
+  EXPECT_OUTPUT "FATAL: check failed: drive >= 0 && drive < count_ at .*drive_bus.hpp:[0-9]+" TIMEOUT 30)
 pvg_add_qemu_test(fault.eigen_assert IMAGE pvg_bringup ARGS fault=eigen-assert EXPECT_STATUS 255
   EXPECT_OUTPUT "FATAL: .*index >= 0 && index < size\\(\\).* at .*Eigen" TIMEOUT 30)
 pvg_add_qemu_test(fault.watchdog IMAGE pvg_bringup ARGS fault=watchdog EXPECT_STATUS 255

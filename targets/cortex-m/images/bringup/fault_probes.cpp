@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <cstring>
 
+#include "pvg/app/drive_bus.hpp"
 #include "pvg/cortexm/console.hpp"
+#include "pvg/cortexm/frame_queue_port.hpp"
 
 namespace pvg::image_test {
 namespace {
@@ -46,6 +48,15 @@ int trigger_fault(const char* kind) noexcept {
     (void)recurse(0);
   } else if (std::strcmp(kind, "assert") == 0) {
     assert(g_zero == 1 && "the probe's assertion");
+  } else if (std::strcmp(kind, "dcheck") == 0) {
+    // A broken precondition of the core (a drive index past the configured drives).
+    static cortexm::FrameQueuePort<4, 4> port;
+    static app::Counters counters;
+    static app::CycleRecord record;
+    static app::BusPort bus_port(port, counters);
+    static app::DriveBus bus(bus_port, counters, record);
+    bus.reset(2, can::BusProfile::fd, 1000, 800);
+    bus.mark_booted(g_index);  // drive 5 of 2
   } else if (std::strcmp(kind, "eigen-assert") == 0) {
     Eigen::Matrix<float, 3, 1> v = Eigen::Matrix<float, 3, 1>::Zero();
     v(g_index) = 1.0f;  // index 5 of 3: eigen_assert → assert → __assert_func
