@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bundled.hpp"
 #include "pvg/app/controller_app.hpp"
 #include "pvg/host/app_rig.hpp"
 #include "pvg/host/torque_limits.hpp"
@@ -19,52 +20,27 @@
 
 namespace pvg::test {
 
-// The bundled robot and guides, loaded the way the host tools load them.
+// The bundled robot and guides (tests/support, loaded once per program).
 struct TestInputs {
-  host::UrdfChain robot;
-  std::vector<host::CoreGmr> guides;
+  const host::UrdfChain& robot;
+  const std::vector<host::CoreGmr>& guides;
 };
 
-inline const TestInputs& test_inputs() {
-  static const TestInputs inputs = [] {
-    TestInputs in;
-    host::UrdfError err;
-    const std::string urdf = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
-    if (!host::load_urdf_chain(urdf, "panda_link0", "panda_tcp", in.robot, err)) ADD_FAILURE() << err.message;
-    host::GuideSet set;
-    const std::string path = std::string(PVG_DATA_DIR) + "/guides/two_guides.json";
-    if (std::string e = host::read_guide_set(path, set); !e.empty()) ADD_FAILURE() << e;
-    for (const host::Guide& g : set.guides) {
-      host::CoreGmr m;
-      if (std::string e = host::precompute_gmr(g.gmm, m); !e.empty()) ADD_FAILURE() << e;
-      in.guides.push_back(m);
-    }
-    return in;
-  }();
-  return inputs;
-}
-
-inline VecN<double, config::kMaxDof> ready_pose() {
-  VecN<double, config::kMaxDof> q = VecN<double, config::kMaxDof>::Zero();
-  const double pi = 3.141592653589793;
-  const double ready[7] = {0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4};
-  for (int i = 0; i < 7; ++i) q(i) = ready[i];
-  return q;
-}
+inline TestInputs test_inputs() { return {bundled_robot(), bundled_guides()}; }
 
 // A model source that configures the engine straight from the loaded inputs (what the
 // image loader does on a board from a packed image).
 template <typename S>
 class DirectModel final : public app::ModelSource<GuideEngine<S>> {
  public:
-  DirectModel(const TestInputs& in, const ControllerParams<double>& params) : in_(&in), params_(params) {}
+  DirectModel(const TestInputs& in, const ControllerParams<double>& params) : in_(in), params_(params) {}
   app::BootResult load(GuideEngine<S>& engine) noexcept override {
     if (fail_) return {false, 99, "test: no valid image"};
-    if (Status s = engine.configure(convert_params<S>(params_), convert_chain<S>(in_->robot.chain)); s != Status::ok) {
+    if (Status s = engine.configure(convert_params<S>(params_), convert_chain<S>(in_.robot.chain)); s != Status::ok) {
       return {false, static_cast<std::uint16_t>(s), to_string(s)};
     }
     engine.clear_guides();
-    for (const auto& g : in_->guides) {
+    for (const auto& g : in_.guides) {
       if (Status s = engine.add_guide(convert_model<S>(g)); s != Status::ok) {
         return {false, static_cast<std::uint16_t>(s), to_string(s)};
       }
@@ -74,7 +50,7 @@ class DirectModel final : public app::ModelSource<GuideEngine<S>> {
   void set_fail(bool f) { fail_ = f; }
 
  private:
-  const TestInputs* in_;
+  TestInputs in_;
   ControllerParams<double> params_;
   bool fail_ = false;
 };

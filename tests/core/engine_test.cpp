@@ -3,7 +3,8 @@
 
 #include <cmath>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
+#include "pvg/host/scripted_hand.hpp"
 #include "pvg/guide/engine.hpp"
 
 namespace pvg {
@@ -21,7 +22,7 @@ class EngineTest : public ::testing::Test {
     return p;
   }
   void SetUp() override { ASSERT_EQ(engine.configure(params(GuideMode::hard), chain()), Status::ok); }
-  static typename Engine::Chain chain() { return convert_chain<S>(test::panda().chain); }
+  static typename Engine::Chain chain() { return convert_chain<S>(test::bundled_robot().chain); }
   void add(const host::CoreGmr& m) { ASSERT_EQ(engine.add_guide(convert_model<S>(m)), Status::ok); }
 
   static Joints joints(const VecN<double, config::kMaxDof>& q) {
@@ -36,7 +37,7 @@ class EngineTest : public ::testing::Test {
   }
   // A joint configuration that puts the tool at `target`.
   static VecN<double, config::kMaxDof> reach(const Vec3<double>& target) {
-    host::ScriptedHand hand(test::panda().chain, host::panda_ready_pose());
+    host::ScriptedHand hand(test::bundled_robot().chain, host::panda_ready_pose());
     for (int i = 0; i < 200; ++i) hand.move_to(target);
     EXPECT_LT((hand.tool_position() - target).norm(), 1e-6);
     return hand.q();
@@ -92,7 +93,7 @@ TYPED_TEST(EngineTest, ZeroModeIsGravityCompensation) {
 TYPED_TEST(EngineTest, CartFollowsAHandMovingAlongItsRailAndStaysOnIt) {
   const auto guides = test::bundled_guides();
   this->add(guides[0]);
-  host::ScriptedHand hand(test::panda().chain, host::panda_ready_pose());
+  host::ScriptedHand hand(test::bundled_robot().chain, host::panda_ready_pose());
   const auto rail = [&](double s) { return evaluate_gmr(guides[0], s, 0.0).mean; };
   for (int i = 0; i < 100; ++i) hand.move_to(rail(0.0));
   auto q_prev = hand.q();

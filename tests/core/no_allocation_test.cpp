@@ -13,7 +13,8 @@
 #include <new>
 #include <vector>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
+#include "pvg/host/scripted_hand.hpp"
 #include "pvg/guide/engine.hpp"
 
 namespace {
@@ -122,7 +123,7 @@ long allocations_during_ticks(GuideMode mode) {
   static GuideEngine<S> engine;  // static: the engine itself is board memory, not stack
   ControllerParams<S> params;
   params.default_mode = mode;
-  EXPECT_EQ(engine.configure(params, convert_chain<S>(test::panda().chain)), Status::ok);
+  EXPECT_EQ(engine.configure(params, convert_chain<S>(test::bundled_robot().chain)), Status::ok);
   engine.clear_guides();
   const auto guides = test::bundled_guides();
   for (int n = 0; n < GuideEngine<S>::kMaxGuides; ++n) {

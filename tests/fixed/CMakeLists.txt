@@ -17,6 +17,6 @@ pvg_add_gtest(fixed_engine_test SOURCES fixed_engine_test.cpp LIBS pvg_test_rand
 if(PVG_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(fixed_tick_benchmark tick_benchmark.cpp)
-  target_link_libraries(fixed_tick_benchmark PRIVATE pvg_test_random_guides pvg::core benchmark::benchmark GTest::gtest pvg::warnings)
+  target_link_libraries(fixed_tick_benchmark PRIVATE pvg_test_random_guides pvg_test_support pvg::core benchmark::benchmark pvg::warnings)
   target_compile_definitions(fixed_tick_benchmark PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 endif()

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/fixed/load.hpp"
 #include "random_guides.hpp"
@@ -22,7 +22,7 @@ Eigen::Matrix<double, R, C> to_d(const Eigen::Matrix<Fixed<F>, R, C>& m) {
 }
 
 TEST(FixedBudget, ChainStaysWithinItsShare) {
-  const host::UrdfChain& robot = test::panda();
+  const host::UrdfChain& robot = test::bundled_robot();
   fixed::Chain<config::kMaxDof> cx;
   ASSERT_EQ(fixed::to_fixed_chain(robot.chain, cx), fixed::LoadError::ok);
   test::GuideFactory factory(robot, 41);
@@ -52,7 +52,7 @@ TEST(FixedBudget, ChainStaysWithinItsShare) {
 }
 
 TEST(FixedBudget, RailAndLikelihoodStayWithinTheirShare) {
-  const host::UrdfChain& robot = test::panda();
+  const host::UrdfChain& robot = test::bundled_robot();
   test::GuideFactory factory(robot, 42);
   const double floor = 2.5e-5;
   double e_mean = 0, e_jac = 0, e_cov = 0, e_d2 = 0, e_d2_rel = 0, e_logdet = 0;

@@ -13,7 +13,7 @@
 
 #include "pvg/fixed/engine.hpp"
 #include "pvg/fixed/load.hpp"
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "random_guides.hpp"
 
 namespace pvg {
@@ -120,7 +120,7 @@ void add_guide(FixedEngine& e, const host::CoreGmr& m, double floor) {
 // seed gives the same guides and states for every E.
 template <typename E>
 Errors run_states(std::uint64_t seed, int sets, int states_per_set) {
-  const host::UrdfChain& robot = test::panda();
+  const host::UrdfChain& robot = test::bundled_robot();
   const Bars bars{std::is_same_v<E, FixedEngine>};
   test::GuideFactory factory(robot, seed);
   Errors errors;
@@ -185,7 +185,7 @@ Errors run_states(std::uint64_t seed, int sets, int states_per_set) {
 // Phase errors would accumulate here if the integration drifted.
 template <typename E>
 Errors run_trajectories(std::uint64_t seed, int runs) {
-  const host::UrdfChain& robot = test::panda();
+  const host::UrdfChain& robot = test::bundled_robot();
   const Bars bars{std::is_same_v<E, FixedEngine>};
   test::GuideFactory factory(robot, seed);
   const ControllerParams<double> pd;

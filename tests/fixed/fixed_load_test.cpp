@@ -9,7 +9,7 @@
 
 #include "pvg/fixed/engine.hpp"
 #include "pvg/fixed/load.hpp"
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "random_guides.hpp"
 
 namespace pvg {
@@ -18,7 +18,7 @@ namespace {
 using fixed::LoadError;
 using Model = fixed::GuideModel<config::kMaxGaussians>;
 
-const host::UrdfChain& robot() { return test::panda(); }
+const host::UrdfChain& robot() { return test::bundled_robot(); }
 
 host::CoreGmr valid_model() {
   const host::UrdfChain& r = robot();

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <random>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/fixed/load.hpp"
 #include "random_gmm.hpp"
@@ -92,7 +92,7 @@ struct Edge {
   int guides = 0;
 };
 void make_edge(Edge& e, test::GuideFactory& factory, int guides) {
-  const host::UrdfChain& robot = test::panda();
+  const host::UrdfChain& robot = test::bundled_robot();
   ControllerParams<double> pd;
   pd.stiffness_n_per_m = Mat3<double>::Identity() * 5000;
   pd.damping_ns_per_m = Mat3<double>::Identity() * 500;
@@ -154,7 +154,7 @@ void expect_bounded(const Tick& t, int guides) {
 }
 
 TEST(FixedSaturation, GuideForcesBeyondTheFormatSaturateWithTheirSign) {
-  test::GuideFactory factory(test::panda(), 123);
+  test::GuideFactory factory(test::bundled_robot(), 123);
   int saturated = 0;
   for (int guides : {1, 3}) {
     Edge e;
@@ -194,7 +194,7 @@ TEST(FixedSaturation, GuideForcesBeyondTheFormatSaturateWithTheirSign) {
 // Joint rates of up to 8000 rad/s: the hand velocity (Pose, ±32 m/s) saturates with the
 // reference's sign per axis, and everything downstream stays bounded.
 TEST(FixedSaturation, HandVelocityBeyondTheFormatSaturatesWithItsSign) {
-  test::GuideFactory factory(test::panda(), 321);
+  test::GuideFactory factory(test::bundled_robot(), 321);
   Edge e;
   make_edge(e, factory, 2);
   int saturated = 0;

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/fixed/load.hpp"
 #include "random_guides.hpp"
@@ -23,7 +23,7 @@ struct Workload {
 const Workload& workload() {
   static const Workload w = [] {
     Workload out;
-    test::GuideFactory factory(test::panda(), 2026);
+    test::GuideFactory factory(test::bundled_robot(), 2026);
     std::vector<test::RandomGuide> guides;
     for (int n = 0; n < config::kMaxGuides; ++n) {
       guides.push_back(factory.random_guide(config::kMaxGaussians));
@@ -74,7 +74,7 @@ void BM_TickFloating(benchmark::State& state) {
   const Workload& w = workload();
   static GuideEngine<S> engine;  // ~20 KB: not on the benchmark thread's stack
   ControllerParams<S> p;
-  if (engine.configure(p, convert_chain<S>(test::panda().chain)) != Status::ok) state.SkipWithError("configure");
+  if (engine.configure(p, convert_chain<S>(test::bundled_robot().chain)) != Status::ok) state.SkipWithError("configure");
   engine.clear_guides();
   for (const auto& m : w.guides) {
     if (engine.add_guide(convert_model<S>(m)) != Status::ok) state.SkipWithError("add_guide");
@@ -88,7 +88,7 @@ void BM_TickFixed(benchmark::State& state) {
   fixed::Params p;
   fixed::Chain<config::kMaxDof> chain;
   if (fixed::to_fixed_params(ControllerParams<double>{}, p) != fixed::LoadError::ok ||
-      fixed::to_fixed_chain(test::panda().chain, chain) != fixed::LoadError::ok ||
+      fixed::to_fixed_chain(test::bundled_robot().chain, chain) != fixed::LoadError::ok ||
       engine.configure(p, chain) != Status::ok) {
     state.SkipWithError("configure");
   }

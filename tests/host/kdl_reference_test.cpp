@@ -10,7 +10,7 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <random>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
 #include "pvg/robot/chain.hpp"
 
 namespace pvg {
@@ -50,7 +50,7 @@ KDL::Chain kdl_chain(const std::string& path, const std::string& root, const std
 TEST(KdlReference, ForwardKinematicsJacobianAndGravityAgreeOverRandomConfigurations) {
   const std::string path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
   const KDL::Chain kdl = kdl_chain(path, "panda_link0", "panda_tcp");
-  const auto& ours = test::panda();
+  const auto& ours = test::bundled_robot();
   ASSERT_EQ(kdl.getNrOfJoints(), 7u);
   ASSERT_EQ(ours.chain.dof, 7);
 

@@ -4,7 +4,8 @@
 
 #include <random>
 
-#include "panda_fixture.hpp"
+#include "bundled.hpp"
+#include "pvg/host/scripted_hand.hpp"
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/sim_world.hpp"
 #include "pvg/robot/chain.hpp"
@@ -27,7 +28,7 @@ std::vector<double> as_vector(const VecN<double, config::kMaxDof>& q) { return {
 TEST(SimWorld, ToolPointEqualsTheCoreForwardKinematics) {
   const auto arm = make_arm();
   ASSERT_EQ(arm->dof(), 7);
-  const auto& robot = test::panda();
+  const auto& robot = test::bundled_robot();
   std::mt19937_64 rng(21);
   double worst = 0;
   for (int trial = 0; trial < 1000; ++trial) {
@@ -48,7 +49,7 @@ TEST(SimWorld, GravityTorquesFromTheCoreHoldTheArmStill) {
   WorldSpec spec;
   spec.object.mass_kg = 1e-6;  // the core's model has no object: leave it out here
   const auto arm = make_arm(spec);
-  const auto& robot = test::panda();
+  const auto& robot = test::bundled_robot();
   const auto q0 = panda_ready_pose();
   arm->set_joint_positions(as_vector(q0));
   for (int k = 0; k < 1000; ++k) {
@@ -72,7 +73,7 @@ TEST(SimWorld, GravityTorquesFromTheCoreHoldTheArmStill) {
 TEST(SimWorld, TheHeldObjectInsideAShelfBoardIsAContact) {
   const auto arm = make_arm();
   const CupboardSpec cup;
-  ScriptedHand hand(test::panda().chain, panda_ready_pose());
+  ScriptedHand hand(test::bundled_robot().chain, panda_ready_pose());
   // Free space in front of the cupboard: no contact.
   for (int i = 0; i < 200; ++i) hand.move_to({cup.front_x_m - 0.15, 0.10, 0.34});
   arm->set_joint_positions(as_vector(hand.q()));
@@ -95,7 +96,7 @@ TEST(SimWorld, APushAtTheWristMovesTheToolThatWay) {
   WorldSpec spec;
   spec.object.mass_kg = 1e-6;
   const auto arm = make_arm(spec);
-  const auto& robot = test::panda();
+  const auto& robot = test::bundled_robot();
   arm->set_joint_positions(as_vector(panda_ready_pose()));
   const Vec3<double> start = arm->tool_position();
   arm->set_wrist_force({0, 10.0, 0});
