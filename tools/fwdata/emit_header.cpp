@@ -47,8 +47,9 @@ constexpr const char* kPrologue = R"(// Tick data for the firmware test images. 
 //   if (flags & kSetPhasesBefore) set_phase(n, phase[n]) for every guide;
 //   tick(q_rad, qd_radps)  → compare with expected[step] while step < expected_count.
 //
-// Until the flash-image format exists, content is compiled in as these aggregates
-// (test_content.cpp turns them into the core's types); the scenario half stays.
+// The content is compiled in as these aggregates (test_content.cpp turns them into the
+// core's types), so the self-test and timing images run the tick without the image
+// loader; the app test boots a packed image instead (pvg-fwdata app).
 #pragma once
 
 #include <cstdint>
