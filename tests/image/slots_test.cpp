@@ -83,7 +83,7 @@ TEST(ImageSlots, FreshFlashBootsNothing) {
   SimulatedNorFlash flash(kGeometry);
   Slots slots(flash, image::split_in_halves(kGeometry));
   ASSERT_TRUE(slots.layout_ok());
-  EXPECT_EQ(slots.capacity_bytes(), 2048u - 64u);
+  EXPECT_EQ(slots.capacity_bytes(), 2048u - 192u);  // below the trial marks and the commit record
   Model m;
   const image::BootResult b = slots.boot(m);
   EXPECT_FALSE(b.ok());
@@ -104,6 +104,8 @@ TEST(ImageSlots, UpdatesAlternateAndBootRunsTheNewest) {
     const image::BootResult b = slots.boot(m);
     ASSERT_TRUE(b.ok());
     EXPECT_EQ(b.slot, r.slot);
+    EXPECT_EQ(slots.running_trial(), seq > 1) << "an update over a running image boots as a trial";
+    ASSERT_TRUE(slots.confirm().ok());
     EXPECT_EQ(slots.running_sequence(), seq);
     EXPECT_TRUE(same_model(m, model_of(img)));
     if (seq > 1) {
@@ -257,6 +259,10 @@ std::unique_ptr<SimulatedNorFlash> prepare(const Start& s) {
     EXPECT_TRUE(slots.boot(m).ok());
   }
   EXPECT_TRUE(slots.install(s.running).ok());  // slot 1 when both, else slot 0
+  if (s.both) {  // a trial: boot it once and confirm it, as the app would
+    EXPECT_TRUE(slots.boot(m).ok());
+    EXPECT_TRUE(slots.confirm().ok());
+  }
   return flash;
 }
 
@@ -361,6 +367,7 @@ TEST(ImageSlotsPowerCut, RandomUpdateSequences) {
     } else {
       ASSERT_TRUE(b.ok()) << "round " << round;
       ASSERT_TRUE(same_model(m, model_of(expected_image))) << "round " << round;
+      ASSERT_TRUE(slots.confirm().ok()) << "round " << round;  // as the app does once it runs well
     }
     const std::vector<std::uint8_t> img =
         image_with(next_seq, 1 + static_cast<int>(rng() % 3), 1 + static_cast<int>(rng() % 3));

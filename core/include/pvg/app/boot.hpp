@@ -23,6 +23,10 @@ struct BootResult {
   JointLimits<config::kMaxDof> joint_limits{};
   // The joints' drives the image names (identity, E2E, encoder; dof 0: none).
   DriveSpecs<config::kMaxDof> drives{};
+  // The model is on trial (test and confirm, image_boot.hpp): the app confirms it once it
+  // ran healthily, and on any refusal or fault before that loads again, which gives the
+  // previous model.
+  bool trial = false;
 };
 
 // A HAL-style interface (docs/architecture.md, "Hardware interfaces"); the app holds the
@@ -31,6 +35,9 @@ template <typename Engine>
 class ModelSource {
  public:
   virtual BootResult load(Engine& engine) noexcept = 0;
+  // Makes the model of a trial load() permanent; false when that failed (it stays on
+  // trial). A source that never gives a trial (a model built directly) keeps this default.
+  virtual bool confirm() noexcept { return true; }
 
  protected:
   ModelSource() = default;

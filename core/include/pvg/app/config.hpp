@@ -40,6 +40,10 @@ struct JointDrive {
   std::uint32_t product_code = 0;
 };
 
+// A trial image (test and confirm, image_boot.hpp) is confirmed after this many control
+// cycles in `running` with every drive's feedback in time: 1 s at 1 kHz.
+inline constexpr std::uint32_t kTrialConfirmCycles = 1000;
+
 template <typename S, int MaxDof>
 struct AppConfig {
   int drives = 7;  // must equal the image's chain DOF; joint j is CANopen node j + 1
@@ -73,6 +77,9 @@ struct AppConfig {
   std::uint32_t boot_timeout_us = 2'000'000;    // reset communication → every boot-up message
   std::uint32_t enable_timeout_us = 200'000;    // NMT start → every drive Operation Enabled
   bool enable_on_boot = true;                   // false: stop in `disabled` until the host enables
+
+  // Cycles a trial image must run healthily before the app confirms it (≥ 1).
+  std::uint32_t trial_confirm_cycles = kTrialConfirmCycles;
 
   // The joints' position and velocity envelope around the model's joint limits.
   JointEnvelopeConfig envelope{};

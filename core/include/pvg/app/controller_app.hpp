@@ -14,6 +14,13 @@
 //   enable     NMT start, SYNC running, each drive stepped to Operation Enabled
 //   run        per SYNC: collect feedback → engine tick → send commands
 //
+// Trial images (test and confirm, image_boot.hpp): when the source says the model is on
+// trial, the app confirms it after `trial_confirm_cycles` healthy cycles in `running`.
+// Any fault it latches before that — a refused configuration, a failed boot, a drive,
+// bus or feedback fault — reverts: the fault is logged, the drives are reset and the app
+// boots again from the source, which gives the previous model. A reset or power cut
+// during the trial reverts the same way at the next boot (the slot's attempt mark).
+//
 // Bus-off: torque off at once (latched; the drives' own command deadline stops them).
 // Non-finite values: the engine zeroes the guide force; the app never sends a
 // non-finite or out-of-limit torque (torque_output.hpp). A mode change from the host
@@ -66,7 +73,7 @@ class ControllerApp {
   };
 
   ControllerApp(const AppHal& hal, const Config& config, ModelSource<Engine>& source) noexcept
-      : hal_(hal), config_(config), source_(&source), status_(hal.log, counters_), port_(hal.can, counters_),
+      : hal_(hal), board_config_(config), config_(config), source_(&source), status_(hal.log, counters_), port_(hal.can, counters_),
         bus_(port_, counters_, report_), host_(port_, counters_, config.profile), stage_(bus_, report_, counters_) {}
 
   void poll() noexcept {
@@ -83,6 +90,7 @@ class ControllerApp {
         bus_.open_cycle_if_due(now);
     }
     host_.continue_counter_dump();
+    if (revert_pending_) revert_trial(now);
   }
 
   AppState state() const noexcept { return status_.state(); }
@@ -93,6 +101,11 @@ class ControllerApp {
   const Config& config() const noexcept { return config_; }
   ConfigCheck config_check() const noexcept { return config_check_; }
   BootResult boot_result() const noexcept { return boot_result_; }
+  // The model running is a trial not confirmed yet.
+  bool on_trial() const noexcept { return trial_; }
+  // Trials reverted since start, and the fault that reverted the last one.
+  std::uint32_t trial_reverts() const noexcept { return trial_reverts_; }
+  FaultCause reverted_fault() const noexcept { return reverted_fault_; }
   GuideMode mode() const noexcept { return engine_.mode(); }
   bool cyclic_running() const noexcept { return bus_.cyclic_running(); }
   std::uint32_t period_us() const noexcept { return bus_.period_us(); }
@@ -102,7 +115,38 @@ class ControllerApp {
 
  private:
   static constexpr std::size_t idx(int j) noexcept { return static_cast<std::size_t>(j); }
-  void latch(FaultCause cause, hal::Micros now, int drive = -1) noexcept { status_.latch(cause, now, drive); }
+  void latch(FaultCause cause, hal::Micros now, int drive = -1) noexcept {
+    status_.latch(cause, now, drive);
+    if (trial_) revert_pending_ = true;  // done at the end of this poll, after the fault's reaction
+  }
+
+  // A trial failed before its confirm: back to `booting`, where the source gives the
+  // previous model; every drive is reset again on the way up.
+  void revert_trial(hal::Micros now) noexcept {
+    revert_pending_ = false;
+    trial_ = false;
+    reverted_fault_ = status_.fault();
+    ++trial_reverts_;
+    status_.log(hal::LogLevel::error, LogLine() << "app: trial image refused (" << to_string(reverted_fault_)
+                                                << "): reverting to the previous image");
+    report_.torque_permille.fill(0);
+    bus_ = DriveBus(port_, counters_, report_);  // forget the cycle and every drive
+    status_.clear_fault();
+    status_.set(AppState::booting, now);
+  }
+
+  // After the cycle's commands are out: a trial that ran long enough becomes permanent.
+  void confirm_trial_if_due() noexcept {
+    if (!trial_ || confirm_failed_ || status_.state() != AppState::running || !report_.complete) return;
+    if (++healthy_cycles_ < config_.trial_confirm_cycles) return;
+    if (source_->confirm()) {
+      trial_ = false;
+      status_.log(hal::LogLevel::info, LogLine() << "app: trial image confirmed after " << healthy_cycles_ << " cycles");
+    } else {
+      confirm_failed_ = true;  // a NOR mark is written once: no retry; it stays a trial
+      status_.log(hal::LogLevel::error, LogLine() << "app: trial image confirm failed: it reverts at the next boot");
+    }
+  }
 
   void watch_bus(hal::Micros now) noexcept {
     const BusPort::Change change = port_.watch();
@@ -115,7 +159,12 @@ class ControllerApp {
   }
 
   void boot(hal::Micros now) noexcept {
+    config_ = board_config_;  // a reverted trial's image left its drives and limits in it
+    envelope_ = {};
     boot_result_ = source_->load(engine_);
+    trial_ = boot_result_.trial;
+    healthy_cycles_ = 0;
+    confirm_failed_ = false;
     if (!boot_result_.ok || !engine_.configured() || engine_.guide_count() < 1) {
       status_.log(hal::LogLevel::error, LogLine() << "app: boot failed: code " << std::uint32_t{boot_result_.code}
                                                   << ": " << boot_result_.reason);
@@ -250,6 +299,7 @@ class ControllerApp {
     }
     bus_.send_commands();
     hal_.watchdog.kick();
+    confirm_trial_if_due();
     if (telemetry_every_ != 0 && report_.index % telemetry_every_ == 0) send_telemetry();
   }
 
@@ -326,6 +376,7 @@ class ControllerApp {
   }
 
   AppHal hal_;
+  Config board_config_;  // as constructed; config_ = it + what the image says
   Config config_;
   std::array<JointEnvelope<S>, kMaxDof> envelope_{};
   ModelSource<Engine>* source_;
@@ -343,6 +394,13 @@ class ControllerApp {
   FaultTiming timing_{};
   GuideMode pending_mode_ = GuideMode::hard;
   TaskEvents<S, L::kMaxGuides> tasks_{};
+  // Test and confirm.
+  bool trial_ = false;
+  bool revert_pending_ = false;
+  bool confirm_failed_ = false;
+  std::uint32_t healthy_cycles_ = 0;
+  std::uint32_t trial_reverts_ = 0;
+  FaultCause reverted_fault_ = FaultCause::none;
 };
 
 // Compiled once, in core/src/instances (PVG_CORE_SCALARS), not in every file that runs an

@@ -3,6 +3,11 @@
 // highest sequence wins), keeps the loaded model in its own static storage and
 // configures the app's engine from it.
 //
+// Test and confirm: a newly installed image boots as a trial (BootResult::trial, the slot's
+// attempt mark written before it loads); confirm() writes its confirm mark. Loading again
+// before the confirm passes the trial over and gives the previous image: that is how the
+// app reverts a refused or failing trial.
+//
 // On failure BootResult::code says why, for the log and the host:
 //   0x8000 | slot 0 state << 4 | slot 1 state   no slot holds a valid committed image
 //                                               (image::SlotState values; per-slot detail
@@ -31,8 +36,13 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
       return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4u) | s1), "no valid committed image in either slot"};
     }
     const Status s = model_.configure(engine);
-    if (s != Status::ok) return {false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};
+    if (s != Status::ok) {
+      BootResult refused{false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};
+      refused.trial = slots_.running_trial();
+      return refused;
+    }
     BootResult ok{true, 0, ""};
+    ok.trial = slots_.running_trial();
     for (int j = 0; j < model_.joint_limits.dof && j < config::kMaxDof; ++j) {
       ok.joint_limits.joints[static_cast<std::size_t>(j)] = model_.joint_limits.joints[static_cast<std::size_t>(j)];
     }
@@ -43,6 +53,8 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
     ok.drives.dof = model_.drives.dof < config::kMaxDof ? model_.drives.dof : config::kMaxDof;
     return ok;
   }
+
+  bool confirm() noexcept override { return slots_.confirm().ok(); }
 
   const image::BootResult& last_boot() const noexcept { return last_; }
   const image::ImageModel<L>& model() const noexcept { return model_; }

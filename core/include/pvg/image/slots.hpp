@@ -22,6 +22,14 @@
 // record whose last byte is still erased; the record's last byte is 0x5A, never 0xFF, so a
 // torn record never equals a complete one. Once the record is whole the image under it
 // was already verified. docs/image-format.md gives the full argument.
+//
+// Trial boot (test and confirm, as MCUboot's): an update committed while another image
+// runs is committed as a *trial*. The first boot that picks it writes its attempt mark
+// before loading it; the app confirms it (confirm(): the confirm mark) once it ran
+// healthily. A trial that carries an attempt mark but no confirm mark was started and
+// never confirmed (refused, faulted, reset, power cut): boot never picks it again and
+// runs the other slot, so a bad update reverts without a manual step. The marks are two
+// more 64-byte records below the commit record, written once each (NOR: no rewrite).
 #pragma once
 
 #include <algorithm>
@@ -36,13 +44,20 @@ namespace pvg::image {
 
 inline constexpr std::uint32_t kCommitMagic = 0x43475650u;  // the bytes "PVGC" as a LE u32
 inline constexpr std::uint32_t kCommitSeal = 0x5A5AC0DEu;   // last on the wire; its last byte 0x5A
+inline constexpr std::uint32_t kAttemptMagic = 0x54475650u;  // "PVGT": a trial was started
+inline constexpr std::uint32_t kConfirmMagic = 0x4B475650u;  // "PVGK": a trial was confirmed
 
+// CommitRecord::flags. 0 is a permanent commit, as every record before trials were added.
+inline constexpr std::uint32_t kCommitFlagTrial = 1u << 0;  // boot runs it once on trial (slots.hpp)
+
+// The commit record, and in the same form (another magic) the trial's attempt and
+// confirm marks: each names the image it is for, so no record can vouch for another image.
 struct CommitRecord {
   using IsWireRecord = void;
   std::uint32_t magic = kCommitMagic;
   std::uint32_t total_size = 0;  // of the committed image [bytes]
   std::uint32_t sequence = 0;    // the image header's sequence
-  std::uint32_t reserved0 = 0;
+  std::uint32_t flags = 0;       // kCommitFlag*; other bits 0
   std::array<std::uint8_t, 32> image_sha256{};  // the image's trailer
   std::array<std::uint8_t, 12> reserved{};
   std::uint32_t seal = kCommitSeal;
@@ -51,7 +66,7 @@ struct CommitRecord {
     io(r.magic);
     io(r.total_size);
     io(r.sequence);
-    io(r.reserved0);
+    io(r.flags);
     io(r.image_sha256);
     io(r.reserved);
     io(r.seal);
@@ -63,6 +78,9 @@ static_assert(kCommitRecordBytes == 64 && wire::offset_of(&CommitRecord::image_s
               wire::offset_of(&CommitRecord::seal) == 60);
 // A torn record keeps its last byte erased (0xFF); a whole one ends in the seal's top byte.
 static_assert((kCommitSeal >> 24) != 0xFFu, "the commit record's last byte must differ from erased flash");
+// The slot's last 192 bytes: confirm mark, attempt mark, commit record (the commit record
+// where it always was, so slots written before trials existed still read).
+inline constexpr std::uint32_t kTrailerAreaBytes = 3 * kCommitRecordBytes;
 
 struct SlotLayout {
   std::array<std::uint32_t, 2> first_sector{};  // of slot 0 and slot 1
@@ -81,6 +99,7 @@ enum class SlotState : std::uint8_t {
   commit_mismatch,  // a commit record that does not describe the image in the slot
   unreadable,       // the flash refused a read (SlotReport::flash)
   valid,
+  trial_failed,     // a trial image that was started and never confirmed: it does not run again
 };
 
 constexpr const char* to_string(SlotState s) noexcept {
@@ -91,12 +110,30 @@ constexpr const char* to_string(SlotState s) noexcept {
     case SlotState::commit_mismatch: return "commit record does not match the image";
     case SlotState::unreadable: return "unreadable";
     case SlotState::valid: return "valid";
+    case SlotState::trial_failed: return "trial image started and never confirmed";
   }
   return "unknown slot state";
 }
 
+// Where a valid slot stands in test and confirm.
+enum class TrialState : std::uint8_t {
+  permanent,  // committed for good (the first image on an empty board, or a confirmed trial)
+  pending,    // a trial not booted yet: the next boot runs it
+  started,    // a trial booted (attempt mark written), not confirmed yet
+};
+
+constexpr const char* to_string(TrialState t) noexcept {
+  switch (t) {
+    case TrialState::permanent: return "permanent";
+    case TrialState::pending: return "trial, not booted yet";
+    case TrialState::started: return "trial started, not confirmed";
+  }
+  return "unknown trial state";
+}
+
 struct SlotReport {
   SlotState state = SlotState::empty;
+  TrialState trial = TrialState::permanent;     // for valid
   ImageError image{};                           // for invalid_image
   hal::FlashStatus flash = hal::FlashStatus::ok;  // for unreadable
   std::uint32_t sequence = 0;                   // for valid
@@ -120,7 +157,9 @@ enum class UpdateStatus : std::uint8_t {
   flash_error,    // an erase, program or read failed (UpdateResult::flash)
   invalid_image,  // the image as programmed fails the validator (UpdateResult::image)
   not_newer,      // its sequence is not above the running image's
-  commit_failed,  // the commit record did not read back as written
+  commit_failed,  // the commit record (or a trial mark) did not read back as written
+  trial_pending,  // begin_update() while the running image is an unconfirmed trial: its
+                  // fallback is in the other slot, which an update would overwrite
 };
 
 constexpr const char* to_string(UpdateStatus s) noexcept {
@@ -137,6 +176,7 @@ constexpr const char* to_string(UpdateStatus s) noexcept {
     case UpdateStatus::invalid_image: return "image rejected by the validator";
     case UpdateStatus::not_newer: return "image sequence is not newer than the running image";
     case UpdateStatus::commit_failed: return "commit record did not read back";
+    case UpdateStatus::trial_pending: return "the running image is an unconfirmed trial: confirm it first";
   }
   return "unknown update status";
 }
@@ -186,11 +226,12 @@ class ImageSlots {
     const std::uint32_t a = layout_.first_sector[0], b = layout_.first_sector[1];
     if (a < b + layout_.sector_count && b < a + layout_.sector_count) return false;  // overlap
     const std::uint64_t slot = std::uint64_t{layout_.sector_count} * g.sector_size_bytes;
-    return slot >= kMinImageBytes + kCommitRecordBytes && slot <= 0xFFFFFFFFu;
+    return slot >= kMinImageBytes + kTrailerAreaBytes && slot <= 0xFFFFFFFFu;
   }
 
-  // The largest image a slot holds [bytes].
-  std::uint32_t capacity_bytes() const noexcept { return slot_bytes() - kCommitRecordBytes; }
+  // The largest image an update may write into a slot [bytes] (below the trial marks and
+  // the commit record).
+  std::uint32_t capacity_bytes() const noexcept { return slot_bytes() - kTrailerAreaBytes; }
 
   // Judges one slot without loading it.
   SlotReport inspect(int slot) noexcept {
@@ -200,13 +241,17 @@ class ImageSlots {
   }
 
   // Loads the newest valid committed image into `out` and makes its slot the running one.
-  // `out` is untouched when no slot is valid. The winner is validated again while it is
-  // copied; should that fail (the flash changed since the scan) the other slot is tried,
-  // and if none loads `out` is left partly written and the result says no slot runs.
+  // `out` is untouched when no slot is valid. A trial that was never booted gets its
+  // attempt mark first (a slot whose mark does not write is passed over: it could not
+  // revert); a trial started before and never confirmed is `trial_failed` and passed over.
+  // The winner is validated again while it is copied; should that fail (the flash changed
+  // since the scan) the other slot is tried, and if none loads `out` is left partly
+  // written and the result says no slot runs.
   BootResult boot(ImageModel<L>& out) noexcept {
     BootResult result;
     booted_ = true;
     running_ = -1;
+    running_trial_ = false;
     if (!layout_ok()) return result;
     for (int i = 0; i < 2; ++i) result.slots[static_cast<std::size_t>(i)] = inspect(i);
     const auto valid = [&](int i) { return result.slots[static_cast<std::size_t>(i)].state == SlotState::valid; };
@@ -215,14 +260,24 @@ class ImageSlots {
     if (valid(1) && (!valid(0) || seq(1) > seq(0))) order = {1, 0};
     for (const int i : order) {
       if (!valid(i)) continue;
+      SlotReport& scanned = result.slots[static_cast<std::size_t>(i)];
+      const bool trial = scanned.trial == TrialState::pending;
+      if (trial && !write_mark(i, kAttemptMagic)) {
+        scanned.state = SlotState::trial_failed;  // unmarked it could not revert: not run
+        continue;
+      }
       SlotReport again;
-      if (judge(i, again, &out) && again.sequence == seq(i)) {
+      (void)judge(i, again, &out);
+      // The trial just marked reads as started: that is the one to run now.
+      const bool loaded = again.state == SlotState::valid || (trial && again.state == SlotState::trial_failed);
+      if (loaded && again.sequence == seq(i)) {
         running_ = i;
         running_sequence_ = again.sequence;
+        running_trial_ = trial;
         result.slot = i;
         break;
       }
-      result.slots[static_cast<std::size_t>(i)] = again;  // the flash changed since the scan
+      scanned = again;  // the flash changed since the scan
     }
     return result;
   }
@@ -230,13 +285,35 @@ class ImageSlots {
   bool booted() const noexcept { return booted_; }
   int running_slot() const noexcept { return running_; }
   std::uint32_t running_sequence() const noexcept { return running_sequence_; }
+  // The running image is a trial this boot started and nobody confirmed yet.
+  bool running_trial() const noexcept { return running_trial_; }
   bool update_open() const noexcept { return open_; }
+
+  // Confirms the running trial (one 64-byte program and its read-back): from now on boot
+  // treats it as permanent. Nothing to do (ok) when the running image is not a trial. A
+  // power cut before the mark is whole leaves the trial unconfirmed: the next boot reverts.
+  UpdateResult confirm() noexcept {
+    if (!booted_ || running_ < 0) return {UpdateStatus::not_booted};
+    if (!running_trial_) return {UpdateStatus::ok, hal::FlashStatus::ok, {}, running_};
+    std::array<std::uint8_t, kCommitRecordBytes> record{};
+    if (!running_record(kConfirmMagic, record)) return {UpdateStatus::commit_failed, hal::FlashStatus::ok, {}, running_};
+    const std::uint32_t at = confirm_address(running_);
+    if (const auto s = flash_.program(at, record); s != hal::FlashStatus::ok) {
+      return {UpdateStatus::flash_error, s, {}, running_};
+    }
+    std::array<std::uint8_t, kCommitRecordBytes> back{};
+    if (const auto s = flash_.read(at, back); s != hal::FlashStatus::ok) return {UpdateStatus::flash_error, s, {}, running_};
+    if (back != record) return {UpdateStatus::commit_failed, hal::FlashStatus::ok, {}, running_};
+    running_trial_ = false;
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, running_};
+  }
 
   // Starts an update of `total_size` bytes into the slot that is not running: erases it.
   UpdateResult begin_update(std::uint32_t total_size) noexcept {
     if (!layout_ok()) return {UpdateStatus::bad_layout};
     if (!booted_) return {UpdateStatus::not_booted};
     if (open_) return {UpdateStatus::busy};
+    if (running_trial_) return {UpdateStatus::trial_pending};
     if (total_size < kMinImageBytes || total_size > capacity_bytes()) return {UpdateStatus::bad_size};
     target_ = running_ == 0 ? 1 : 0;
     expected_ = total_size;
@@ -303,8 +380,11 @@ class ImageSlots {
       return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, target_};
     }
 
+    // With an image running, the new one is a trial: it must prove itself before it
+    // replaces the fallback for good. On an empty board there is nothing to fall back to.
     std::array<std::uint8_t, kCommitRecordBytes> record{};
-    wire::encode(commit_record_for(check), std::span<std::uint8_t>(record));
+    wire::encode(commit_record_for(check, kCommitMagic, running_ >= 0 ? kCommitFlagTrial : 0u),
+                 std::span<std::uint8_t>(record));
     const std::uint32_t at = commit_address(target_);
     if (const auto s = flash_.program(at, record); s != hal::FlashStatus::ok) return failed(s);
     std::array<std::uint8_t, kCommitRecordBytes> back{};
@@ -331,15 +411,48 @@ class ImageSlots {
   std::uint32_t slot_base(int slot) const noexcept {
     return layout_.first_sector[static_cast<std::size_t>(slot)] * flash_.geometry().sector_size_bytes;
   }
-  std::uint32_t commit_address(int slot) const noexcept { return slot_base(slot) + capacity_bytes(); }
+  std::uint32_t commit_address(int slot) const noexcept { return slot_base(slot) + slot_bytes() - kCommitRecordBytes; }
+  std::uint32_t attempt_address(int slot) const noexcept { return commit_address(slot) - kCommitRecordBytes; }
+  std::uint32_t confirm_address(int slot) const noexcept { return attempt_address(slot) - kCommitRecordBytes; }
   std::uint32_t received() const noexcept { return programmed_ + staged_; }
 
-  static CommitRecord commit_record_for(const ImageCheck& check) noexcept {
+  static CommitRecord commit_record_for(const ImageCheck& check, std::uint32_t magic, std::uint32_t flags) noexcept {
     CommitRecord rec;
+    rec.magic = magic;
     rec.total_size = check.header.total_size;
     rec.sequence = check.header.sequence;
+    rec.flags = flags;
     rec.image_sha256 = check.digest;
     return rec;
+  }
+
+  // A trial mark for the running image, built from its commit record (same image, same
+  // size, sequence and hash).
+  bool running_record(std::uint32_t magic, std::array<std::uint8_t, kCommitRecordBytes>& out) noexcept {
+    return mark_for(running_, magic, out);
+  }
+  bool mark_for(int slot, std::uint32_t magic, std::array<std::uint8_t, kCommitRecordBytes>& out) noexcept {
+    if (flash_.read(commit_address(slot), out) != hal::FlashStatus::ok) return false;
+    CommitRecord rec;
+    wire::decode(std::span<const std::uint8_t>(out), rec);
+    rec.magic = magic;
+    wire::encode(rec, std::span<std::uint8_t>(out));
+    return true;
+  }
+
+  // Programs a trial mark in `slot` and reads it back.
+  bool write_mark(int slot, std::uint32_t magic) noexcept {
+    std::array<std::uint8_t, kCommitRecordBytes> record{};
+    if (!mark_for(slot, magic, record)) return false;
+    const std::uint32_t at = magic == kAttemptMagic ? attempt_address(slot) : confirm_address(slot);
+    if (flash_.program(at, record) != hal::FlashStatus::ok) return false;
+    std::array<std::uint8_t, kCommitRecordBytes> back{};
+    return flash_.read(at, back) == hal::FlashStatus::ok && back == record;
+  }
+
+  bool erased(std::span<const std::uint8_t> bytes) const noexcept {
+    const std::uint8_t e = flash_.geometry().erased_value;
+    return std::all_of(bytes.begin(), bytes.end(), [e](std::uint8_t b) { return b == e; });
   }
 
   hal::FlashStatus program(std::span<const std::uint8_t> bytes) noexcept {
@@ -366,19 +479,22 @@ class ImageSlots {
       report.flash = s;
       return false;
     }
-    const std::uint8_t erased = flash_.geometry().erased_value;
-    if (std::all_of(raw.begin(), raw.end(), [erased](std::uint8_t b) { return b == erased; })) {
+    if (erased(raw)) {
       report.state = SlotState::empty;
       return false;
     }
     CommitRecord rec;
     wire::decode(std::span<const std::uint8_t>(raw), rec);
-    if (rec.magic != kCommitMagic || rec.seal != kCommitSeal || rec.reserved0 != 0 ||
+    if (rec.magic != kCommitMagic || rec.seal != kCommitSeal || (rec.flags & ~kCommitFlagTrial) != 0 ||
         !std::all_of(rec.reserved.begin(), rec.reserved.end(), [](std::uint8_t b) { return b == 0; })) {
       report.state = SlotState::uncommitted;
       return false;
     }
-    const FlashSource source(flash_, slot_base(slot), capacity_bytes());
+    const bool trial = (rec.flags & kCommitFlagTrial) != 0;
+    // A permanent record may be one written before trials existed, whose image could
+    // reach up to the commit record; a trial's image ends below its marks.
+    const std::uint32_t room = trial ? capacity_bytes() : slot_bytes() - kCommitRecordBytes;
+    const FlashSource source(flash_, slot_base(slot), room);
     const ImageCheck check = out != nullptr ? load_image<L>(source, *out, LengthRule::at_most)
                                             : check_image<L>(source, LengthRule::at_most);
     if (!check.ok()) {
@@ -387,13 +503,38 @@ class ImageSlots {
       return false;
     }
     std::array<std::uint8_t, kCommitRecordBytes> expected{};
-    wire::encode(commit_record_for(check), std::span<std::uint8_t>(expected));
+    wire::encode(commit_record_for(check, kCommitMagic, rec.flags), std::span<std::uint8_t>(expected));
     if (expected != raw) {
       report.state = SlotState::commit_mismatch;
       return false;
     }
-    report.state = SlotState::valid;
     report.sequence = check.header.sequence;
+    report.state = SlotState::valid;
+    return !trial || judge_trial(slot, check, report);
+  }
+
+  // A trial's marks: the confirm mark exactly as written makes it permanent; no attempt
+  // mark (erased) leaves it pending; anything else in the attempt area (a whole or a
+  // torn mark) means it was started, and without a confirm mark it failed.
+  bool judge_trial(int slot, const ImageCheck& check, SlotReport& report) noexcept {
+    std::array<std::uint8_t, kCommitRecordBytes> confirm{}, attempt{}, expected{};
+    const auto c = flash_.read(confirm_address(slot), confirm);
+    const auto a = c == hal::FlashStatus::ok ? flash_.read(attempt_address(slot), attempt) : c;
+    if (a != hal::FlashStatus::ok) {
+      report.state = SlotState::unreadable;
+      report.flash = a;
+      return false;
+    }
+    wire::encode(commit_record_for(check, kConfirmMagic, kCommitFlagTrial), std::span<std::uint8_t>(expected));
+    if (confirm == expected) {
+      report.trial = TrialState::permanent;
+    } else if (erased(attempt)) {
+      report.trial = TrialState::pending;
+    } else {
+      report.trial = TrialState::started;
+      report.state = SlotState::trial_failed;
+      return false;
+    }
     return true;
   }
 
@@ -402,6 +543,7 @@ class ImageSlots {
   bool booted_ = false;
   int running_ = -1;
   std::uint32_t running_sequence_ = 0;
+  bool running_trial_ = false;
   // The open update.
   bool open_ = false;
   int target_ = -1;
