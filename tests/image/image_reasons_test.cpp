@@ -262,6 +262,11 @@ TEST(ImageReasons, EveryReasonHasACase) {
   // params_rejected_by_core is the defensive last word of validate_params(): the checks
   // before it apply the same ranges, so no image reaches it (see docs/image-format.md).
   covered.insert(Reason::params_rejected_by_core);
+  // The board's reasons come from the app's rules, not check_image: each has its case in
+  // tests/app/image_rules_test.cpp.
+  for (const Reason r : image::kAllReasons) {
+    if (image::is_board_reason(r)) covered.insert(r);
+  }
   for (const Reason r : image::kAllReasons) EXPECT_TRUE(covered.count(r)) << image::name(r) << " has no test case";
 }
 

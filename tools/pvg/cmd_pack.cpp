@@ -32,6 +32,7 @@ struct PackArgs {
   std::vector<std::string> drive_eds;     // FILE or J=FILE
   std::string bus = "fd";
   bool e2e = false;
+  bool no_board_check = false;
 };
 
 // --drive-eds: every joint's drive must be able to run the standard profile as the image's
@@ -123,6 +124,9 @@ void add_pack_command(CLI::App& app) {
       ->transform(whole_number(0, UINT32_MAX));
   cmd->add_option("--created", a.created, "Creation time [s since 1970 UTC] (default: now)")
       ->transform(whole_number(0, kMaxCreatedUnixS));
+  cmd->add_flag("--no-board-check", a.no_board_check,
+                "Do not refuse what the app would refuse on the default board (one drive per joint, CAN FD, standard "
+                "profile: docs/image-format.md, \"The board's rules\"); for another board");
   cmd->add_option("--max-guides", a.limits.max_guides, "Guides the target firmware holds")
       ->transform(whole_number(1, config::kMaxGuides))
       ->capture_default_str();
@@ -141,6 +145,7 @@ void add_pack_command(CLI::App& app) {
     options.sequence = a.sequence;
     options.created_unix_s = a.created;
     options.guides_source = a.guides_path;
+    options.board_check = !a.no_board_check;
     for (const std::string& text : a.joint_limits) {
       host::JointLimitOverride o;
       if (std::string e = parse_joint_limit(text, o); !e.empty()) fail(e);

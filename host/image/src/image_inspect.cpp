@@ -2,10 +2,12 @@
 #include "pvg/host/image_inspect.hpp"
 
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <ctime>
 #include <nlohmann/json.hpp>
 
+#include "pvg/app/image_rules.hpp"
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/guide/mode.hpp"
 #include "pvg/image/model.hpp"
@@ -83,11 +85,37 @@ json matrix_json(const std::array<float, 9>& m) {
 
 }  // namespace
 
+namespace {
+using BoardConfig = app::AppConfig<float, config::kMaxDof>;
+}  // namespace
+
+image::ImageError board_verdict(std::span<const std::uint8_t> bytes) {
+  auto model = std::make_unique<image::ImageModel<DefaultLimits>>();
+  const image::ImageCheck check = image::load_image<DefaultLimits>(bytes, *model);
+  if (!check.ok()) return check.error;
+  return app::check_for_board(*model, app::default_board<float, config::kMaxDof>(model->chain.dof));
+}
+
+std::string default_board_text(int dof) {
+  const BoardConfig c = app::default_board<float, config::kMaxDof>(dof);
+  return "the default board (pvg app: " + std::to_string(c.drives) + " drives, CAN FD " +
+         std::to_string(c.rates.nominal_bps / 1000) + "/" + std::to_string(c.rates.data_bps / 1000) +
+         " kbit/s, standard CiA 402 profile, telemetry " + std::to_string(c.telemetry_hz) + " Hz)";
+}
+
 ImageReport inspect_image(std::span<const std::uint8_t> bytes) {
   ImageReport r;
   r.size_bytes = bytes.size();
-  image::ImageModel<DefaultLimits> model;
+  auto model_storage = std::make_unique<image::ImageModel<DefaultLimits>>();
+  image::ImageModel<DefaultLimits>& model = *model_storage;
   r.verdict = image::load_image<DefaultLimits>(bytes, model);
+  if (r.verdict.ok()) {
+    const image::ImageError board = app::check_for_board(model, app::default_board<float, config::kMaxDof>(model.chain.dof));
+    if (!board.ok()) {
+      r.verdict.error = board;
+      r.board_refused = true;
+    }
+  }
   if (!decode_at(bytes, 0, r.header)) return r;
   r.header_read = true;
   if (r.header.total_size >= image::kTrailerBytes && r.header.total_size <= bytes.size()) {
@@ -116,7 +144,7 @@ ImageReport inspect_image(std::span<const std::uint8_t> bytes) {
     info.name = name_of(head);
     info.gaussians = head.gaussian_count;
     info.offset = static_cast<std::uint32_t>(cursor);
-    if (r.ok() && g < model.guide_count) {
+    if ((r.ok() || r.board_refused) && g < model.guide_count) {
       const auto& gmr = model.guides[static_cast<std::size_t>(g)].gmr;
       const Vec3<float> a = evaluate_gmr(gmr, 0.0f, 0.0f).mean;
       const Vec3<float> b = evaluate_gmr(gmr, 1.0f, 0.0f).mean;
@@ -159,10 +187,14 @@ std::string report_text(const ImageReport& r, const std::string& source) {
            " joints)\n";
   } else {
     out += "verdict: INVALID: " + describe_image_error(e, {}) + "\n";
-    if (e.guide >= 0 && static_cast<std::size_t>(e.guide) < r.guides.size()) {
-      out += "         in guide '" + r.guides[static_cast<std::size_t>(e.guide)].name + "'\n";
+    if (r.board_refused) {
+      out += "         the image is valid, but the app refuses it on " + default_board_text(r.chain_head.dof) + "\n";
+    } else {
+      if (e.guide >= 0 && static_cast<std::size_t>(e.guide) < r.guides.size()) {
+        out += "         in guide '" + r.guides[static_cast<std::size_t>(e.guide)].name + "'\n";
+      }
+      out += "         (the values below are as found, not verified)\n";
     }
-    out += "         (the values below are as found, not verified)\n";
   }
   if (!r.header_read) return out;
   const image::Header& h = r.header;
@@ -240,7 +272,8 @@ std::string report_json(const ImageReport& r, const std::string& source) {
                   {"text", image::to_string(e.reason)},
                   {"offset", e.offset},
                   {"guide", e.guide},
-                  {"item", e.item}};
+                  {"item", e.item},
+                  {"board", r.board_refused ? default_board_text(r.chain_head.dof) : ""}};
   j["firmware_limits"] = {{"max_guides", DefaultLimits::kMaxGuides},
                           {"max_gaussians", DefaultLimits::kMaxGaussians},
                           {"max_dof", DefaultLimits::kMaxDof}};

@@ -8,6 +8,7 @@
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/params_json.hpp"
 #include "pvg/host/urdf_chain.hpp"
+#include "pvg/app/image_rules.hpp"
 #include "pvg/image/convert.hpp"
 #include "pvg/image/encode.hpp"
 #include "pvg/image/validate.hpp"
@@ -156,6 +157,12 @@ std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackO
   const image::ImageCheck check = image::check_image<DefaultLimits>(bytes);
   if (!check.ok()) {
     return "the firmware validator refuses the packed image: " + describe_image_error(check.error, bytes);
+  }
+  if (options.board_check) {
+    if (const image::ImageError e = board_verdict(bytes); !e.ok()) {
+      return "the app would refuse the packed image on " + default_board_text(chain_f.dof) + ": " +
+             describe_image_error(e, bytes);
+    }
   }
   image = std::move(bytes);
   return {};

@@ -41,6 +41,7 @@
 #include "pvg/app/drive_bus.hpp"
 #include "pvg/app/fault_reaction.hpp"
 #include "pvg/app/host_link_server.hpp"
+#include "pvg/app/image_rules.hpp"
 #include "pvg/app/task_events.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/guide/engine.hpp"
@@ -171,8 +172,9 @@ class ControllerApp {
       if (boot_result_.ok) boot_result_ = {false, 0, "the model source left the engine without guides"};
       return latch(FaultCause::boot_failed, now);
     }
-    take_joint_limits(boot_result_.joint_limits);
-    take_drives(boot_result_.drives);
+    take_torque_limits(config_, boot_result_.joint_limits);  // image_rules.hpp: the rules pvg pack checks too
+    take_envelope(boot_result_.joint_limits);
+    take_drives(config_, boot_result_.drives);
     const std::uint32_t rate = engine_.params().tick_rate_hz;
     config_check_ = check_app_config(config_, engine_.chain().dof, rate, engine_.guide_count());
     if (config_check_ != ConfigCheck::ok) {
@@ -189,36 +191,11 @@ class ControllerApp {
     status_.set(AppState::resetting_nodes, now);
   }
 
-  // The model's joint limits: the torque limit of every joint the configuration leaves at
-  // 0, and the position/velocity envelope.
-  void take_joint_limits(const JointLimits<config::kMaxDof>& limits) noexcept {
+  // The model's joint limits as the position/velocity envelope.
+  void take_envelope(const JointLimits<config::kMaxDof>& limits) noexcept {
     for (int j = 0; j < config_.drives && j < limits.dof; ++j) {
       const JointLimit& l = limits.joints[idx(j)];
-      if (!is_valid(l)) continue;
-      JointDrive<S>& d = config_.joints[idx(j)];
-      if (d.torque_limit_nm == S(0)) d.torque_limit_nm = JointEnvelope<S>::to_s(l.effort_nm);
-      envelope_[idx(j)] = JointEnvelope<S>::from(l, config_.envelope);
-    }
-  }
-
-  // The image's drives: the identity to check, the E2E header, the encoder setting.
-  void take_drives(const DriveSpecs<config::kMaxDof>& specs) noexcept {
-    for (int j = 0; j < config_.drives && j < specs.dof; ++j) {
-      const DriveSpec& s = specs.drives[idx(j)];
-      if (!is_valid(s)) continue;
-      JointDrive<S>& d = config_.joints[idx(j)];
-      if ((s.flags & drive_flag::kCheckIdentity) != 0) {
-        d.check_identity = true;
-        d.vendor_id = s.vendor_id;
-        d.product_code = s.product_code;
-      }
-      if ((s.flags & drive_flag::kE2e) != 0) d.e2e = true;
-      if (s.counts_per_rev != 0) {
-        d.counts_per_rev = static_cast<std::int32_t>(s.counts_per_rev);
-        d.gear_num = s.gear_num;
-        d.gear_den = s.gear_den;
-        d.units = (s.flags & drive_flag::kSiUnits) != 0 ? EncoderUnits::si : EncoderUnits::counts;
-      }
+      if (is_valid(l)) envelope_[idx(j)] = JointEnvelope<S>::from(l, config_.envelope);
     }
   }
 

@@ -68,7 +68,23 @@ enum class Reason : std::uint8_t {
   covariance_not_symmetric = 76,         // C_e ≠ C_eᵀ
   covariance_not_positive_definite = 77, // C_e has an eigenvalue ≤ 0
   covariance_ill_conditioned = 78,       // C_e condition number above 1e6 (in float32)
+  // The board: an image the app would refuse at boot on the board it is judged for
+  // (app/image_rules.hpp: the app's own configuration check on the image's content).
+  board_drive_count = 80,           // the board has not one drive per joint of the chain (or more than 15)
+  board_torque_limit = 81,          // a joint without a positive torque limit on the board
+  board_encoder = 82,               // a drive's counts per joint revolution not a positive whole number
+  board_bus_load = 83,              // worst-case bus load above 70 % at the image's tick rate
+  board_cycle_too_long = 84,        // one cycle's frames do not fit the image's SYNC period
+  board_bad_bus = 85,               // the board's bit rates are invalid
+  board_deadline = 86,              // the feedback deadline is shorter than the worst-case feedback time
+  board_fault_timing = 87,          // hold cycles at the image's tick rate last longer than the ramp
+  board_telemetry_rate = 88,        // telemetry rate above the image's tick rate
+  board_tick_rate = 89,             // the image's SYNC period is not a whole number of µs
+  board_e2e_mixed = 90,             // a shared command frame with the E2E header on some drives only
 };
+
+// The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
+constexpr bool is_board_reason(Reason r) noexcept { return static_cast<int>(r) >= 80 && static_cast<int>(r) <= 90; }
 
 inline constexpr std::array kAllReasons = {
     Reason::ok,
@@ -125,6 +141,17 @@ inline constexpr std::array kAllReasons = {
     Reason::covariance_not_symmetric,
     Reason::covariance_not_positive_definite,
     Reason::covariance_ill_conditioned,
+    Reason::board_drive_count,
+    Reason::board_torque_limit,
+    Reason::board_encoder,
+    Reason::board_bus_load,
+    Reason::board_cycle_too_long,
+    Reason::board_bad_bus,
+    Reason::board_deadline,
+    Reason::board_fault_timing,
+    Reason::board_telemetry_rate,
+    Reason::board_tick_rate,
+    Reason::board_e2e_mixed,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -184,6 +211,17 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::covariance_not_symmetric: return "covariance_not_symmetric";
     case Reason::covariance_not_positive_definite: return "covariance_not_positive_definite";
     case Reason::covariance_ill_conditioned: return "covariance_ill_conditioned";
+    case Reason::board_drive_count: return "board_drive_count";
+    case Reason::board_torque_limit: return "board_torque_limit";
+    case Reason::board_encoder: return "board_encoder";
+    case Reason::board_bus_load: return "board_bus_load";
+    case Reason::board_cycle_too_long: return "board_cycle_too_long";
+    case Reason::board_bad_bus: return "board_bad_bus";
+    case Reason::board_deadline: return "board_deadline";
+    case Reason::board_fault_timing: return "board_fault_timing";
+    case Reason::board_telemetry_rate: return "board_telemetry_rate";
+    case Reason::board_tick_rate: return "board_tick_rate";
+    case Reason::board_e2e_mixed: return "board_e2e_mixed";
   }
   return "unknown";
 }
@@ -246,6 +284,17 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::covariance_not_symmetric: return "a conditional covariance is not symmetric";
     case Reason::covariance_not_positive_definite: return "a conditional covariance is not positive definite";
     case Reason::covariance_ill_conditioned: return "a conditional covariance has condition number above 1e6";
+    case Reason::board_drive_count: return "the board does not have one drive per joint of the image's chain";
+    case Reason::board_torque_limit: return "a joint has no positive torque limit on this board";
+    case Reason::board_encoder: return "a joint's encoder counts per joint revolution are not a positive whole number";
+    case Reason::board_bus_load: return "worst-case CAN bus load above 70 % at the image's tick rate on this board";
+    case Reason::board_cycle_too_long: return "one control cycle's CAN frames do not fit the image's SYNC period on this board";
+    case Reason::board_bad_bus: return "the board's CAN bit rates are invalid";
+    case Reason::board_deadline: return "the feedback deadline at the image's tick rate is shorter than the worst-case feedback time";
+    case Reason::board_fault_timing: return "the missing-feedback hold at the image's tick rate outlasts the ramp or the latch";
+    case Reason::board_telemetry_rate: return "the board's telemetry rate is above the image's tick rate";
+    case Reason::board_tick_rate: return "the image's tick period is not a whole number of microseconds";
+    case Reason::board_e2e_mixed: return "the image asks for the E2E header on some drives only, on a shared command frame";
   }
   return "unknown reason";
 }

@@ -37,10 +37,17 @@ struct ImageReport {
   image::Params params{};
   std::vector<InspectedGuide> guides;
   std::array<std::uint8_t, 32> stored_sha256{};  // the trailer as found (when there is one)
+  bool board_refused = false;  // the content is valid, the app's rules on the default board refuse it (verdict)
   bool ok() const noexcept { return verdict.ok(); }
 };
 
 ImageReport inspect_image(std::span<const std::uint8_t> bytes);
+
+// The app's rules (app/image_rules.hpp) on a valid image, for the default board
+// (app::default_board: `pvg app` with no options): ok, or the board_* reason.
+image::ImageError board_verdict(std::span<const std::uint8_t> bytes);
+// "the default board (pvg app: 7 drives, CAN FD 1000/5000 kbit/s, standard CiA 402 profile)".
+std::string default_board_text(int dof);
 
 // "<reason text> [<name>, code N] at byte B (guide 1 'upper' id 2, Gaussian 3)".
 std::string describe_image_error(const image::ImageError& error, std::span<const std::uint8_t> bytes);

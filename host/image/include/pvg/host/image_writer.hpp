@@ -52,6 +52,10 @@ struct PackOptions {
   std::string guides_source;                    // names the guide set in messages (its file), if set
   std::vector<JointLimitOverride> joint_limits;  // applied over the URDF's <limit> values
   std::vector<DriveSpec> drives;                 // per joint (`pvg pack --drive-eds`); empty: none named
+  // Refuse what the app would refuse at boot on the default board (app/image_rules.hpp:
+  // `pvg app` with no options), with the board_* reason. Off only to make such an image
+  // on purpose (tests of the app's own refusal).
+  bool board_check = true;
 };
 
 using HostChain = ChainModel<double, config::kMaxDof>;
