@@ -397,6 +397,201 @@ TEST(ImageSlotsPowerCut, RandomUpdateSequences) {
   }
 }
 
+// ---- Trial boot (test and confirm) ----
+
+constexpr std::uint32_t kSlot1 = 2048;
+constexpr std::uint32_t kCommitAt = 2048 - 64, kAttemptAt = 2048 - 128, kConfirmAt = 2048 - 192;  // within a slot
+
+// Slot 0: the old image (sequence 2), installed on an empty board, so permanent. Slot 1:
+// the update (sequence 3), installed while slot 0 ran, so a trial not booted yet.
+struct TrialStart {
+  std::vector<std::uint8_t> old_image = image_with(2);
+  std::vector<std::uint8_t> update = image_with(3, 3, 3);
+};
+
+std::unique_ptr<SimulatedNorFlash> with_trial(const TrialStart& t) {
+  auto flash = std::make_unique<SimulatedNorFlash>(kGeometry);
+  Slots slots(*flash, image::split_in_halves(kGeometry));
+  Model m;
+  (void)slots.boot(m);
+  EXPECT_TRUE(slots.install(t.old_image).ok());
+  EXPECT_TRUE(slots.boot(m).ok());
+  EXPECT_FALSE(slots.running_trial()) << "the first image on an empty board has nothing to fall back to";
+  EXPECT_TRUE(slots.install(t.update).ok());
+  return flash;
+}
+
+TEST(ImageSlotsTrial, ATrialRunsOnceAndRevertsUnlessConfirmed) {
+  const TrialStart t;
+  auto flash = with_trial(t);
+  Model m;
+  {
+    Slots slots(*flash, image::split_in_halves(kGeometry));
+    EXPECT_EQ(slots.inspect(1).trial, image::TrialState::pending);
+    const image::BootResult b = slots.boot(m);
+    ASSERT_EQ(b.slot, 1);
+    EXPECT_TRUE(slots.running_trial());
+    EXPECT_TRUE(same_model(m, model_of(t.update)));
+    EXPECT_EQ(slots.inspect(1).state, SlotState::trial_failed) << "were it to restart now, it would not run again";
+    EXPECT_EQ(slots.begin_update(1000).status, UpdateStatus::trial_pending) << "the fallback must stay";
+  }  // restart without a confirm
+  Slots slots(*flash, image::split_in_halves(kGeometry));
+  const image::BootResult b = slots.boot(m);
+  ASSERT_EQ(b.slot, 0);
+  EXPECT_FALSE(slots.running_trial());
+  EXPECT_EQ(b.slots[1].state, SlotState::trial_failed);
+  EXPECT_EQ(b.slots[1].trial, image::TrialState::started);
+  EXPECT_TRUE(same_model(m, model_of(t.old_image)));
+  EXPECT_EQ(b.slots[0].trial, image::TrialState::permanent);
+  // The next update goes over the failed trial, and is a trial in turn.
+  const image::UpdateResult r = slots.install(image_with(4));
+  ASSERT_TRUE(r.ok()) << image::to_string(r.status);
+  EXPECT_EQ(r.slot, 1);
+  EXPECT_EQ(slots.inspect(1).trial, image::TrialState::pending);
+}
+
+TEST(ImageSlotsTrial, AConfirmedTrialIsPermanent) {
+  const TrialStart t;
+  auto flash = with_trial(t);
+  Model m;
+  {
+    Slots slots(*flash, image::split_in_halves(kGeometry));
+    ASSERT_EQ(slots.boot(m).slot, 1);
+    const std::size_t before = flash->log().size();
+    ASSERT_TRUE(slots.confirm().ok());
+    EXPECT_EQ(flash->log().size() - before, 3u) << "reads the commit record, programs the mark, reads it back";
+    EXPECT_FALSE(slots.running_trial());
+    EXPECT_TRUE(slots.confirm().ok()) << "confirming a permanent image does nothing";
+    EXPECT_EQ(flash->log().size() - before, 3u);
+  }
+  for (int restart = 0; restart < 2; ++restart) {
+    Slots slots(*flash, image::split_in_halves(kGeometry));
+    const image::BootResult b = slots.boot(m);
+    ASSERT_EQ(b.slot, 1);
+    EXPECT_FALSE(slots.running_trial());
+    EXPECT_EQ(b.slots[1].trial, image::TrialState::permanent);
+    EXPECT_TRUE(same_model(m, model_of(t.update)));
+  }
+}
+
+// A mark names its image: a confirm mark left from another image does not confirm this one.
+TEST(ImageSlotsTrial, AConfirmMarkForAnotherImageDoesNotConfirm) {
+  const TrialStart t;
+  auto flash = with_trial(t);
+  Model m;
+  {
+    Slots slots(*flash, image::split_in_halves(kGeometry));
+    ASSERT_EQ(slots.boot(m).slot, 1);
+  }
+  // A confirm mark as it would be for the same size and sequence but another hash.
+  std::array<std::uint8_t, image::kCommitRecordBytes> record{};
+  ASSERT_EQ(flash->read(kSlot1 + kCommitAt, record), hal::FlashStatus::ok);
+  image::CommitRecord rec;
+  wire::decode(std::span<const std::uint8_t>(record), rec);
+  rec.magic = image::kConfirmMagic;
+  rec.image_sha256[0] ^= 1;
+  wire::encode(rec, std::span<std::uint8_t>(record));
+  ASSERT_EQ(flash->program(kSlot1 + kConfirmAt, record), hal::FlashStatus::ok);
+  Slots slots(*flash, image::split_in_halves(kGeometry));
+  EXPECT_EQ(slots.boot(m).slot, 0);
+}
+
+// Slots written before trials existed (a permanent record, an image reaching into what are
+// now the mark areas) still boot.
+TEST(ImageSlotsTrial, ARecordFromBeforeTrialsStillBoots) {
+  const std::vector<std::uint8_t> big = image_with(5, 2, 5);  // longer than the new capacity
+  ASSERT_GT(big.size(), 2048u - 192u);
+  ASSERT_LE(big.size(), 2048u - 64u);
+  SimulatedNorFlash flash(kGeometry);
+  std::vector<std::uint8_t> padded = big;
+  padded.resize((big.size() + 3) / 4 * 4, 0xFF);
+  ASSERT_EQ(flash.program(0, padded), hal::FlashStatus::ok);
+  image::CommitRecord rec;
+  rec.total_size = static_cast<std::uint32_t>(big.size());
+  rec.sequence = 5;
+  std::copy(big.end() - 32, big.end(), rec.image_sha256.begin());
+  std::array<std::uint8_t, image::kCommitRecordBytes> record{};
+  wire::encode(rec, std::span<std::uint8_t>(record));
+  ASSERT_EQ(flash.program(kCommitAt, record), hal::FlashStatus::ok);
+  Slots slots(flash, image::split_in_halves(kGeometry));
+  Model m;
+  const image::BootResult b = slots.boot(m);
+  ASSERT_EQ(b.slot, 0) << image::to_string(b.slots[0].state);
+  EXPECT_FALSE(slots.running_trial());
+  EXPECT_TRUE(same_model(m, model_of(big)));
+}
+
+// A power cut after every flash operation of the trial's boot (its scan, the attempt mark,
+// the load) and of its confirm, clean and torn: the next boot runs the trial again (the
+// cut came before its attempt mark), the old image (the trial started, its confirm not
+// whole) or the confirmed update for good, and never nothing.
+TEST(ImageSlotsTrialPowerCut, AfterEveryOperationOfTheTrialBootAndTheConfirm) {
+  const TrialStart t;
+  const Model old_model = model_of(t.old_image), new_model = model_of(t.update);
+  std::uint64_t operations = 0, attempt_op = 0, confirm_op = 0;
+  {
+    auto flash = with_trial(t);
+    const std::size_t before = flash->log().size();
+    Slots slots(*flash, image::split_in_halves(kGeometry));
+    Model m;
+    ASSERT_EQ(slots.boot(m).slot, 1);
+    ASSERT_TRUE(slots.confirm().ok());
+    operations = flash->log().size() - before;
+    for (std::size_t k = before; k < flash->log().size(); ++k) {
+      const FlashOperation& op = flash->log()[k];
+      if (op.kind != FlashOperation::Kind::program) continue;
+      if (op.address == kSlot1 + kAttemptAt) attempt_op = k - before + 1;
+      if (op.address == kSlot1 + kConfirmAt) confirm_op = k - before + 1;
+    }
+  }
+  ASSERT_GT(attempt_op, 0u);
+  ASSERT_GT(confirm_op, attempt_op);
+  std::printf("trial boot + confirm: %llu flash operations, the attempt mark is operation %llu, the confirm %llu\n",
+              static_cast<unsigned long long>(operations), static_cast<unsigned long long>(attempt_op),
+              static_cast<unsigned long long>(confirm_op));
+  int again = 0, reverted = 0, confirmed = 0;
+  for (const PowerCut kind : {PowerCut::clean, PowerCut::torn}) {
+    for (std::uint64_t cut = 1; cut <= operations; ++cut) {
+      auto flash = with_trial(t);
+      {
+        Slots slots(*flash, image::split_in_halves(kGeometry));
+        Model m;
+        flash->cut_power_after(cut, kind);
+        (void)slots.boot(m);
+        (void)slots.confirm();
+      }
+      flash->power_on();
+      const std::string where = std::string(kind == PowerCut::clean ? "clean" : "torn") + " cut after operation " +
+                                std::to_string(cut) + " of " + std::to_string(operations);
+      const bool marked = cut >= attempt_op;
+      const bool whole_confirm = cut > confirm_op || (cut == confirm_op && kind == PowerCut::clean);
+      for (int restart = 0; restart < 2; ++restart) {  // and the verdict holds at the restart after
+        Slots slots(*flash, image::split_in_halves(kGeometry));
+        Model m;
+        const image::BootResult b = slots.boot(m);
+        ASSERT_TRUE(b.ok()) << where << ": no image boots";
+        if (whole_confirm) {
+          ASSERT_EQ(b.slot, 1) << where;
+          ASSERT_FALSE(slots.running_trial()) << where;
+          ASSERT_TRUE(same_model(m, new_model)) << where;
+        } else if (marked || restart > 0) {  // the reboot before this one started the trial
+          ASSERT_EQ(b.slot, 0) << where;
+          ASSERT_EQ(b.slots[1].state, SlotState::trial_failed) << where;
+          ASSERT_TRUE(same_model(m, old_model)) << where;
+        } else {
+          ASSERT_EQ(b.slot, 1) << where << ": the trial never started, so it runs now";
+          ASSERT_TRUE(slots.running_trial()) << where;
+          ASSERT_TRUE(same_model(m, new_model)) << where;
+        }
+        if (restart == 0) (whole_confirm ? confirmed : marked ? reverted : again) += 1;
+      }
+    }
+  }
+  EXPECT_GT(again, 0);
+  EXPECT_GT(reverted, 0);
+  EXPECT_GT(confirmed, 0);
+}
+
 TEST(ImageSlots, FileFlashKeepsTheImagesAcrossRestarts) {
   const std::string path =
       (std::filesystem::temp_directory_path() / ("pvg-slots." + std::to_string(::getpid()) + ".flash")).string();
