@@ -42,6 +42,14 @@ if(TARGET pvg)  # the CLI exists in the release build only (PVG_HOST_TOOLS)
            COMMAND ${_expect} 1 "guides\\[0\\] 'lower shelf' \\(id 1\\) has 5 Gaussians; the image is packed for at most 4 per guide \\(max_gaussians\\)"
                    $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --max-gaussians 4
                    -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  # Issue 18: an image the app would refuse on the default board is refused by pack, and
+  # (packed for another board) by inspect, with the board reason; the update test is tests/app/trial_boot_test.
+  add_test(NAME pvg_cli_pack_refuses_tick_rate_the_app_refuses
+           COMMAND ${_expect} 1 "the app would refuse the packed image on the default board .*worst-case CAN bus load above 70 % .*\\[board_bus_load, code 83\\] at byte 1004"
+                   $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --tick-rate 2000
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  add_test(NAME pvg_cli_inspect_refuses_tick_rate_the_app_refuses
+           COMMAND bash -c "$<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --tick-rate 2000 --no-board-check -o ${CMAKE_CURRENT_BINARY_DIR}/cli_2000hz.img >/dev/null && ${_expect} 2 'cli_2000hz.img: rejected: worst-case CAN bus load above 70 % at the image.s tick rate on this board \\[board_bus_load, code 83\\] at byte 1004' $<TARGET_FILE:pvg> inspect ${CMAKE_CURRENT_BINARY_DIR}/cli_2000hz.img")
   # Joint limits: an override lands in the image; a limit that cannot hold is refused by joint and field.
   add_test(NAME pvg_cli_pack_joint_limit_override
            COMMAND bash -c "$<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --joint-limit 5:effort=9.5 --joint-limit 1:upper=0.5 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_limits.img >/dev/null && $<TARGET_FILE:pvg> inspect ${CMAKE_CURRENT_BINARY_DIR}/cli_limits.img")
