@@ -9,6 +9,7 @@ pvg_add_gtest(app_image_boot_test HOT SOURCES app_image_boot_test.cpp
 # Trial boot, confirm and fallback: every reason the app refuses an update ends on the old image.
 pvg_add_gtest(app_trial_boot_test HOT SOURCES trial_boot_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
+pvg_add_gtest(app_image_rules_test SOURCES image_rules_test.cpp LIBS pvg::core)
 pvg_add_gtest(app_scalar_io_test SOURCES scalar_io_test.cpp LIBS pvg::core)
 # The app's parts on their own (no bus, drives or clock): pvg::core and a scripted port.
 pvg_add_gtest(app_parts_test SOURCES parts/drive_bus_test.cpp parts/host_link_server_test.cpp
