@@ -46,9 +46,11 @@ std::vector<Case> cases() {
          f.drives.drives[1] = DriveSpec{0, 0, 0, 1000, 3, 7};
        }, C::encoder, R::board_encoder},
       {"bus_load_at_2000_hz", [](Board&, app::ImageFacts& f) { f.tick_rate_hz = 2000; }, C::bus_load, R::board_bus_load},
-      {"cycle_too_long_on_slow_classic", [](Board& b, app::ImageFacts&) {
-         b.profile = can::BusProfile::classic;
-         b.rates = {125'000, 125'000};
+      {"one_joint_at_2500_hz_cycle_too_long", [](Board& b, app::ImageFacts& f) {  // 47 % load, a 447 us cycle in 400 us
+         b.drives = 1;
+         f.dof = 1;
+         f.joint_limits.dof = 1;
+         f.tick_rate_hz = 2500;
        }, C::cycle_too_long, R::board_cycle_too_long},
       {"bit_rate_zero", [](Board& b, app::ImageFacts&) { b.rates = {0, 0}; }, C::bad_bus, R::board_bad_bus},
       {"deadline_too_early", [](Board& b, app::ImageFacts&) { b.feedback_deadline_permille = 50; }, C::deadline,
@@ -84,7 +86,9 @@ TEST(ImageRules, EveryRefusalHasItsBoardReason) {
     seen.insert(app::to_image_reason(got));
   }
   for (const image::Reason r : image::kAllReasons) {
-    if (image::is_board_reason(r)) EXPECT_TRUE(seen.count(r)) << image::name(r) << " has no case";
+    if (image::is_board_reason(r)) {
+      EXPECT_TRUE(seen.count(r)) << image::name(r) << " has no case";
+    }
   }
 }
 
