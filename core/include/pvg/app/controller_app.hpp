@@ -74,8 +74,8 @@ class ControllerApp {
   };
 
   ControllerApp(const AppHal& hal, const Config& config, ModelSource<Engine>& source) noexcept
-      : hal_(hal), board_config_(config), config_(config), source_(&source), status_(hal.log, counters_), port_(hal.can, counters_),
-        bus_(port_, counters_, report_), host_(port_, counters_, config.profile), stage_(bus_, report_, counters_) {}
+      : hal_(hal), board_config_(config), config_(config), source_(&source), status_(hal.log, counters_),
+        port_(hal.can, counters_), bus_(port_, counters_, report_), host_(port_, counters_, config.profile), stage_(bus_, report_, counters_) {}
 
   void poll() noexcept {
     const hal::Micros now = hal_.clock.now_us();
@@ -142,7 +142,8 @@ class ControllerApp {
     if (++healthy_cycles_ < config_.trial_confirm_cycles) return;
     if (source_->confirm()) {
       trial_ = false;
-      status_.log(hal::LogLevel::info, LogLine() << "app: trial image confirmed after " << healthy_cycles_ << " cycles");
+      status_.log(hal::LogLevel::info,
+                  LogLine() << "app: trial image confirmed after " << healthy_cycles_ << " cycles");
     } else {
       confirm_failed_ = true;  // a NOR mark is written once: no retry; it stays a trial
       status_.log(hal::LogLevel::error, LogLine() << "app: trial image confirm failed: it reverts at the next boot");

@@ -41,7 +41,9 @@ ImageFacts facts_of(const image::ImageModel<L>& m) noexcept {
     f.joint_limits.joints[static_cast<std::size_t>(j)] = m.joint_limits.joints[static_cast<std::size_t>(j)];
   }
   f.drives.dof = m.drives.dof < config::kMaxDof ? m.drives.dof : config::kMaxDof;
-  for (int j = 0; j < f.drives.dof; ++j) f.drives.drives[static_cast<std::size_t>(j)] = m.drives.drives[static_cast<std::size_t>(j)];
+  for (int j = 0; j < f.drives.dof; ++j) {
+    f.drives.drives[static_cast<std::size_t>(j)] = m.drives.drives[static_cast<std::size_t>(j)];
+  }
   return f;
 }
 
@@ -130,7 +132,8 @@ image::ImageError check_for_board(const image::ImageModel<L>& m, const AppConfig
                             c == ConfigCheck::encoder || c == ConfigCheck::e2e_mixed;
   const image::SectionEntry& s =
       m.header.sections[static_cast<std::size_t>(about_joints ? image::Section::chain : image::Section::params)];
-  e.offset = about_joints ? s.offset : s.offset + static_cast<std::uint32_t>(wire::offset_of(&image::Params::tick_rate_hz));
+  constexpr auto kTickRateAt = static_cast<std::uint32_t>(wire::offset_of(&image::Params::tick_rate_hz));
+  e.offset = about_joints ? s.offset : s.offset + kTickRateAt;
   return e;
 }
 
