@@ -1,7 +1,8 @@
 # The controller app on the host target with simulated drives.
 # HOT (tests/CMakeLists.txt): 10 000 closed-loop ticks in the test file itself.
 pvg_add_gtest(app_test HOT SOURCES app_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
-pvg_add_gtest(app_standard_profile_test HOT SOURCES standard_profile_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
+pvg_add_gtest(app_standard_profile_test HOT SOURCES standard_profile_test.cpp
+  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_eds pvg_test_support)
 pvg_add_gtest(app_joint_limits_test HOT SOURCES joint_limits_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
 pvg_add_gtest(app_faults_test HOT SOURCES app_faults_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
 pvg_add_gtest(app_image_boot_test HOT SOURCES app_image_boot_test.cpp

@@ -78,6 +78,7 @@ struct RigOptions {
   double plant_step_s = 2.5e-4;
   ControllerParams<double> params{};
   std::shared_ptr<const host::DriveObjects> drive_objects;  // standard profile: the drives' catalog
+  std::uint32_t drive_product_code = host::SimDriveConfig::kExampleProductCode;  // their 0x1018:02
 };
 
 template <typename S>
@@ -111,6 +112,7 @@ class AppRig : private DirectModelHolder<S>, public host::AppRig<S> {
     r.drives.rated_torque_mnm = host::rated_torques_mnm(test_inputs().robot);
     r.keep_host_frames = true;
     r.drives.objects = o.drive_objects;
+    r.drives.product_code = o.drive_product_code;
     return r;
   }
   static ControllerParams<double> params_for(const RigOptions& o) {

@@ -7,11 +7,15 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app_rig.hpp"
+#include "bundled.hpp"
 #include "pvg/can/sdo.hpp"
+#include "pvg/eds/read.hpp"
+#include "pvg/eds/sim_drive_spec.hpp"
 #include "pvg/can/standard_pdo.hpp"
 
 namespace pvg::test {
@@ -138,6 +142,11 @@ TEST(StandardProfileStartUp, FrameByFrame) {
       "601#4000100000000000",  // read 0x1000 device type
       "601#4018100100000000",  // read 0x1018:01 vendor
       "601#4018100200000000",  // read 0x1018:02 product
+      "601#4008100000000000",  // read 0x1008 device name (answered: segmented, 23 bytes)
+      "601#6000000000000000",  //   segment request, toggle 0
+      "601#7000000000000000",  //   toggle 1
+      "601#6000000000000000",  //   toggle 0
+      "601#7000000000000000",  //   toggle 1 (the last segment comes back)
       "601#4076600000000000",  // read 0x6076 rated torque
       "601#2300140100020080",  // 0x1400:01 = 0x80000200  RPDO1 off (shared COB-ID 0x200)
       "601#2F00140201000000",  // 0x1400:02 = 1           synchronous
@@ -165,6 +174,8 @@ TEST(StandardProfileStartUp, FrameByFrame) {
       "000#0100",              // NMT start, all nodes
   };
   EXPECT_EQ(node1, expected);
+  EXPECT_TRUE(rig.log().contains("app: drive 1 is 'pvg simulated CST drive', vendor 0x00000000, product 0x00000102, "
+                                 "rated torque 87000 mN m")) << log_text(rig.log());
   // Node 2's command sits after one dummy slot of the shared RPDO.
   EXPECT_NE(std::find(node2.begin(), node2.end(), "602#2300160120000700"), node2.end());  // 0x1600:01 = 0x00070020
   EXPECT_NE(std::find(node2.begin(), node2.end(), "602#2300160210004060"), node2.end());  // 0x1600:02 = controlword
@@ -267,6 +278,108 @@ TEST(StandardProfileStartUp, WrongDriveIsRefused) {
   EXPECT_TRUE(rig.log().contains(
       "drive 4 setup failed at object 0x1018:2: wrong drive: read 0x00000102, configured 0x00000999"))
       << log_text(rig.log());
+}
+
+// Drives described by each bundled EDS: 0x1008 is read in segments and named in the log,
+// frame by frame in both directions.
+TEST(StandardProfileStartUp, DeviceNameIsReadInSegmentsFromEachBundledEds) {
+  struct EdsCase {
+    const char* file;
+    Case c;
+    std::vector<std::string> frames;  // node 1's SDO exchange for 0x1008
+    const char* log;
+  };
+  const std::vector<EdsCase> cases = {
+      {"drives/pvg_fd_drive.eds", {"fd_shared", can::BusProfile::fd, false, true},
+       {"601#4008100000000000", "581#4108100010000000",    // upload 0x1008; answer: segmented, 16 bytes
+        "601#6000000000000000", "581#0070766720464420",    // segment, toggle 0: "pvg FD "
+        "601#7000000000000000", "581#1043535420647269",    // toggle 1: "CST dri"
+        "601#6000000000000000", "581#0B76650000000000"},   // toggle 0, last, 5 bytes unused: "ve"
+       "app: drive 1 is 'pvg FD CST drive', vendor 0x00000000, product 0x00000102, rated torque 87000 mN m"},
+      {"drives/pvg_classic_drive.eds", {"classic", can::BusProfile::classic, false, false},
+       {"601#4008100000000000", "581#4108100015000000",    // 21 bytes
+        "601#6000000000000000", "581#0070766720636C61",    // "pvg cla"
+        "601#7000000000000000", "581#1073736963204353",    // "ssic CS"
+        "601#6000000000000000", "581#0154206472697665"},   // last, all 7 bytes used: "T drive"
+       "app: drive 1 is 'pvg classic CST drive', vendor 0x00000000, product 0x00000101"},
+  };
+  for (const EdsCase& e : cases) {
+    SCOPED_TRACE(e.file);
+    const eds::EdsReadResult r = eds::read_eds_file(data_path(e.file));
+    ASSERT_TRUE(r.errors.empty()) << eds::to_string(r.errors);
+    RigOptions o = options_for(e.c);
+    const eds::SimDriveSpec spec = eds::sim_drive_spec(r.description, 1);
+    o.drive_objects = spec.objects;
+    o.drive_product_code = spec.product_code;
+    AppRig<float> rig(o, standard(e.c));
+    // SDO is strictly request / answer: the k-th answer belongs to the k-th request.
+    std::vector<std::string> sent, received, exchange;
+    rig.app_tap().record(true);
+    const std::uint64_t end_us = rig.now_us() + 400'000;
+    while (rig.now_us() < end_us && rig.app().state() != AppState::running) {
+      rig.step();
+      for (const hal::CanFrame& f : rig.app_tap().sent) {
+        if (f.id == can::id::sdo_request(1)) sent.push_back(text(f));
+      }
+      for (const hal::CanFrame& f : rig.app_tap().received) {
+        if (f.id == can::id::sdo_response(1)) received.push_back(text(f));
+      }
+    }
+    rig.app_tap().record(false);
+    ASSERT_EQ(rig.app().state(), AppState::running) << log_text(rig.log());
+    ASSERT_EQ(sent.size(), received.size());
+    const auto first = std::find(sent.begin(), sent.end(), "601#4008100000000000");
+    ASSERT_NE(first, sent.end()) << ::testing::PrintToString(sent) << log_text(rig.log());
+    for (auto k = static_cast<std::size_t>(first - sent.begin()); k < sent.size() && exchange.size() < e.frames.size(); ++k) {
+      exchange.push_back(sent[k]);
+      exchange.push_back(received[k]);
+    }
+    EXPECT_EQ(exchange, e.frames);
+    EXPECT_TRUE(rig.log().contains(e.log)) << log_text(rig.log());
+  }
+}
+
+// 0x1008 is optional (CiA 301): a drive without it is configured all the same; a name
+// longer than the app keeps is aborted by the app (out of memory) and left out; a name the
+// drive refuses to give (write-only here) fails the set-up, naming the object and code.
+TEST(StandardProfileStartUp, DeviceNameMissingTooLongOrRefused) {
+  const Case c{"fd_shared", can::BusProfile::fd, false, true};
+  const auto with_name = [](std::optional<host::DriveObject> name) {
+    std::vector<host::DriveObject> objects;
+    const host::DriveObjects builtin = host::DriveObjects::builtin();
+    for (const host::DriveObject& obj : builtin.objects()) {
+      if (obj.address.index != 0x1008) objects.push_back(obj);
+    }
+    if (name) objects.push_back(*name);
+    return std::make_shared<const host::DriveObjects>(std::move(objects), "test");
+  };
+  {
+    RigOptions o = options_for(c);
+    o.drive_objects = with_name(std::nullopt);
+    AppRig<float> rig(o, standard(c));
+    ASSERT_TRUE(rig.run_to_running()) << log_text(rig.log());
+    EXPECT_TRUE(rig.log().contains("app: drive 7 is '', vendor")) << log_text(rig.log());
+  }
+  {
+    RigOptions o = options_for(c);
+    o.drive_objects = with_name(host::DriveObject{{0x1008, 0}, 0, host::ObjectAccess::constant, false, std::string(41, 'x')});
+    AppRig<float> rig(o, standard(c));
+    std::vector<std::string> sent;
+    for (const hal::CanFrame& f : sent_frames(rig, 300'000, [&] { return rig.app().state() == AppState::running; })) {
+      sent.push_back(text(f));
+    }
+    ASSERT_EQ(rig.app().state(), AppState::running) << log_text(rig.log());
+    EXPECT_TRUE(rig.log().contains("app: drive 1 is '', vendor")) << log_text(rig.log());
+    EXPECT_NE(std::find(sent.begin(), sent.end(), "601#8008100005000405"), sent.end()) << "the app's abort 0x05040005" << ::testing::PrintToString(sent) << log_text(rig.log());
+  }
+  {
+    RigOptions o = options_for(c);
+    o.drive_objects = with_name(host::DriveObject{{0x1008, 0}, 0, host::ObjectAccess::wo, false, "name"});
+    AppRig<float> rig(o, standard(c));
+    rig.run_us(200'000);
+    EXPECT_EQ(rig.app().fault_cause(), app::FaultCause::sdo_failed);
+    EXPECT_TRUE(rig.log().contains("drive 1 setup failed at object 0x1008:0: SDO abort 0x06010001")) << log_text(rig.log());
+  }
 }
 
 }  // namespace

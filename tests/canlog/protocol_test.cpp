@@ -34,6 +34,9 @@ TEST(ProtocolClassifier, NamesEveryFrameTheCoreEncodes) {
   EXPECT_EQ(kind_of(can::encode_fd_command(17, cmds.data(), 7)), "COMMAND/0");
   EXPECT_EQ(kind_of(can::encode_sdo_upload(2, {0x1000, 0})), "SDO_REQUEST/2");
   EXPECT_EQ(kind_of(can::encode_sdo_upload_response(2, {0x1000, 0}, 0x00020192, 4)), "SDO_RESPONSE/2");
+  // The segments of a segmented upload (0x1008 at start-up) are SDO frames too.
+  EXPECT_EQ(kind_of(can::encode_sdo_segment(can::id::sdo_request(2), 0x60)), "SDO_REQUEST/2");
+  EXPECT_EQ(kind_of(can::encode_sdo_segment(can::id::sdo_response(2), 0x0B)), "SDO_RESPONSE/2");
   EXPECT_EQ(kind_of(can::encode_heartbeat(7, can::NmtState::boot_up)), "BOOT_UP/7");
   EXPECT_EQ(kind_of(can::encode_heartbeat(7, can::NmtState::operational)), "HEARTBEAT/7");
   EXPECT_EQ(kind_of(can::encode_host_command(can::BusProfile::fd, {1, can::HostCommandKind::set_mode, 1})),
@@ -69,6 +72,9 @@ TEST(ProtocolClassifier, RefusesWhatTheProtocolDoesNotDefine) {
   unknown.id = 0x5A1;
   unknown.length = 2;
   EXPECT_EQ(kind_of(unknown), "undefined");
+  hal::CanFrame short_sdo = can::encode_sdo_upload(2, {0x1000, 0});
+  short_sdo.length = 4;  // an SDO frame is always 8 bytes
+  EXPECT_EQ(kind_of(short_sdo), "undefined");
 }
 
 std::vector<Record> log_of(const std::vector<hal::CanFrame>& frames) {

@@ -98,6 +98,7 @@ struct SdoStep {
   std::uint16_t index;
   std::uint8_t subindex;
   bool write;
+  bool text;  // a string read in segments (0x1008): segment requests follow the initiate
 };
 // Node n's SDO set-up as the app makes it (app/drive_setup.hpp, the app's default
 // values for this profile): the one definition of the sequence.
@@ -110,7 +111,7 @@ std::vector<SdoStep> setup_steps(unsigned node) {
   std::vector<SdoStep> out;
   for (int k = 0; k < setup.step_count(); ++k) {
     const app::SetupStep& s = setup.step(k);
-    out.push_back({s.address.index, s.address.subindex, !s.upload});
+    out.push_back({s.address.index, s.address.subindex, !s.upload, s.text});
   }
   return out;
 }
@@ -143,6 +144,14 @@ void startup_rule(Checker& checker) {
           report(c.record->line, "SDO request to node " + std::to_string(node) + " before every drive's boot-up");
         }
         if (start) report(c.record->line, "SDO request after NMT start");
+        if ((hal_of(c).data[0] & 0xE0u) == 0x60u) {  // an upload segment request (CiA 301 ccs 3)
+          const std::size_t k = sdo_steps[node];
+          if (k == 0 || !steps_of[node][k - 1].text) {
+            report(c.record->line, "node " + std::to_string(node) + ": a segment request outside a string upload");
+          }
+          last_sdo_line = c.record->line;
+          continue;
+        }
         can::SdoMessage m;
         (void)can::decode_sdo(hal_of(c), false, m);
         const std::size_t k = sdo_steps[node]++;
@@ -163,9 +172,9 @@ void startup_rule(Checker& checker) {
         }
         last_sdo_line = c.record->line;
       } else if (is(c, "SDO_RESPONSE")) {
-        can::SdoMessage m;
-        (void)can::decode_sdo(hal_of(c), true, m);
-        if (m.kind == can::SdoKind::abort) report(c.record->line, "SDO abort from node " + std::to_string(c.kind->node));
+        if (hal_of(c).data[0] == can::sdo_cs::kAbort) {
+          report(c.record->line, "SDO abort from node " + std::to_string(c.kind->node));
+        }
         last_sdo_line = c.record->line;
       } else if (is(c, "NMT_START")) {
         if (start) report(c.record->line, "a second NMT start");

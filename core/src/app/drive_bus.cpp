@@ -119,13 +119,11 @@ DriveBus::Event DriveBus::on_frame(const hal::CanFrame& f, hal::Micros now) noex
   }
   const can::NodeId sdo_node = can::id::node_of(f.id, can::id::kSdoResponseBase);
   if (sdo_node >= 1 && sdo_node <= count_) {
-    can::SdoMessage m;
-    if (!can::decode_sdo(f, true, m)) {
-      counters_->count(Counter::wrong_format);
-      return ev;
+    switch (drives_[idx(sdo_node - 1)].setup.on_frame(f)) {
+      case SdoFrameUse::taken: break;
+      case SdoFrameUse::abort: counters_->count(Counter::sdo_abort); break;
+      case SdoFrameUse::malformed: counters_->count(Counter::wrong_format); break;
     }
-    if (m.kind == can::SdoKind::abort) counters_->count(Counter::sdo_abort);
-    drives_[idx(sdo_node - 1)].setup.on_response(m);
     return ev;
   }
   ev.kind = Event::Kind::not_mine;

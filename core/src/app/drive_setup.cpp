@@ -14,7 +14,7 @@ static_assert(obj::kRpdoEventTimer.index == can::standard_rpdo(1).communication_
 
 void DriveSetup::add(can::SdoAddress a, bool upload, std::uint8_t size, std::uint32_t value, bool optional) noexcept {
   PVG_DCHECK(count_ < kMaxSetupSteps);
-  steps_[static_cast<std::size_t>(count_++)] = {a, upload, size, value, optional};
+  steps_[static_cast<std::size_t>(count_++)] = {a, upload, size, value, optional, false};
 }
 
 void DriveSetup::add_pdo(const can::StandardPdo& pdo, bool e2e) noexcept {
@@ -42,6 +42,8 @@ void DriveSetup::start(can::NodeId node, const DriveSetupValues& v, std::uint32_
   if (v.cyclic == can::CyclicProfile::standard) {
     add(obj::kIdentityVendor, true);
     add(obj::kIdentityProduct, true);
+    add(obj::kDeviceName, true, 0, 0, true);
+    steps_[static_cast<std::size_t>(count_ - 1)].text = true;
   }
   add(obj::kRatedTorque, true);
   if (v.cyclic == can::CyclicProfile::standard) {
@@ -72,6 +74,10 @@ void DriveSetup::start(can::NodeId node, const DriveSetupValues& v, std::uint32_
   failure_ = SetupFailure::none;
   abort_code_ = 0;
   read_value_ = 0;
+  vendor_id_ = product_code_ = 0;
+  device_name_length_ = 0;
+  text_started_ = false;
+  text_client_ = can::SdoClient({.timeout_us = timeout_us});
   need_send_ = true;
   retried_ = false;
   timeouts_ = 0;
@@ -79,6 +85,7 @@ void DriveSetup::start(can::NodeId node, const DriveSetupValues& v, std::uint32_
 
 bool DriveSetup::poll(hal::Micros now, hal::CanFrame& out) noexcept {
   if (state_ != SetupState::in_progress) return false;
+  if (text_step()) return poll_text(now, out);
   if (!need_send_ && now - sent_at_ >= timeout_us_) {
     ++timeouts_;
     if (retried_) return fail(SetupFailure::timeout);
@@ -92,12 +99,69 @@ bool DriveSetup::poll(hal::Micros now, hal::CanFrame& out) noexcept {
   return true;
 }
 
+// The name's upload: started on the first poll, then the client's frames; its end (done
+// or failed) is taken here, after the client sent its last frame (an abort included).
+bool DriveSetup::poll_text(hal::Micros now, hal::CanFrame& out) noexcept {
+  const SetupStep& s = steps_[static_cast<std::size_t>(step_)];
+  if (!text_started_) {
+    text_started_ = true;
+    need_send_ = false;
+    sent_at_ = now;
+    (void)text_client_.start_upload(node_, s.address, device_name_, can::SdoProtocol::segmented);
+  }
+  if (text_client_.poll(now, out)) return true;
+  const can::SdoResult& r = text_client_.result();
+  if (r.state == can::SdoClientState::done) {
+    device_name_length_ = r.bytes;
+    next_step();
+  } else if (r.state == can::SdoClientState::failed) {
+    const bool missing = r.abort_code == can::sdo_abort::kNoObject || r.abort_code == can::sdo_abort::kNoSubindex;
+    if ((r.aborted_by == can::SdoAbortSource::server && missing && s.optional) ||
+        (r.aborted_by == can::SdoAbortSource::client && r.abort_code == can::sdo_abort::kOutOfMemory)) {
+      device_name_length_ = 0;  // none, or longer than kDeviceNameCapacity: left out
+      next_step();
+    } else if (r.abort_code == can::sdo_abort::kTimeout && r.aborted_by == can::SdoAbortSource::client) {
+      ++timeouts_;
+      fail(SetupFailure::timeout);
+    } else {
+      abort_code_ = r.abort_code;
+      fail(SetupFailure::abort);
+    }
+  }
+  return false;
+}
+
+void DriveSetup::next_step() noexcept {
+  ++step_;
+  retried_ = false;
+  text_started_ = false;
+  if (step_ >= count_) {
+    state_ = SetupState::done;
+  } else {
+    need_send_ = true;
+  }
+}
+
+SdoFrameUse DriveSetup::on_frame(const hal::CanFrame& f) noexcept {
+  const bool abort = f.length >= 1 && f.data[0] == can::sdo_cs::kAbort;
+  if (text_step() && text_started_) {
+    text_client_.on_frame(f);
+    return abort ? SdoFrameUse::abort : SdoFrameUse::taken;
+  }
+  can::SdoMessage m;
+  if (!can::decode_sdo(f, true, m)) return SdoFrameUse::malformed;
+  on_response(m);
+  return m.kind == can::SdoKind::abort ? SdoFrameUse::abort : SdoFrameUse::taken;
+}
+
 bool DriveSetup::check(const SetupStep& s, std::uint32_t value) noexcept {
   if (s.address == obj::kDeviceType && (value & 0xFFFFu) != 0x0192u) return fail(SetupFailure::not_cia402);
   if (values_.check_identity && ((s.address == obj::kIdentityVendor && value != values_.vendor_id) ||
                                  (s.address == obj::kIdentityProduct && value != values_.product_code))) {
     return fail(SetupFailure::wrong_identity);
   }
+  if (s.address == obj::kIdentityVendor) vendor_id_ = value;
+  if (s.address == obj::kIdentityProduct) product_code_ = value;
   if (s.address == obj::kRatedTorque) {
     rated_torque_mnm_ = value;
     if (rated_torque_mnm_ == 0 || std::uint64_t{values_.torque_limit_mnm} * 1000u > 32767ull * rated_torque_mnm_) {
@@ -129,13 +193,7 @@ void DriveSetup::on_response(const can::SdoMessage& m) noexcept {
     read_value_ = m.value;
     if (!check(s, m.value)) return;
   }
-  ++step_;
-  retried_ = false;
-  if (step_ >= count_) {
-    state_ = SetupState::done;
-  } else {
-    need_send_ = true;
-  }
+  next_step();
 }
 
 can::SdoAddress DriveSetup::current_object() const noexcept {
@@ -180,6 +238,19 @@ LogLine describe_failure(int drive, const DriveSetup& setup) noexcept {
     (l << ": wrong drive: read ").hex(setup.read_value(), 8);
     (l << ", configured ").hex(setup.expected_value(), 8);
   }
+  return l;
+}
+
+LogLine describe_drive(int drive, const DriveSetup& setup) noexcept {
+  LogLine l;
+  l << "app: drive " << static_cast<std::uint32_t>(drive + 1) << " is '";
+  for (char c : setup.device_name()) {
+    const char shown[2] = {c >= ' ' && c <= '~' ? c : '?', 0};
+    l << shown;
+  }
+  (l << "', vendor ").hex(setup.vendor_id(), 8);
+  (l << ", product ").hex(setup.product_code(), 8);
+  l << ", rated torque " << setup.rated_torque_mnm() << " mN m";
   return l;
 }
 

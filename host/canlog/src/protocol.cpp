@@ -94,13 +94,14 @@ std::optional<Kind> classify(const hal::CanFrame& f, const ProtocolOptions& o) {
       return Kind{"COMMAND", n};
     }
   }
-  can::SdoMessage sdo;
+  // Every SDO frame is 8 bytes; segments and block frames have no index, so the format is
+  // all there is to check (the client and the server check the protocol).
   if (const can::NodeId n = can::id::node_of(f.id, can::id::kSdoRequestBase); n >= 1 && n <= o.drives) {
-    if (can::decode_sdo(f, false, sdo)) return Kind{"SDO_REQUEST", n};
+    if (can::is_sdo_frame(f)) return Kind{"SDO_REQUEST", n};
     return std::nullopt;
   }
   if (const can::NodeId n = can::id::node_of(f.id, can::id::kSdoResponseBase); n >= 1 && n <= o.drives) {
-    if (can::decode_sdo(f, true, sdo)) return Kind{"SDO_RESPONSE", n};
+    if (can::is_sdo_frame(f)) return Kind{"SDO_RESPONSE", n};
     return std::nullopt;
   }
   can::NmtState state;

@@ -8,6 +8,7 @@ DriveObjects DriveObjects::builtin() {
       {{0x1000, 0}, 4, A::ro, false},  // device type
       {{0x1001, 0}, 1, A::ro, false},  // error register
       {{0x1006, 0}, 4, A::rw, false},  // communication cycle period [µs]
+      {{0x1008, 0}, 0, A::constant, false, "pvg simulated CST drive"},  // device name
       {{0x1017, 0}, 2, A::rw, false},  // producer heartbeat [ms]
       {{0x1018, 0}, 1, A::constant, false},
       {{0x1018, 1}, 4, A::ro, false},  // vendor
@@ -67,7 +68,7 @@ std::uint32_t DriveObjects::check_write(can::SdoAddress a, std::uint8_t size) co
   const DriveObject* o = find(a);
   if (o == nullptr) return has_index(a.index) ? can::sdo_abort::kNoSubindex : can::sdo_abort::kNoObject;
   if (o->access == ObjectAccess::ro || o->access == ObjectAccess::constant) return can::sdo_abort::kReadOnly;
-  if (o->size != size) return can::sdo_abort::kLengthMismatch;
+  if (o->size != 0 && o->size != size) return can::sdo_abort::kLengthMismatch;
   return 0;
 }
 

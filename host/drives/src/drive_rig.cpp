@@ -34,6 +34,9 @@ void DriveRig::attach_drives(target_host::SimBus& bus) {
     dc.boot_delay_us = config_.boot_delay_us;
     dc.cyclic = config_.cyclic;
     dc.objects = config_.objects;
+    dc.vendor_id = config_.vendor_id;
+    dc.product_code = config_.product_code;
+    dc.revision = config_.revision;
     if (static_cast<std::size_t>(j) < config_.rated_torque_mnm.size()) {
       dc.rated_torque_mnm = config_.rated_torque_mnm[static_cast<std::size_t>(j)];
     }

@@ -7,6 +7,7 @@
 #include "pvg/can/emcy.hpp"
 #include "pvg/can/standard_pdo.hpp"
 #include "pvg/can/sync.hpp"
+#include "pvg/host/sdo_server.hpp"
 
 namespace pvg::host {
 
@@ -41,13 +42,53 @@ bool is_pdo_object(std::uint16_t index) {
 }
 }  // namespace
 
+// The standard profile's dictionary: values of at most 4 bytes through the drive's own
+// sdo_read/sdo_write (which check the catalog and act on the write), strings from the catalog.
+class SimDrive::Dictionary final : public ObjectDictionary {
+ public:
+  explicit Dictionary(SimDrive& drive) : drive_(&drive) {}
+
+  std::uint32_t read(can::SdoAddress a, std::vector<std::uint8_t>& out) override {
+    if (const DriveObject* o = drive_->objects_->find(a); o != nullptr && o->size == 0) {
+      if (const std::uint32_t code = drive_->objects_->check_read(a); code != 0) return code;
+      out.assign(o->text.begin(), o->text.end());
+      return 0;
+    }
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    if (const std::uint32_t code = drive_->sdo_read(a, v, size); code != 0) return code;
+    out.clear();
+    for (std::uint8_t i = 0; i < size; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    return 0;
+  }
+  std::uint32_t check_write(can::SdoAddress a, std::optional<std::size_t> size) override {
+    if (!size) return drive_->objects_->check_write(a, drive_->objects_->find(a) ? drive_->objects_->find(a)->size : 0);
+    return drive_->objects_->check_write(a, static_cast<std::uint8_t>(std::min<std::size_t>(*size, 0xFF)));
+  }
+  std::uint32_t write(can::SdoAddress a, std::span<const std::uint8_t> bytes) override {
+    if (bytes.empty() || bytes.size() > 4) return abort_code::kLengthMismatch;  // no writable strings
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < bytes.size(); ++i) v |= std::uint32_t{bytes[i]} << (8 * i);
+    return drive_->sdo_write(a, v, static_cast<std::uint8_t>(bytes.size()));
+  }
+
+ private:
+  SimDrive* drive_;
+};
+
 SimDrive::SimDrive(const SimDriveConfig& config, hal::Can& port, DrivePlant& plant, int joint)
     : config_(config), port_(&port), plant_(&plant), joint_(joint),
       objects_(config.objects ? config.objects : std::make_shared<const DriveObjects>(DriveObjects::builtin())) {
   boot_at_us_ = config.boot_delay_us;
+  if (config_.cyclic == can::CyclicProfile::standard) {
+    dictionary_ = std::make_unique<Dictionary>(*this);
+    sdo_server_ = std::make_unique<SdoServer>(config_.node, *dictionary_);
+  }
   reset_pdos();
   update_outputs();
 }
+
+SimDrive::~SimDrive() = default;
 
 std::uint16_t SimDrive::statusword() const {
   std::uint16_t sw = static_cast<std::uint16_t>(can::cia402::statusword_bits(state_) | can::cia402::status::kRemote);
@@ -93,6 +134,7 @@ void SimDrive::reset_communication(hal::Micros now) {
   booted_ = false;
   boot_at_us_ = now;
   reset_pdos();
+  if (sdo_server_) sdo_server_ = std::make_unique<SdoServer>(config_.node, *dictionary_);  // no transfer survives
   nmt_ = can::NmtState::boot_up;
   sync_seen_ = rpdo_seen_ = sync_lost_ = rpdo_lost_ = false;
   have_pending_ = false;
@@ -303,6 +345,13 @@ std::uint32_t SimDrive::sdo_read(can::SdoAddress a, std::uint32_t& v, std::uint8
 
 void SimDrive::handle_sdo(const hal::CanFrame& f) {
   ++counters_.sdo_requests;
+  if (sdo_server_) {
+    for (const hal::CanFrame& answer : sdo_server_->on_frame(f)) {
+      if (answer.length >= 1 && answer.data[0] == can::sdo_cs::kAbort) ++counters_.sdo_aborts;
+      send(answer);
+    }
+    return;
+  }
   can::SdoMessage m;
   const std::uint32_t response_id = can::id::sdo_response(config_.node);
   if (!can::decode_sdo(f, false, m)) {

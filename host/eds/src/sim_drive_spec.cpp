@@ -24,7 +24,14 @@ SimDriveSpec sim_drive_spec(const DriveDescription& drive, std::uint8_t node) {
   for (const auto& [index, object] : drive.objects) {
     for (const auto& [sub, entry] : object.subs) {
       const ObjectFacts f = object_facts(drive, index, sub, node);
-      if (!f.exists || (f.size_bytes != 1 && f.size_bytes != 2 && f.size_bytes != 4)) continue;
+      if (!f.exists) continue;
+      if (f.data_type == DataType::visible_string) {
+        // The device name 0x1008 reads as the product's name when the EDS gives no default.
+        const bool name = index == 0x1008 && sub == 0 && !f.has_default;
+        objects.push_back({{index, sub}, 0, access_of(f.access), false, name ? drive.device.product_name : f.default_text});
+        continue;
+      }
+      if (f.size_bytes != 1 && f.size_bytes != 2 && f.size_bytes != 4) continue;
       objects.push_back({{index, sub}, static_cast<std::uint8_t>(f.size_bytes), access_of(f.access), f.pdo_mappable});
     }
   }

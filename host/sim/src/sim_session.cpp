@@ -70,7 +70,11 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   if (!config.drive_eds.empty()) {
     const eds::EdsReadResult r = eds::read_eds_file(config.drive_eds);
     if (!r.errors.empty()) throw std::runtime_error("--eds: " + eds::to_string(r.errors));
-    options.drives.objects = eds::sim_drive_spec(r.description, 1).objects;
+    const eds::SimDriveSpec spec = eds::sim_drive_spec(r.description, 1);
+    options.drives.objects = spec.objects;
+    options.drives.vendor_id = spec.vendor_id;
+    options.drives.product_code = spec.product_code;
+    options.drives.revision = spec.revision;
   }
   AppRig<float> rig(plant, boot, app_config<float>(robot, options.profile, options.rates, config.cyclic), options);
   AppRig<float>::App& app = rig.app();

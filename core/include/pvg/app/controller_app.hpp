@@ -190,6 +190,9 @@ class ControllerApp {
       return latch(FaultCause::sdo_failed, now, j);
     }
     if (!done) return;
+    if (config_.cyclic == can::CyclicProfile::standard) {
+      for (int j = 0; j < config_.drives; ++j) status_.log(hal::LogLevel::info, describe_drive(j, bus_.drive(j).setup));
+    }
     for (int j = 0; j < config_.drives; ++j) {
       bus_.set_command_limits(j, command_limits(config_.joints[idx(j)].torque_limit_nm, engine_.params().torque_step_cap_nm,
                                                 bus_.drive(j).setup.rated_torque_mnm()));

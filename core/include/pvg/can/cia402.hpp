@@ -12,6 +12,7 @@ namespace pvg::can::cia402 {
 namespace object {
 inline constexpr SdoAddress kDeviceType{0x1000, 0};          // u32, 0x00020192 for a CiA 402 servo
 inline constexpr SdoAddress kCommCyclePeriod{0x1006, 0};     // u32 [µs]: SYNC period, its loss is a fault
+inline constexpr SdoAddress kDeviceName{0x1008, 0};          // VISIBLE_STRING, optional: the manufacturer's device name
 inline constexpr SdoAddress kProducerHeartbeat{0x1017, 0};   // u16 [ms]
 inline constexpr SdoAddress kIdentityVendor{0x1018, 1};      // u32, assigned by CiA
 inline constexpr SdoAddress kIdentityProduct{0x1018, 2};     // u32, the vendor's product code

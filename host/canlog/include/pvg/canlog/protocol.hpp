@@ -29,7 +29,8 @@ Frame from_hal(const hal::CanFrame& frame);
 // Kinds, named after the DBC messages, with the node for per-node ones:
 //   NMT_RESET_COMM, NMT_START, NMT (any other command)     node: the addressed node (0 all)
 //   SYNC, COMMAND (FD: all drives; classic: node), FEEDBACK, VELOCITY (classic), EMCY,
-//   SDO_REQUEST, SDO_RESPONSE, BOOT_UP, HEARTBEAT (any other NMT state),
+//   SDO_REQUEST, SDO_RESPONSE (any 8-byte SDO frame: expedited, segment or block),
+//   BOOT_UP, HEARTBEAT (any other NMT state),
 //   HOST_COMMAND, HOST_ACK, HOST_STATUS, HOST_FORCE, HOST_GUIDE, HOST_COUNTER, HOST_EVENT
 Classifier protocol_classifier(const ProtocolOptions& options);
 

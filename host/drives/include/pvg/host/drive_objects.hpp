@@ -17,9 +17,10 @@ enum class ObjectAccess : std::uint8_t { ro, wo, rw, constant };
 
 struct DriveObject {
   can::SdoAddress address{};
-  std::uint8_t size = 0;  // [bytes] of its data type (1, 2 or 4 here)
+  std::uint8_t size = 0;  // [bytes] of its data type (1, 2 or 4; 0 for a VISIBLE_STRING)
   ObjectAccess access = ObjectAccess::rw;
   bool mappable = false;  // may appear in a PDO mapping (EDS PDOMapping=1)
+  std::string text{};     // a VISIBLE_STRING's value (0x1008: the EDS's DefaultValue or ProductName)
 };
 
 class DriveObjects {
@@ -29,7 +30,7 @@ class DriveObjects {
       : objects_(std::move(objects)), source_(std::move(source)), dummy_mapping_(dummy_mapping) {}
 
   // The minimal CST drive: communication objects of CiA 301 (0x1000, 0x1001, 0x1006,
-  // 0x1017, 0x1018, RPDO1 with up to 64 mapping entries, TPDO1/2 with 8), dummy mapping, the CiA 402 objects of the profile, and pvg's
+  // 0x1008 device name, 0x1017, 0x1018, RPDO1 with up to 64 mapping entries, TPDO1/2 with 8), dummy mapping, the CiA 402 objects of the profile, and pvg's
   // E2E objects 0x2100/0x2101 (which pvg's simulated drives always have).
   static DriveObjects builtin();
 
@@ -42,7 +43,8 @@ class DriveObjects {
 
   // The SDO abort code a write / read of `a` with `size` bytes gets from the catalog
   // alone (0: the catalog allows it): no object 0x06020000, no subindex 0x06090011,
-  // read-only 0x06010002, write-only 0x06010001, wrong length 0x06070010.
+  // read-only 0x06010002, write-only 0x06010001, wrong length 0x06070010 (a string takes
+  // any length).
   std::uint32_t check_write(can::SdoAddress a, std::uint8_t size) const;
   std::uint32_t check_read(can::SdoAddress a) const;
 

@@ -23,6 +23,10 @@ struct DriveRigConfig {
   hal::Micros boot_delay_us = 2'000;
   can::CyclicProfile cyclic = can::CyclicProfile::pvg_e2e;
   std::shared_ptr<const DriveObjects> objects;  // standard profile: the drives' catalog (null: built-in)
+  // Standard profile: every drive's 0x1018 (the bundled FD EDS's by default).
+  std::uint32_t vendor_id = SimDriveConfig::kExampleVendorId;
+  std::uint32_t product_code = SimDriveConfig::kExampleProductCode;
+  std::uint32_t revision = 0x00010000;
 };
 
 class DriveRig {

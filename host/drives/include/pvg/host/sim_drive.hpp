@@ -1,7 +1,9 @@
 // A simulated CiA 402 servo drive on a CANopen bus, driving one joint of a JointPlant
 // (any DrivePlant) in cyclic synchronous torque mode. It speaks the same frames as the controller
-// expects from a real drive (pvg/can/): NMT slave with boot-up and heartbeat, an
-// expedited SDO server for its objects, synchronous PDOs (pvg-e2e profile: pvg's fixed
+// expects from a real drive (pvg/can/): NMT slave with boot-up and heartbeat, an SDO
+// server for its objects (pvg-e2e profile: expedited only; standard profile: the full
+// server of sdo_server.hpp over its catalog, so strings such as 0x1008 are read in
+// segments), synchronous PDOs (pvg-e2e profile: pvg's fixed
 // mapping with the E2E header; standard profile: the PDO communication and mapping
 // objects of CiA 301, written by the master, with the objects and access of its catalog,
 // drive_objects.hpp), the power state machine driven by the controlword, EMCY on faults, and the
@@ -61,9 +63,14 @@ struct SimDriveCounters {
   std::uint32_t pdo_config_writes = 0;  // standard profile: writes to PDO communication/mapping objects
 };
 
+class SdoServer;
+
 class SimDrive {
  public:
   SimDrive(const SimDriveConfig& config, hal::Can& port, DrivePlant& plant, int joint);
+  ~SimDrive();
+  SimDrive(const SimDrive&) = delete;
+  SimDrive& operator=(const SimDrive&) = delete;
 
   // Handles every received frame and the drive's timers at time `now`.
   void poll(hal::Micros now_us);
@@ -124,6 +131,7 @@ class SimDrive {
   bool take_standard_command(const hal::CanFrame& f);
   std::uint32_t sdo_write(can::SdoAddress a, std::uint32_t value, std::uint8_t size);
   std::uint32_t sdo_read(can::SdoAddress a, std::uint32_t& value, std::uint8_t& size) const;
+  class Dictionary;  // the standard profile's objects as the SDO server sees them
 
   SimDriveConfig config_;
   hal::Can* port_;
@@ -166,6 +174,8 @@ class SimDrive {
   std::uint8_t last_feedback_counter_ = 0;
   SimDriveCounters counters_{};
   std::shared_ptr<const DriveObjects> objects_;
+  std::unique_ptr<Dictionary> dictionary_;  // standard profile
+  std::unique_ptr<SdoServer> sdo_server_;
   Pdo rpdo_{};
   std::array<Pdo, 2> tpdo_{};
   // 0x608F:01/02, 0x6091:01/02 as written (0: not written; back to 0 at reset application).

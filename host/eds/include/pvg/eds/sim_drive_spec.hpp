@@ -19,10 +19,10 @@ struct SimDriveSpec {
   bool can_fd = false;
 };
 
-// Every sub-object of the description with a fixed SDO size of 1, 2 or 4 bytes becomes an
-// object of the catalog (rwr/rww as rw, const as constant); larger and string objects
-// are left out (the simulated drive serves expedited values only); dummy mapping as
-// [DummyUsage] allows data type 0x0007.
+// Every sub-object of the description with a fixed SDO size of 1, 2 or 4 bytes, and every
+// VISIBLE_STRING with its DefaultValue (0x1008 without one: [DeviceInfo] ProductName),
+// becomes an object of the catalog (rwr/rww as rw, const as constant); other types are
+// left out; dummy mapping as [DummyUsage] allows data type 0x0007.
 SimDriveSpec sim_drive_spec(const DriveDescription& drive, std::uint8_t node);
 
 }  // namespace pvg::eds
