@@ -66,6 +66,20 @@ if(TARGET pvg)  # the CLI exists in the release build only (PVG_HOST_TOOLS)
            COMMAND ${_expect} 1 "--drive-eds '9=x.eds': expected FILE or J=FILE with J in 1..7"
                    $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json
                    --drive-eds 9=x.eds -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  # --encoder: every joint's, then one joint's in SI units, into the image as inspect shows them;
+  # a setting the app could not convert is refused, naming it.
+  add_test(NAME pvg_cli_pack_encoder
+           COMMAND bash -c "$<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --encoder 4096,gear=100/1 --encoder 7=4096,gear=101/2,si -o ${CMAKE_CURRENT_BINARY_DIR}/cli_encoder.img >/dev/null && $<TARGET_FILE:pvg> inspect ${CMAKE_CURRENT_BINARY_DIR}/cli_encoder.img")
+  set_tests_properties(pvg_cli_pack_encoder PROPERTIES
+                       PASS_REGULAR_EXPRESSION "joint 6:[^\n]*\n[^\n]*drive: vendor 0x00000000, product 0x00000000, 4096 counts/rev, gear 100:1\n.*joint 7:[^\n]*\n[^\n]*drive: vendor 0x00000000, product 0x00000000, SI units, 4096 counts/rev, gear 101:2")
+  add_test(NAME pvg_cli_pack_refuses_encoder_not_whole
+           COMMAND ${_expect} 1 "--encoder '4096,gear=101/3': 4096 counts x 101/3 is not a whole number of counts per joint revolution"
+                   $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --encoder 4096,gear=101/3
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  add_test(NAME pvg_cli_pack_refuses_bad_encoder_syntax
+           COMMAND ${_expect} 1 "--encoder '8=4096': expected \\[J=\\]COUNTS"
+                   $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --encoder 8=4096
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
   add_test(NAME pvg_cli_pack_refuses_bad_joint_limit_syntax
            COMMAND ${_expect} 1 "--joint-limit '3-upper=1': expected J:FIELD=VALUE"
                    $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --joint-limit 3-upper=1

@@ -13,3 +13,16 @@ out=$(\"$1\" sim --can pvgnocan9 --image \"$3\" --app-timeout 1 2>&1); rc=$?; ec
 [ $rc -ne 0 ] && echo \"$out\" | grep -q 'pvgnocan9'"
   sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${_sim_img})
 set_tests_properties(pvg_cli_sim_can_names_a_missing_interface PROPERTIES TIMEOUT 60)
+
+# An image that names its drives' encoders (pvg pack --encoder: 4096 counts × 100:1 on
+# six joints, SI units on the seventh): the app converts with them, and pvg sim's
+# simulated drives stand for those drives, so a hard-mode episode completes without a
+# fault (with the drives' own 2^20 counts the angles would be 2.56 times too large).
+set(_enc_img ${CMAKE_CURRENT_BINARY_DIR}/sim_encoder.img)
+add_test(NAME pvg_cli_sim_image_encoders
+  COMMAND sh -c "\"$1\" pack --guides \"$2\" -o \"$3\" --encoder 4096,gear=100/1 --encoder 7=4096,gear=101/2,si >/dev/null || exit 2; \
+\"$1\" sim --image \"$3\" --mode hard --episodes 1"
+  sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${_enc_img})
+set_tests_properties(pvg_cli_sim_image_encoders PROPERTIES
+  PASS_REGULAR_EXPRESSION "summary: 1 episodes, completed 1, .*collisions 0"
+  FAIL_REGULAR_EXPRESSION "fault")

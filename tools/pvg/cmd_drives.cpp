@@ -123,7 +123,13 @@ int run(const DrivesArgs& a) {
                                        : static_cast<double>(model->joint_limits.joints[static_cast<std::size_t>(j)].effort_nm));
     }
   }
-  dc.customize = [&specs](int j, host::SimDriveConfig& c) {
+  dc.customize = [&specs, &model](int j, host::SimDriveConfig& c) {
+    // The encoder the image names (pvg pack --encoder): a drive that does not convert
+    // reports counts × gear per joint revolution; one in SI units is told its resolution
+    // at start-up (0x608F/0x6091).
+    if (j < model->drives.dof) {
+      c.counts_per_rev = host::sim_counts_per_joint_rev(model->drives.drives[static_cast<std::size_t>(j)], c.counts_per_rev);
+    }
     const auto& spec = specs[static_cast<std::size_t>(j)];
     if (!spec) return;
     c.objects = spec->objects;

@@ -30,6 +30,7 @@ struct PackArgs {
   std::string mode;
   std::vector<std::string> joint_limits;  // J:FIELD=VALUE
   std::vector<std::string> drive_eds;     // FILE or J=FILE
+  std::vector<std::string> encoders;      // [J=]COUNTS[,gear=NUM/DEN][,si]
   std::string bus = "fd";
   bool e2e = false;
 };
@@ -60,6 +61,85 @@ std::vector<DriveSpec> check_drive_eds(const PackArgs& a, int dof) {
     for (const eds::Diagnostic& d : found) problems += "\n  joint " + std::to_string(j + 1) + ": " + eds::to_string(d);
   }
   if (!problems.empty()) cli::fail("pack", "the standard CiA 402 profile cannot be configured on a drive:" + problems);
+  return specs;
+}
+
+// One --encoder value: "[J=]COUNTS[,gear=NUM/DEN][,si]" (J from 1; none: every joint).
+struct EncoderSetting {
+  int joint = -1;  // -1: every joint
+  std::uint32_t counts_per_rev = 0;
+  std::uint16_t gear_num = 1, gear_den = 1;
+  bool si = false;
+};
+
+std::string parse_encoder(const std::string& text, int dof, EncoderSetting& out) {
+  const std::string usage = "--encoder '" + text +
+                            "': expected [J=]COUNTS[,gear=NUM/DEN][,si], e.g. 5=4096,gear=100/1 (J from 1 to " +
+                            std::to_string(dof) + "; COUNTS per motor revolution, 1..2147483647; NUM, DEN 1..65535)";
+  const auto whole = [](const std::string& t, std::uint64_t max, std::uint64_t& v) {
+    if (t.empty() || t.size() > 10 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoull(t);
+    return v >= 1 && v <= max;
+  };
+  std::vector<std::string> parts;
+  for (std::size_t from = 0;;) {
+    const auto comma = text.find(',', from);
+    parts.push_back(text.substr(from, comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  std::uint64_t v = 0;
+  if (const auto eq = parts[0].find('='); eq != std::string::npos) {
+    if (!whole(parts[0].substr(0, eq), static_cast<std::uint64_t>(dof), v)) return usage;
+    out.joint = static_cast<int>(v) - 1;
+    parts[0] = parts[0].substr(eq + 1);
+  }
+  if (!whole(parts[0], 0x7FFFFFFF, v)) return usage;
+  out.counts_per_rev = static_cast<std::uint32_t>(v);
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    if (parts[k] == "si") {
+      out.si = true;
+    } else if (parts[k].rfind("gear=", 0) == 0) {
+      const std::string ratio = parts[k].substr(5);
+      const auto slash = ratio.find('/');
+      std::uint64_t num = 0, den = 0;
+      if (slash == std::string::npos || !whole(ratio.substr(0, slash), 0xFFFF, num) ||
+          !whole(ratio.substr(slash + 1), 0xFFFF, den)) {
+        return usage;
+      }
+      out.gear_num = static_cast<std::uint16_t>(num);
+      out.gear_den = static_cast<std::uint16_t>(den);
+    } else {
+      return usage;
+    }
+  }
+  // The app converts counts itself unless the drive does: a joint revolution must then be
+  // a whole number of counts (app/config.hpp joint_counts_per_rev).
+  const std::uint64_t per_joint = std::uint64_t{out.counts_per_rev} * out.gear_num;
+  if (!out.si && (per_joint % out.gear_den != 0 || per_joint / out.gear_den > 0x7FFFFFFF)) {
+    return "--encoder '" + text + "': " + std::to_string(out.counts_per_rev) + " counts x " + std::to_string(out.gear_num) +
+           "/" + std::to_string(out.gear_den) + " is not a whole number of counts per joint revolution below 2^31 (use ,si if the drive converts)";
+  }
+  return {};
+}
+
+// The image's drive fields: --drive-eds's identity and E2E, then --encoder's settings
+// (later values for the same joint replace earlier ones).
+std::vector<DriveSpec> drive_specs(const PackArgs& a, int dof) {
+  std::vector<DriveSpec> specs = a.drive_eds.empty() ? std::vector<DriveSpec>(static_cast<std::size_t>(dof))
+                                                     : check_drive_eds(a, dof);
+  for (const std::string& text : a.encoders) {
+    EncoderSetting e;
+    if (std::string why = parse_encoder(text, dof, e); !why.empty()) cli::fail("pack", why);
+    for (int j = 0; j < dof; ++j) {
+      if (e.joint >= 0 && e.joint != j) continue;
+      DriveSpec& s = specs[static_cast<std::size_t>(j)];
+      s.counts_per_rev = e.counts_per_rev;
+      s.gear_num = e.gear_num;
+      s.gear_den = e.gear_den;
+      s.flags = e.si ? (s.flags | drive_flag::kSiUnits) : (s.flags & ~drive_flag::kSiUnits);
+    }
+  }
   return specs;
 }
 
@@ -116,6 +196,10 @@ void add_pack_command(CLI::App& app) {
   cmd->add_option("--bus", a.bus, "--drive-eds: the bus the drives run")->check(CLI::IsMember({"fd", "classic"}))
       ->capture_default_str();
   cmd->add_flag("--e2e", a.e2e, "--drive-eds: the drives map pvg's E2E header");
+  cmd->add_option("--encoder", a.encoders,
+                  "A joint drive's encoder: [J=]COUNTS[,gear=NUM/DEN][,si] (COUNTS per motor revolution; NUM motor "
+                  "revolutions per DEN joint revolutions; si: the drive converts, 0x608F/0x6091 written at start-up); "
+                  "without J every joint; repeatable");
   cmd->add_option("--joint-limit", a.joint_limits,
                   "Replace one joint limit of the URDF: J:FIELD=VALUE (J from 1; FIELD lower, upper [rad], velocity "
                   "[rad/s], effort [N m]); repeatable");
@@ -166,8 +250,8 @@ void add_pack_command(CLI::App& app) {
     if (std::string e = host::read_guide_set(a.guides_path, set); !e.empty()) fail(e);
     std::vector<std::uint8_t> image;
     if (std::string e = host::build_image(set, a.robot, options, image); !e.empty()) fail(e);
-    if (!a.drive_eds.empty()) {  // every drive checked, then its identity and E2E choice into the image
-      options.drives = check_drive_eds(a, host::inspect_image(image).chain_head.dof);
+    if (!a.drive_eds.empty() || !a.encoders.empty()) {  // the drives' identity, E2E and encoders into the image
+      options.drives = drive_specs(a, host::inspect_image(image).chain_head.dof);
       if (std::string e = host::build_image(set, a.robot, options, image); !e.empty()) fail(e);
     }
     const std::string_view bytes(reinterpret_cast<const char*>(image.data()), image.size());

@@ -30,7 +30,9 @@ void DriveRig::attach_drives(target_host::SimBus& bus) {
     dc.node = static_cast<can::NodeId>(j + 1);
     dc.drives_on_bus = n;
     dc.profile = config_.profile;
-    dc.counts_per_rev = config_.counts_per_rev;
+    dc.counts_per_rev = static_cast<std::size_t>(j) < config_.joint_counts_per_rev.size()
+                            ? config_.joint_counts_per_rev[static_cast<std::size_t>(j)]
+                            : config_.counts_per_rev;
     dc.boot_delay_us = config_.boot_delay_us;
     dc.cyclic = config_.cyclic;
     dc.objects = config_.objects;

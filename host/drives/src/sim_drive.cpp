@@ -42,6 +42,11 @@ bool is_pdo_object(std::uint16_t index) {
 }
 }  // namespace
 
+std::int32_t sim_counts_per_joint_rev(const DriveSpec& d, std::int32_t fallback) {
+  if (d.counts_per_rev == 0 || (d.flags & drive_flag::kSiUnits) != 0 || d.gear_den == 0) return fallback;
+  return static_cast<std::int32_t>(std::uint64_t{d.counts_per_rev} * d.gear_num / d.gear_den);
+}
+
 // The standard profile's dictionary: values of at most 4 bytes through the drive's own
 // sdo_read/sdo_write (which check the catalog and act on the write), strings from the catalog.
 class SimDrive::Dictionary final : public ObjectDictionary {

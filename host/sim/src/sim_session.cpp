@@ -67,6 +67,15 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   options.step_ns = config.step_ns;
   options.drives.plant_step_s = arm->timestep_s();
   options.drives.rated_torque_mnm = rated_torques_mnm(robot);
+  {  // the drives stand for the ones the image names: their encoders
+    auto model = std::make_unique<image::ImageModel<>>();
+    if (image::load_image(config.image, *model).ok()) {
+      for (int j = 0; j < model->drives.dof; ++j) {
+        options.drives.joint_counts_per_rev.push_back(
+            sim_counts_per_joint_rev(model->drives.drives[static_cast<std::size_t>(j)], options.drives.counts_per_rev));
+      }
+    }
+  }
   if (!config.drive_eds.empty()) {
     const eds::EdsReadResult r = eds::read_eds_file(config.drive_eds);
     if (!r.errors.empty()) throw std::runtime_error("--eds: " + eds::to_string(r.errors));

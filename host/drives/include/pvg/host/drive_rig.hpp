@@ -19,6 +19,7 @@ struct DriveRigConfig {
   can::BusProfile profile = can::BusProfile::fd;
   std::vector<std::uint32_t> rated_torque_mnm;  // per joint (empty: 87 N m each)
   std::int32_t counts_per_rev = 1 << 20;
+  std::vector<std::int32_t> joint_counts_per_rev;  // per joint, replacing counts_per_rev (empty: none)
   double plant_step_s = 1e-4;                   // plant integration step [s]
   hal::Micros boot_delay_us = 2'000;
   can::CyclicProfile cyclic = can::CyclicProfile::pvg_e2e;

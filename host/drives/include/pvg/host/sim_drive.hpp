@@ -24,6 +24,7 @@
 #include "pvg/hal/clock.hpp"
 #include "pvg/host/drive_objects.hpp"
 #include "pvg/host/drive_plant.hpp"
+#include "pvg/robot/drive_spec.hpp"
 
 namespace pvg::host {
 
@@ -64,6 +65,12 @@ struct SimDriveCounters {
 };
 
 class SdoServer;
+
+// 0x6064 counts per joint revolution of a simulated drive standing for the drive an image
+// names (pvg pack --encoder): counts × gear when the app converts, `fallback` when the
+// image names no encoder or the drive converts (it is then told its resolution at
+// start-up, 0x608F/0x6091).
+std::int32_t sim_counts_per_joint_rev(const DriveSpec& image_drive, std::int32_t fallback);
 
 class SimDrive {
  public:
