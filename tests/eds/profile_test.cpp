@@ -171,6 +171,11 @@ std::vector<Change> changes() {
       "no sub-index 2 [1A01sub2]: the standard profile needs TPDO 2 mapping entry 2");
   add("the E2E CRC only for the drive's own frames", with(f, "2101", "AccessType", "ro"), kFd, "2101", "AccessType",
       "ro: the standard profile maps it into the RPDO and the TPDOs, so it must be rw");
+  // 0x1008 is optional (a drive without it is fine), but a name the app cannot read is not.
+  add("the device name write-only", with(f, "1008", "AccessType", "wo"), kFd, "1008", "AccessType",
+      "wo: the standard profile reads it by SDO, so it must be ro, rw, rwr, rww or const");
+  add("the device name of the wrong type", with(f, "1008", "DataType", "0x000A"), kFd, "1008", "DataType",
+      "0x000A OCTET_STRING; manufacturer device name is 0x0009 VISIBLE_STRING");
   add("the gear ratio of the wrong type", with(f, "6091sub2", "DataType", "0x0004"), kFd, "6091sub2", "DataType",
       "0x0004 INTEGER32; gear ratio: shaft revolutions is 0x0007 UNSIGNED32");
   return out;
@@ -180,6 +185,17 @@ TEST(EdsProfile, EachChangeGetsItsError) {
   for (const Change& c : changes()) {
     EXPECT_EQ(check(c.text, c.options.bus == Bus::fd ? kFdName : kClassicName, c.options), c.errors) << c.what;
   }
+}
+
+TEST(EdsProfile, ADriveWithoutADeviceNameRunsTheProfile) {
+  std::string t = without(bundled(kFdName), "1008");
+  // The object list without 0x1008: its place takes the last entry.
+  ASSERT_EQ(key_line(t, "OptionalObjects", "3"), key_line(t, "OptionalObjects") + 4) << "0x1008 is entry 3";
+  t = with(with(t, "OptionalObjects", "3", "0x6502"), "OptionalObjects", "SupportedObjects", "25");
+  const std::size_t last = t.find("\n26=0x6502\n");
+  ASSERT_NE(last, std::string::npos);
+  t.erase(last, 11);
+  EXPECT_EQ(check(t, kFdName, kFd), std::vector<std::string>{});
 }
 
 TEST(EdsProfile, AReadOnlyMappingIsNotWritable) {

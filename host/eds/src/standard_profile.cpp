@@ -43,6 +43,7 @@ std::optional<Known> known(std::uint16_t index, std::uint8_t sub) {
       {0x1000, 0, T::unsigned32, "device type (CiA 402: 0x....0192)"},
       {0x1001, 0, T::unsigned8, "error register"},
       {0x1006, 0, T::unsigned32, "communication cycle period [us]"},
+      {0x1008, 0, T::visible_string, "manufacturer device name"},
       {0x1017, 0, T::unsigned16, "producer heartbeat time [ms]"},
       {0x1018, 1, T::unsigned32, "identity: vendor-ID"},
       {0x1018, 2, T::unsigned32, "identity: product code"},
@@ -261,6 +262,13 @@ std::vector<Diagnostic> check_standard_profile(const DriveDescription& d, const 
   std::vector<Diagnostic> out;
   Checker c(d, out);
   for (const Requirement& r : standard_profile_requirements(o)) c.check(r);
+  // A step the app skips on a drive without the object must still work on one that has it.
+  const app::DriveSetup steps = setup_for(o);
+  for (int k = 0; k < steps.step_count(); ++k) {
+    const app::SetupStep& s = steps.step(k);
+    if (!s.optional || d.find(s.address.index, s.address.subindex) == nullptr) continue;
+    c.check(requirement(s.address.index, s.address.subindex, s.upload ? Use::read : Use::write, s.upload ? 0u : s.size));
+  }
 
   // The values the profile relies on, where the EDS gives them.
   const EdsSubObject* device_type = d.find(0x1000, 0);
