@@ -5,6 +5,7 @@ pvg_add_gtest(app_standard_profile_test HOT SOURCES standard_profile_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_eds pvg_test_support)
 pvg_add_gtest(app_joint_limits_test HOT SOURCES joint_limits_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
 pvg_add_gtest(app_faults_test HOT SOURCES app_faults_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
+pvg_add_gtest(app_foreign_senders_test HOT SOURCES foreign_senders_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)
 pvg_add_gtest(app_image_boot_test HOT SOURCES app_image_boot_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
 pvg_add_gtest(app_scalar_io_test SOURCES scalar_io_test.cpp LIBS pvg::core)

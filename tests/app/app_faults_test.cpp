@@ -318,9 +318,7 @@ TEST_F(RunningApp, DriveFaultLatchesAndTheHostCanRecover) {
 }
 
 TEST_F(RunningApp, HeartbeatLossLatches) {
-  // Switch drive 6's heartbeat off behind the app's back (an SDO write from the host port).
-  ASSERT_EQ(rig.host_port().send(can::encode_sdo_download(6, can::cia402::object::kProducerHeartbeat, 0, 2)),
-            hal::SendResult::ok);
+  rig.drives().drive(5).stop_heartbeat();  // drive 6 goes on with everything else
   ASSERT_TRUE(rig.run_until([&] { return rig.app().state() == AppState::fault; }, 500'000));
   EXPECT_EQ(rig.app().fault_cause(), FaultCause::heartbeat_lost);
   EXPECT_EQ(c(Counter::heartbeat_lost), 1u);

@@ -32,6 +32,9 @@ enum class FaultCause : std::uint8_t {
   emergency = 9,            // a drive sent an EMCY with a non-zero error code
   boot_timeout = 10,        // a drive did not send its boot-up message
   overspeed = 11,           // a joint moved faster than 1.2 × its velocity limit (safety/joint_envelope.hpp)
+  duplicate_feedback = 12,  // two different feedback frames for one drive in one cycle: a second sender
+  foreign_sender = 13,      // a frame on an identifier only the app sends (SYNC, NMT, commands, SDO requests, host-link replies)
+  feedback_intermittent = 14,  // feedback missing in more than N of the last M running cycles (AppConfig::loss_window)
 };
 
 constexpr const char* to_string(AppState s) noexcept {
@@ -61,6 +64,9 @@ constexpr const char* to_string(FaultCause c) noexcept {
     case FaultCause::emergency: return "drive emergency message";
     case FaultCause::boot_timeout: return "drive did not boot";
     case FaultCause::overspeed: return "joint overspeed";
+    case FaultCause::duplicate_feedback: return "two senders of one drive's feedback";
+    case FaultCause::foreign_sender: return "another node sends the app's frames";
+    case FaultCause::feedback_intermittent: return "drive feedback intermittent";
   }
   return "?";
 }

@@ -1,5 +1,6 @@
 #include "pvg/app/drive_bus.hpp"
 
+#include "pvg/can/app_ids.hpp"
 #include "pvg/can/emcy.hpp"
 #include "pvg/can/sdo.hpp"
 #include "pvg/can/standard_pdo.hpp"
@@ -82,11 +83,20 @@ DriveBus::Event DriveBus::on_frame(const hal::CanFrame& f, hal::Micros now) noex
     case can::PdoDecode::ok:
       // Without E2E a synchronous TPDO belongs to the cycle of the last SYNC.
       if (cyclic_ == can::CyclicProfile::standard && !standard.has_counter) piece.counter = sync_counter_;
-      on_feedback(piece, standard.torque_permille);
+      if (!on_feedback(piece, standard.torque_permille)) {
+        ev.kind = Event::Kind::duplicate_feedback;
+        ev.drive = piece.node - 1;
+      }
       return ev;
     case can::PdoDecode::wrong_crc: counters_->count(Counter::e2e_crc_error); return ev;
     case can::PdoDecode::wrong_format: counters_->count(Counter::wrong_format); return ev;
     case can::PdoDecode::not_mine: break;
+  }
+  // Checked after the feedback (the frames of every cycle), which no app identifier is.
+  if (can::sent_only_by_app(f, count_)) {
+    counters_->count(Counter::foreign_frame);
+    ev.kind = Event::Kind::foreign_frame;
+    return ev;
   }
   can::NodeId node = 0;
   can::NmtState nmt;
@@ -130,20 +140,37 @@ DriveBus::Event DriveBus::on_frame(const hal::CanFrame& f, hal::Micros now) noex
   return ev;
 }
 
-void DriveBus::on_feedback(const can::FeedbackPiece& p, std::int16_t torque_permille) noexcept {
+bool DriveBus::same_values(const Drive& d, const can::FeedbackPiece& p, std::int16_t torque_permille) const noexcept {
+  if ((p.parts & can::kStatusAndPosition) &&
+      (p.values.statusword != d.feedback.statusword || p.values.position_counts != d.feedback.position_counts)) {
+    return false;
+  }
+  return !(p.parts & can::kVelocity) || (p.values.velocity_counts_per_s == d.feedback.velocity_counts_per_s &&
+                                          torque_permille == d.torque_actual_permille);
+}
+
+bool DriveBus::on_feedback(const can::FeedbackPiece& p, std::int16_t torque_permille) noexcept {
   Drive& d = drives_[idx(p.node - 1)];
   const std::uint8_t parts = p.parts;
   if (sync_started_ && p.counter == sync_counter_) {
     if (d.parts_current & parts) {
+      // The same values again can be CAN's own double reception (an error in the last
+      // bit but one of the end of frame); different values are a second sender.
+      if ((d.parts_stored & parts) == parts && !same_values(d, p, torque_permille)) {
+        counters_->count(Counter::duplicate_feedback);
+        d.conflict = true;
+        return false;
+      }
       counters_->count(Counter::e2e_repeated);
-      return;
+      return true;
     }
     if (!cycle_open_) {
       counters_->count(Counter::feedback_late);
       d.parts_current = static_cast<std::uint8_t>(d.parts_current | parts);  // a second copy is a repetition
-      return;
+      return true;
     }
     d.parts_current = static_cast<std::uint8_t>(d.parts_current | parts);
+    d.parts_stored = static_cast<std::uint8_t>(d.parts_stored | parts);
     if (parts & can::kStatusAndPosition) {
       d.feedback.statusword = p.values.statusword;
       d.feedback.position_counts = p.values.position_counts;
@@ -152,7 +179,7 @@ void DriveBus::on_feedback(const can::FeedbackPiece& p, std::int16_t torque_perm
       d.feedback.velocity_counts_per_s = p.values.velocity_counts_per_s;
       d.torque_actual_permille = torque_permille;
     }
-    return;
+    return true;
   }
   if (sync_started_ && p.counter == can::previous_sync_counter(sync_counter_)) {
     if (d.parts_previous & parts) {
@@ -164,14 +191,17 @@ void DriveBus::on_feedback(const can::FeedbackPiece& p, std::int16_t torque_perm
       counters_->count(Counter::feedback_late);
       d.parts_previous = static_cast<std::uint8_t>(d.parts_previous | parts);
     }
-    return;
+    return true;
   }
   counters_->count(Counter::e2e_wrong_sequence);
+  return true;
 }
 
 bool DriveBus::close_cycle(hal::Micros now) noexcept {
   bool complete = true;
-  for (int j = 0; j < count_; ++j) complete = complete && drives_[idx(j)].parts_current == can::kAllFeedback;
+  for (int j = 0; j < count_; ++j) {
+    complete = complete && drives_[idx(j)].parts_current == can::kAllFeedback && !drives_[idx(j)].conflict;
+  }
   if (!(complete || now - sync_sent_us_ >= deadline_us_ || now >= next_sync_us_)) return false;
   cycle_open_ = false;
   if (now >= next_sync_us_) counters_->count(Counter::overrun);
@@ -185,7 +215,7 @@ bool DriveBus::close_cycle(hal::Micros now) noexcept {
   // Drive states from the statuswords that arrived this cycle.
   for (int j = 0; j < count_; ++j) {
     Drive& d = drives_[idx(j)];
-    if (d.parts_current & can::kStatusAndPosition) {
+    if ((d.parts_current & can::kStatusAndPosition) && !d.conflict) {  // a contested statusword is no one's
       PowerState s;
       if (can::cia402::decode_state(d.feedback.statusword, s)) {
         if (s == PowerState::fault && d.power != s) counters_->count(Counter::drive_fault);
@@ -215,6 +245,8 @@ void DriveBus::open_cycle(hal::Micros now) noexcept {
     Drive& d = drives_[idx(j)];
     d.parts_previous = d.parts_current;
     d.parts_current = 0;
+    d.parts_stored = 0;
+    d.conflict = false;
   }
   port_->send(can::encode_sync(sync_counter_));
   sync_sent_us_ = now;

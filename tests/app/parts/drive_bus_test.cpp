@@ -5,6 +5,7 @@
 
 #include "pvg/app/drive_bus.hpp"
 #include "pvg/can/emcy.hpp"
+#include "pvg/can/host_link.hpp"
 #include "pvg/can/sync.hpp"
 #include "drive_bus_rig.hpp"
 
@@ -158,7 +159,7 @@ TEST(DriveBus, FeedbackOfTheWrongCycleOrCorruptIsCountedAndNotUsed) {
   r.start();
   r.bus.open_cycle_if_due(0);  // cycle 1
   r.feedback(0, 1, 0x0027, 111);
-  r.feedback(0, 1, 0x0027, 999);  // a repetition
+  r.feedback(0, 1, 0x0027, 111);  // a repetition (CAN's double reception): same values
   EXPECT_EQ(r.counters[Counter::e2e_repeated], 1u);
   EXPECT_EQ(r.bus.drive(0).feedback.position_counts, 111);
   r.feedback(1, 7, 0x0027, 999);  // a counter of no open cycle
@@ -229,7 +230,49 @@ TEST(DriveBus, EmergenciesAndHeartbeatsAreEventsForTheirDrive) {
   EXPECT_EQ(r.counters[Counter::emergency], 1u);
   EXPECT_EQ(r.frame(can::encode_heartbeat(9, can::NmtState::operational)).kind, Kind::consumed);  // node 9 of 3
   EXPECT_EQ(r.counters[Counter::unknown_frame], 1u);
-  EXPECT_EQ(r.frame(can::encode_sync(3)).kind, Kind::not_mine);
+  EXPECT_EQ(r.frame(can::encode_sync(3)).kind, Kind::foreign_frame);  // only the app sends SYNC
+  EXPECT_EQ(r.counters[Counter::foreign_frame], 1u);
+}
+
+// A second sender of a drive's feedback: two different copies for one cycle make the
+// cycle incomplete (neither reaches the engine) and come back as an event; the same
+// values twice are a repetition. Late, after the cycle closed, it is an event too.
+TEST(DriveBus, TwoDifferentCopiesOfOneDrivesFeedbackAreADuplicateSender) {
+  Rig r;
+  r.start();
+  r.bus.open_cycle_if_due(0);  // cycle 1
+  for (int j = 0; j < kDrives; ++j) r.feedback(j, 1, 0x0027, 100 + j);
+  const hal::CanFrame foreign = can::encode_feedback(can::BusProfile::fd, 2, 1, {0x0027, 5555, 0}).frames[0];
+  const DriveBus::Event ev = r.frame(foreign);
+  EXPECT_EQ(ev.kind, Kind::duplicate_feedback);
+  EXPECT_EQ(ev.drive, 1);
+  EXPECT_EQ(r.counters[Counter::duplicate_feedback], 1u);
+  EXPECT_TRUE(r.bus.close_cycle_if_due(800));  // at the deadline, not before
+  EXPECT_FALSE(r.record.complete);
+  EXPECT_EQ(app::fault_of(ev, app::AppState::running, true), app::FaultCause::duplicate_feedback);
+  // Next cycle: complete again; a contradicting copy after it closed is still caught.
+  r.bus.open_cycle_if_due(1000);
+  for (int j = 0; j < kDrives; ++j) r.feedback(j, 2, 0x0027, 200 + j);
+  EXPECT_TRUE(r.bus.close_cycle_if_due(1100));
+  EXPECT_TRUE(r.record.complete);
+  EXPECT_EQ(r.frame(can::encode_feedback(can::BusProfile::fd, 3, 2, {0x0027, 1, 0}).frames[0]).kind,
+            Kind::duplicate_feedback);
+}
+
+// Every identifier of the message table that only the app sends, and none of the drives'.
+TEST(DriveBus, FramesOnTheAppsOwnIdentifiersAreForeign) {
+  Rig r;
+  r.start();
+  const std::vector<hal::CanFrame> foreign = {
+      can::encode_nmt(can::NmtCommand::start, 0), can::encode_sync(7),
+      can::encode_sdo_upload(2, {0x1000, 0}), can::classic_frame(can::id::rpdo1(3), 6),
+      can::encode_host_ack(can::BusProfile::fd, 1, {1, can::HostCommandKind::enable, 0}, can::HostResult::accepted),
+      can::encode_host_status(can::BusProfile::fd, 1, {})};
+  for (const hal::CanFrame& f : foreign) EXPECT_EQ(r.frame(f).kind, Kind::foreign_frame) << std::hex << f.id;
+  EXPECT_EQ(r.counters[Counter::foreign_frame], foreign.size());
+  EXPECT_NE(r.frame(can::encode_sdo_upload(kDrives + 1, {0x1000, 0})).kind, Kind::foreign_frame) << "no such drive";
+  EXPECT_EQ(r.frame(can::encode_heartbeat(2, can::NmtState::operational)).kind, Kind::heartbeat);
+  EXPECT_EQ(app::fault_of({Kind::foreign_frame}, app::AppState::resetting_nodes, false), app::FaultCause::foreign_sender);
 }
 
 TEST(DriveBus, ASilentDriveIsFoundAfterTheConsumerTime) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "pvg/can/busload.hpp"
+#include "pvg/app/loss_window.hpp"
 #include "pvg/can/cia402.hpp"
 #include "pvg/math/scalar.hpp"
 #include "pvg/safety/joint_envelope.hpp"
@@ -62,6 +63,16 @@ struct AppConfig {
   int hold_cycles = 3;
   std::uint32_t ramp_done_us = 10'000;
   std::uint32_t latch_us = 20'000;
+  // Intermittent loss: more than N missing in any M running cycles latches
+  // feedback_intermittent (loss_window.hpp; the default is derived from latch_us).
+  LossWindowConfig loss_window{};
+
+  // Frames that only a second sender can have sent (a drive's feedback twice with
+  // different values in one cycle; a frame on an identifier only the app sends): latch
+  // duplicate_feedback / foreign_sender, or only count them. Either way such a frame is
+  // never acted on, and a contested cycle is not ticked.
+  enum class ForeignFrames : std::uint8_t { latch, count };
+  ForeignFrames foreign_frames = ForeignFrames::latch;
 
   // Written into every drive at start (SDO).
   can::cia402::LostCommReaction lost_comm_reaction = can::cia402::LostCommReaction::quick_stop;  // 0x6007
@@ -106,6 +117,7 @@ enum class ConfigCheck : std::uint8_t {
   telemetry_rate,       // telemetry rate zero or above the tick rate
   tick_rate,            // the SYNC period is not a whole number of microseconds
   e2e_mixed,            // a shared command frame, but only some drives use the E2E header
+  loss_window,          // the intermittent-loss window not 1 ≤ N < M ≤ 256 cycles
 };
 
 constexpr const char* to_string(ConfigCheck c) noexcept {
@@ -123,6 +135,7 @@ constexpr const char* to_string(ConfigCheck c) noexcept {
     case ConfigCheck::telemetry_rate: return "telemetry rate zero or above the tick rate";
     case ConfigCheck::tick_rate: return "tick period is not a whole number of microseconds";
     case ConfigCheck::e2e_mixed: return "a shared command frame needs the E2E header on every drive or on none";
+    case ConfigCheck::loss_window: return "intermittent-loss window must have 1 <= N < M <= 256 cycles";
   }
   return "?";
 }
@@ -176,6 +189,8 @@ ConfigCheck check_app_config(const AppConfig<S, MaxDof>& c, int chain_dof, std::
   if (c.hold_cycles < 0 || std::uint64_t(c.hold_cycles) * period_us >= c.ramp_done_us || c.ramp_done_us > c.latch_us) {
     return ConfigCheck::fault_timing;
   }
+  const bool derived = c.loss_window.window_cycles == 0 && c.loss_window.max_missing == 0;
+  if (!derived && !is_valid(c.loss_window)) return ConfigCheck::loss_window;
   return ConfigCheck::ok;
 }
 

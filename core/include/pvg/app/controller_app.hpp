@@ -133,6 +133,7 @@ class ControllerApp {
     const CycleTiming t = cycle_timing(config_, rate);
     telemetry_every_ = t.telemetry_every;
     timing_ = fault_timing(config_.hold_cycles, config_.ramp_done_us, config_.latch_us, t.period_us);
+    loss_.configure(effective_loss_window(config_.loss_window, timing_.latch_cycle));
     stage_.configure(config_.joints, envelope_);
     pending_mode_ = engine_.mode();
     tasks_.arm_all();
@@ -212,8 +213,10 @@ class ControllerApp {
       status_.log(hal::LogLevel::warning, describe_emergency(ev));
     }
     if (const FaultCause c = fault_of(ev, status_.state(), bus_.cyclic_running()); c != FaultCause::none) {
-      latch(c, now, ev.drive);
+      const bool second_sender = c == FaultCause::duplicate_feedback || c == FaultCause::foreign_sender;
+      if (!second_sender || config_.foreign_frames == Config::ForeignFrames::latch) latch(c, now, ev.drive);
     }
+    if (ev.kind == DriveBus::Event::Kind::foreign_frame) return;  // never acted on
     if (ev.kind != DriveBus::Event::Kind::not_mine) return;
     can::HostCommand c;
     const HostLinkServer::Accept a = host_.accept(f, c);
@@ -228,6 +231,7 @@ class ControllerApp {
       case HostAction::Kind::enable:
         status_.clear_fault();
         bus_.forget_missing_feedback();
+        loss_.reset();
         status_.set(AppState::enabling_drives, now);
         break;
       case HostAction::Kind::disable: status_.set(AppState::disabled, now); break;
@@ -244,6 +248,9 @@ class ControllerApp {
       if (j >= 0) latch(FaultCause::heartbeat_lost, now, j);
     }
     if (report_.complete) report_.guide_scale = S(1);
+    if (status_.state() == AppState::running && loss_.add(!report_.complete) && report_.missing_run < timing_.latch_cycle) {
+      latch(FaultCause::feedback_intermittent, now);  // (a run as long as the latch is feedback_lost's)
+    }
     switch (status_.state()) {
       case AppState::running: report_.complete ? run_cycle(now) : degrade(now); break;
       case AppState::enabling_drives: enable_cycle(now); break;
@@ -310,6 +317,7 @@ class ControllerApp {
     if (complete && not_enabled < 0) {
       engine_.reset();  // carts to the start of their rails
       engine_.seed_torque(stage_.take_preload(hold));
+      loss_.reset();
       status_.set(AppState::running, now);
     } else if (not_enabled >= 0 && now - status_.since_us() > config_.enable_timeout_us) {
       latch(FaultCause::drive_not_enabling, now, not_enabled);
@@ -344,6 +352,7 @@ class ControllerApp {
   ConfigCheck config_check_ = ConfigCheck::ok;
   std::uint32_t telemetry_every_ = 0;
   FaultTiming timing_{};
+  LossWindow loss_{};
   GuideMode pending_mode_ = GuideMode::hard;
   TaskEvents<S, L::kMaxGuides> tasks_{};
 };

@@ -41,6 +41,8 @@ enum class Counter : std::uint8_t {
   task_complete,            // "task complete" events sent
   drive_fault,              // drive fault states seen
   joint_limit_ticks,        // joint-ticks inside a position limit's band or past it (joint_envelope.hpp)
+  duplicate_feedback,       // a drive's feedback for a cycle received twice with different values
+  foreign_frame,            // frames on identifiers only the app sends
   count_                    // number of counters (not a counter)
 };
 
@@ -75,6 +77,8 @@ constexpr const char* to_string(Counter c) noexcept {
     case Counter::task_complete: return "task_complete";
     case Counter::drive_fault: return "drive_fault";
     case Counter::joint_limit_ticks: return "joint_limit_ticks";
+    case Counter::duplicate_feedback: return "duplicate_feedback";
+    case Counter::foreign_frame: return "foreign_frame";
     case Counter::count_: break;
   }
   return "?";

@@ -64,12 +64,17 @@ class DriveBus {
     can::DriveFeedback feedback{};    // values of the current cycle
     std::int16_t torque_actual_permille = 0;  // 0x6077 (standard profile) [‰ of rated]
     bool e2e = true;                  // its PDOs carry the E2E header (always on pvg-e2e)
+    bool conflict = false;            // two different copies of its feedback this cycle
+    std::uint8_t parts_stored = 0;    // parts whose values `feedback` holds for this cycle (a second copy is compared)
     std::uint16_t last_emcy = 0;
   };
 
   // A drive frame the app reacts to.
   struct Event {
-    enum class Kind : std::uint8_t { not_mine, consumed, heartbeat, emergency };
+    // duplicate_feedback: a second, different copy of a drive's feedback for one cycle
+    // (that cycle is not complete, so neither copy reaches the engine); foreign_frame: a
+    // frame on an identifier only the app sends (can/app_ids.hpp), not acted on.
+    enum class Kind : std::uint8_t { not_mine, consumed, heartbeat, emergency, duplicate_feedback, foreign_frame };
     Kind kind = Kind::not_mine;
     int drive = -1;                            // 0-based
     can::NmtState nmt = can::NmtState::boot_up;  // heartbeat
@@ -130,7 +135,9 @@ class DriveBus {
 
  private:
   static constexpr std::size_t idx(int j) noexcept { return static_cast<std::size_t>(j); }
-  void on_feedback(const can::FeedbackPiece& p, std::int16_t torque_permille = 0) noexcept;
+  // False when the piece contradicts a copy already received for its cycle.
+  bool on_feedback(const can::FeedbackPiece& p, std::int16_t torque_permille = 0) noexcept;
+  bool same_values(const Drive& d, const can::FeedbackPiece& p, std::int16_t torque_permille) const noexcept;
   bool close_cycle(hal::Micros now) noexcept;
   void open_cycle(hal::Micros now) noexcept;
 
@@ -160,6 +167,8 @@ LogLine describe_emergency(const DriveBus::Event& ev) noexcept;
 //   NMT state not operational, running or disabled                  drive_fault
 //     (while enabling, a heartbeat sent just before the drive saw NMT start may still arrive)
 //   EMCY while enabling or running                                  emergency
+//   two different copies of one drive's feedback in a cycle, once cyclic   duplicate_feedback
+//   a frame on an identifier only the app sends, in any state       foreign_sender
 constexpr FaultCause fault_of(const DriveBus::Event& ev, AppState state, bool cyclic_running) noexcept {
   using Kind = DriveBus::Event::Kind;
   if (ev.kind == Kind::heartbeat) {
@@ -173,6 +182,8 @@ constexpr FaultCause fault_of(const DriveBus::Event& ev, AppState state, bool cy
   if (ev.kind == Kind::emergency && (state == AppState::enabling_drives || state == AppState::running)) {
     return FaultCause::emergency;
   }
+  if (ev.kind == Kind::duplicate_feedback && cyclic_running) return FaultCause::duplicate_feedback;
+  if (ev.kind == Kind::foreign_frame) return FaultCause::foreign_sender;
   return FaultCause::none;
 }
 

@@ -102,6 +102,7 @@ class SimDrive {
   // Test controls.
   void inject_fault(std::uint16_t emcy_code);  // e.g. over-current: fault reaction → Fault
   void set_mute(bool mute) { mute_ = mute; }   // sends nothing (a cut cable, a dead drive)
+  void stop_heartbeat() { heartbeat_ms_ = 0; }  // everything but the heartbeat goes on
   void power_cycle(hal::Micros now_us);        // back to initialising, defaults restored
 
  private:
