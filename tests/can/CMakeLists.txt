@@ -3,6 +3,7 @@ pvg_add_gtest(can_protocol_test SOURCES protocol_test.cpp bit_timing_test.cpp LI
 pvg_add_gtest(can_sim_bus_test SOURCES sim_bus_test.cpp LIBS pvg::target_host)
 pvg_add_gtest(can_drive_test SOURCES drive_test.cpp LIBS pvg::host_drives)
 pvg_add_gtest(can_sdo_transfer_test SOURCES sdo_transfer_test.cpp LIBS pvg::host_drives pvg_test_allocation_counter)
+pvg_add_gtest(can_isotp_test SOURCES isotp_test.cpp LIBS pvg::core pvg_test_allocation_counter)
 pvg_add_gtest(can_socketcan_test SOURCES socketcan_test.cpp LIBS pvg::target_host)
 pvg_add_gtest(can_dbc_test SOURCES dbc_test.cpp LIBS pvg::host_drives pvg::host_common)
 

@@ -30,6 +30,10 @@ inline constexpr std::uint32_t kHostGuide = 0x692;      // app → host, telemet
 inline constexpr std::uint32_t kHostCounter = 0x696;    // app → host, on request
 inline constexpr std::uint32_t kHostEvent = 0x697;      // app → host, on event
 inline constexpr std::uint32_t kHostAck = 0x698;        // app → host, per command
+// ISO-TP (isotp.hpp) between host and app: data of one direction and the other's flow
+// control share an id; the lowest priority of pvg's frames (docs/can-protocol.md, "Transport").
+inline constexpr std::uint32_t kIsoTpHostToApp = 0x6A0;  // host → app: data, FC for the app's data
+inline constexpr std::uint32_t kIsoTpAppToHost = 0x6A1;  // app → host: data, FC for the host's data
 
 constexpr std::uint32_t emcy(NodeId n) noexcept { return kEmcyBase + n; }
 constexpr std::uint32_t tpdo1(NodeId n) noexcept { return kTpdo1Base + n; }
