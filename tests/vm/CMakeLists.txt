@@ -26,6 +26,12 @@ add_executable(vm_can_traffic can_traffic.cpp)
 target_link_libraries(vm_can_traffic PRIVATE pvg::host_canlog pvg::warnings)
 pvg_vm_static(vm_can_traffic)
 
+# pvg's ISO-TP endpoint on a raw socket, against the kernel's can-isotp (isotp_peer.cpp).
+add_executable(vm_isotp_peer isotp_peer.cpp)
+set_target_properties(vm_isotp_peer PROPERTIES OUTPUT_NAME isotp_peer)
+target_link_libraries(vm_isotp_peer PRIVATE pvg::target_host pvg::core pvg::warnings)
+pvg_vm_static(vm_isotp_peer)
+
 # Host side: checks the candump logs the guest sends back.
 add_executable(vm_check_traffic_log check_traffic_log.cpp)
 target_link_libraries(vm_check_traffic_log PRIVATE pvg::host_canlog pvg::warnings)
@@ -34,8 +40,11 @@ pvg_add_vm_group(socketcan
   SCRIPT socketcan.vm.sh
   IFACES vcan0 vcan1
   GTESTS vm_raw_socketcan_test vm_socketcan_backend_test
-  PROGRAMS vm_can_traffic
+  PROGRAMS vm_can_traffic vm_isotp_peer
   STEPS traffic.vocabulary traffic.inject traffic.cycle
+        isotp.classic.to-kernel isotp.classic.to-kernel.padded-bs-stmin
+        isotp.classic.from-kernel isotp.classic.from-kernel.bs-stmin
+        isotp.fd.to-kernel isotp.fd.from-kernel isotp.fd.tx-dl-16 isotp.fd.from-kernel.tx-dl-16-bs
   TIMEOUT 120)
 pvg_add_vm_check(socketcan candump.vocabulary FILES vocabulary.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> vocabulary)

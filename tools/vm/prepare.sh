@@ -17,6 +17,9 @@ cache=${PVG_VM_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/pvg/vm}
 # Modules the tests need; dependencies (can-dev for vcan) are resolved by modprobe.
 modules=(can can-raw can-dev vcan)
 can_utils=(candump cansend cangen)
+# Taken when there: the ISO-TP interop steps (socketcan.vm.sh) skip, saying so, without them.
+optional_modules=(can-isotp)
+optional_utils=(isotpsend isotprecv)
 
 say() { echo "vm-prepare: $*" >&2; }
 unavailable() {
@@ -76,6 +79,7 @@ key=$( {
   dpkg-query -W busybox-static can-utils libc6
   echo "modules ${modules[*]}"
   echo "can-utils ${can_utils[*]}"
+  echo "optional ${optional_modules[*]} ${optional_utils[*]}"
   sha256sum "$here/prepare.sh" "$here/init" | cut -d' ' -f1
 } | sha256sum | cut -c1-16)
 out="$cache/base-$key"
@@ -117,7 +121,15 @@ depmod -b "$tree" "$release"  # the .deb ships no modules.dep
 
 # Modules in load order (dependencies first), each once.
 : >"$root/etc/pvg/modules"
-for m in "${modules[@]}"; do
+wanted=("${modules[@]}")
+for m in "${optional_modules[@]}"; do
+  if modprobe -d "$tree" -S "$release" --show-depends "$m" >/dev/null 2>&1; then
+    wanted+=("$m")
+  else
+    say "the kernel has no module $m: the tests that need it will skip"
+  fi
+done
+for m in "${wanted[@]}"; do
   modprobe -d "$tree" -S "$release" --show-depends "$m" | while read -r verb path _; do
     [[ "$verb" == insmod ]] || continue
     name=$(basename "$path")
@@ -166,7 +178,11 @@ cp /bin/busybox "$root/bin/busybox"
 done
 
 # can-utils with the shared libraries and loader they need.
-for tool in "${can_utils[@]}"; do
+tools=("${can_utils[@]}")
+for tool in "${optional_utils[@]}"; do
+  if command -v "$tool" >/dev/null; then tools+=("$tool"); else say "can-utils has no $tool: the tests that need it will skip"; fi
+done
+for tool in "${tools[@]}"; do
   bin=$(command -v "$tool")
   cp "$bin" "$root/usr/bin/$tool"
   ldd "$bin" | grep -o '/[^ ]*' | while read -r lib; do
