@@ -35,6 +35,8 @@ pvg_vm_static(vm_isotp_peer)
 # Host side: checks the candump logs the guest sends back.
 add_executable(vm_check_traffic_log check_traffic_log.cpp)
 target_link_libraries(vm_check_traffic_log PRIVATE pvg::host_canlog pvg::warnings)
+add_executable(vm_check_isotp_log check_isotp_log.cpp)
+target_link_libraries(vm_check_isotp_log PRIVATE pvg::host_canlog pvg::core pvg::warnings)
 
 pvg_add_vm_group(socketcan
   SCRIPT socketcan.vm.sh
@@ -50,6 +52,8 @@ pvg_add_vm_check(socketcan candump.vocabulary FILES vocabulary.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> vocabulary)
 pvg_add_vm_check(socketcan candump.cycle FILES cycle.log
   COMMAND $<TARGET_FILE:vm_check_traffic_log> cycle)
+pvg_add_vm_check(socketcan candump.isotp-timing FILES isotp-timing.log
+  COMMAND $<TARGET_FILE:vm_check_isotp_log>)
 
 # ---- The whole system over vcan0 (system.vm.sh): `pvg app` and `pvg drives` as
 # separate processes, the CLI's own objects (tools/ pvg_cli_can), linked -static.

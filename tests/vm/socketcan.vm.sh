@@ -101,10 +101,14 @@ isotp_from_kernel() {
 
 isotp_sizes="1 7 8 62 63 64 100 4095 4096 4999"
 pvg_step isotp.classic.to-kernel isotp_to_kernel "--no-padding" "" $isotp_sizes
-pvg_step isotp.classic.to-kernel.padded-bs-stmin isotp_to_kernel "" "-p CC:CC -P a -b 4 -m F5" 8 100 4096
 pvg_step isotp.classic.from-kernel isotp_from_kernel "" "" $isotp_sizes
-pvg_step isotp.classic.from-kernel.bs-stmin isotp_from_kernel "--bs 3 --stmin 0xF2" "-p CC:CC" 8 100 4096
 pvg_step isotp.fd.to-kernel isotp_to_kernel "--fd --no-padding" "-L 72:64:0" $isotp_sizes
 pvg_step isotp.fd.from-kernel isotp_from_kernel "--fd" "-L 72:64:1" $isotp_sizes
 pvg_step isotp.fd.tx-dl-16 isotp_to_kernel "--fd --tx-dl 16 --brs" "-L 72:16:1" 13 14 15 100 4096
-pvg_step isotp.fd.from-kernel.tx-dl-16-bs isotp_from_kernel "--fd --bs 5 --stmin 1" "-L 72:16:0" 13 14 15 100 4096
+# Block size and STmin both ways, recorded for check_isotp_log: the kernel asks for 4 CFs
+# per block 500 us apart (and checks pvg's padding), pvg for 3 at 200 us and 5 at 1 ms.
+pvg_candump_start isotp-timing.log vcan0
+pvg_step isotp.classic.to-kernel.padded-bs-stmin isotp_to_kernel "" "-p CC:CC -P a -b 4 -m F5" 8 100 1000
+pvg_step isotp.classic.from-kernel.bs-stmin isotp_from_kernel "--bs 3 --stmin 0xF2" "-p CC:CC" 8 100 1000
+pvg_step isotp.fd.from-kernel.tx-dl-16-bs isotp_from_kernel "--fd --bs 5 --stmin 1" "-L 72:16:0" 13 14 15 100 1000
+pvg_candump_stop isotp-timing.log
