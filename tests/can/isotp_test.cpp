@@ -681,6 +681,37 @@ TEST(IsoTp, CancelStopsSending) {
   EXPECT_EQ(loop.a.tx_state(), IsoTpTxState::failed);
 }
 
+TEST(IsoTp, NextDueIsWhenPollHasWork) {
+  IsoTpConfig ca = host_side(false);
+  ca.n_bs_us = 40'000;
+  IsoTpConfig cb = app_side(false);
+  cb.st_min = 0x03;  // 3 ms
+  cb.block_size = 2;
+  cb.n_cr_us = 70'000;
+  IsoTpEndpoint<256> a(ca);
+  IsoTpEndpoint<256> b(cb);
+  EXPECT_EQ(a.next_due_us(), IsoTpLink::kNothingDue);
+  ASSERT_EQ(a.start_send(pattern(100)), IsoTpStartError::ok);
+  EXPECT_EQ(a.next_due_us(), 0u);  // the FF, now
+  hal::CanFrame f;
+  ASSERT_TRUE(a.poll(1000, f));
+  EXPECT_EQ(a.next_due_us(), 41'000u);  // N_Bs
+  b.on_frame(f);
+  EXPECT_EQ(b.next_due_us(), 0u);  // its FC
+  ASSERT_TRUE(b.poll(2000, f));
+  EXPECT_EQ(b.next_due_us(), 72'000u);  // N_Cr
+  a.on_frame(f);
+  EXPECT_EQ(a.next_due_us(), 0u);  // the first CF at once
+  ASSERT_TRUE(a.poll(2000, f));
+  b.on_frame(f);
+  EXPECT_EQ(a.next_due_us(), 5000u);  // STmin after it
+  EXPECT_FALSE(a.poll(4999, f));
+  ASSERT_TRUE(a.poll(5000, f));
+  b.on_frame(f);  // the block's second CF: b owes an FC
+  EXPECT_EQ(a.next_due_us(), 45'000u);  // N_Bs from that CF
+  EXPECT_EQ(b.next_due_us(), 0u);
+}
+
 // ---- No heap ----
 
 TEST(IsoTp, NeverAllocates) {

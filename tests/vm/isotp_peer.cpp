@@ -15,6 +15,7 @@
 #include <sys/socket.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -127,14 +128,12 @@ bool run(target_host::SocketCanPort& port, Endpoint& ep, int timeout_ms, Done do
     const hal::Micros now = now_us();
     if (now >= end) return false;
     while (port.receive(f)) ep.on_frame(f);
-    int wait_ms = 1;
     for (;;) {
       if (!have_unsent && !ep.poll(now_us(), unsent)) break;
       have_unsent = false;
       const hal::SendResult r = port.send(unsent);
       if (r == hal::SendResult::queue_full) {
         have_unsent = true;  // again after a short wait
-        wait_ms = 0;
         break;
       }
       if (r != hal::SendResult::ok) {
@@ -143,12 +142,16 @@ bool run(target_host::SocketCanPort& port, Endpoint& ep, int timeout_ms, Done do
       }
       while (port.receive(f)) ep.on_frame(f);
     }
-    pollfd p{port.native_handle(), POLLIN, 0};
-    if (wait_ms == 0) {
-      timespec ts{0, 100'000};
-      nanosleep(&ts, nullptr);
-    } else {
-      ::poll(&p, 1, wait_ms);  // STmin and the timeouts are ≥ 100 µs: 1 ms granularity is the bound
+    if (done()) break;
+    // Sleep until a frame arrives or the endpoint's next deadline (STmin, a timeout).
+    hal::Micros wake = std::min(ep.next_due_us(), end);
+    if (have_unsent) wake = now_us() + 100;  // the socket's queue was full
+    const hal::Micros t = now_us();
+    if (wake > t) {
+      const hal::Micros us = wake - t;
+      const timespec ts{static_cast<time_t>(us / 1'000'000u), static_cast<long>(us % 1'000'000u) * 1000};
+      pollfd p{port.native_handle(), POLLIN, 0};
+      ::ppoll(&p, 1, &ts, nullptr);
     }
   }
   return true;

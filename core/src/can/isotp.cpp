@@ -244,6 +244,25 @@ bool IsoTpLink::poll_receiver(hal::Micros now_us, hal::CanFrame& out) noexcept {
   return false;
 }
 
+hal::Micros IsoTpLink::next_due_us() const noexcept {
+  // A timer that restarts on the next poll, or a frame owed, make that poll the next event.
+  if (tx_timer_restart_ || rx_timer_restart_ || fc_due_ != FcDue::none) return 0;
+  hal::Micros due = kNothingDue;
+  switch (tx_step_) {
+    case TxStep::idle: break;
+    case TxStep::single:
+    case TxStep::first: return 0;
+    case TxStep::await_fc: due = tx_since_us_ + config_.n_bs_us; break;
+    case TxStep::consecutive:
+      if (tx_cf_immediate_) return 0;
+      due = tx_since_us_ + tx_gap_us_;
+      break;
+  }
+  if (rx_awaiting_ready_) due = std::min(due, rx_since_us_ + (receiver_ready() ? 0 : config_.wait_period_us));
+  if (rx_awaiting_cf_) due = std::min(due, rx_since_us_ + config_.n_cr_us);
+  return due;
+}
+
 // ---- Frames in ----
 
 void IsoTpLink::on_frame(const hal::CanFrame& f) noexcept {

@@ -5,6 +5,7 @@
 //   poll(now, out)      the next frame to send, when one is due (call until false)
 //   on_frame(frame)     a frame from the bus; only `rx_id` is looked at
 //   message()           the message received, until release_message()
+//   next_due_us()       when poll next has work (for a caller that sleeps)
 // Frames: isotp_frame.hpp. Normal addressing only. Messages of 1..2^32 − 1 bytes (the
 // 32-bit FF_DL escape above 4095); the receiver holds at most `RxCapacity` bytes.
 //
@@ -109,6 +110,11 @@ class IsoTpLink {
 
   bool poll(hal::Micros now_us, hal::CanFrame& out) noexcept;
   void on_frame(const hal::CanFrame& frame) noexcept;
+  // When poll next has something to do unless a frame arrives first: a frame due, the
+  // next CF after STmin, a timeout, the next WAIT; kNothingDue when idle. A caller that
+  // sleeps until then (or a frame) keeps STmin to its clock's resolution.
+  static constexpr hal::Micros kNothingDue = ~hal::Micros{0};
+  hal::Micros next_due_us() const noexcept;
 
   IsoTpTxState tx_state() const noexcept { return tx_state_; }
   IsoTpError tx_error() const noexcept { return tx_error_; }  // why the last send failed
