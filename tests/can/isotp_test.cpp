@@ -360,7 +360,8 @@ TEST(IsoTp, NoFlowControlEndsTheSendAfterNBs) {
   ca.n_bs_us = 50'000;
   Loop<> loop(ca, app_side(false));
   loop.deliver_to_b = false;
-  ASSERT_EQ(loop.a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.step();  // the FF at t = 0
   while (loop.now < 50'000) {
     ASSERT_TRUE(loop.a.sending()) << "at " << loop.now;
@@ -380,7 +381,8 @@ TEST(IsoTp, LostFlowControlAfterABlockEndsTheSendAfterNBs) {
   cb.n_cr_us = 80'000;
   Loop<> loop(ca, cb);
   loop.drop_fc_from_b_after_first = true;
-  ASSERT_EQ(loop.a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.run_send(1'000'000);
   EXPECT_EQ(loop.a.tx_error(), IsoTpError::timeout_bs);
   EXPECT_EQ(loop.frames(true, isotp::PciType::consecutive).size(), 2u);
@@ -441,7 +443,8 @@ TEST(IsoTp, SenderGivesUpAfterMaxWaitFrames) {
   cb.max_wait_frames = 50;
   Loop<> loop(ca, cb);
   loop.b.set_receive_ready(false);
-  ASSERT_EQ(loop.a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.run_send();
   EXPECT_EQ(loop.a.tx_error(), IsoTpError::wait_limit);
   EXPECT_EQ(loop.a.counters().wait_received, 4u);  // the fourth is one too many
@@ -455,7 +458,8 @@ TEST(IsoTp, ReceiverGivesUpAfterMaxWaitFrames) {
   cb.max_wait_frames = 2;
   Loop<> loop(ca, cb);
   loop.b.set_receive_ready(false);
-  ASSERT_EQ(loop.a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.run_send();
   EXPECT_EQ(loop.b.counters().wait_sent, 2u);
   EXPECT_EQ(loop.b.rx_error(), IsoTpError::wait_limit);
@@ -496,7 +500,8 @@ TEST(IsoTp, HeldMessageMakesTheNextFirstFrameWait) {
 
 TEST(IsoTp, MessageAboveTheReceiversCapacityIsRefusedWithOverflow) {
   Loop<kCapacity, 100> loop(host_side(false), app_side(false));
-  ASSERT_EQ(loop.a.start_send(pattern(101)), IsoTpStartError::ok);
+  const auto payload = pattern(101);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.run_send();
   EXPECT_EQ(loop.a.tx_state(), IsoTpTxState::failed);
   EXPECT_EQ(loop.a.tx_error(), IsoTpError::overflow);
@@ -515,7 +520,8 @@ TEST(IsoTp, MessageAboveTheReceiversCapacityIsRefusedWithOverflow) {
 
 TEST(IsoTp, SingleFrameAboveTheCapacityIsDropped) {
   Loop<kCapacity, 20> loop(host_side(true, 64), app_side(true, 64));
-  ASSERT_EQ(loop.a.start_send(pattern(30)), IsoTpStartError::ok);
+  const auto payload = pattern(30);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.run_send();
   EXPECT_EQ(loop.a.tx_state(), IsoTpTxState::done);  // an SF asks for no answer
   EXPECT_EQ(loop.b.rx_error(), IsoTpError::too_large);
@@ -617,7 +623,8 @@ TEST(IsoTp, FramesIsoSaysToIgnoreAreIgnored) {
 
 TEST(IsoTp, ReservedFlowStatusEndsTheSend) {
   IsoTpEndpoint<64> a(host_side(false));
-  ASSERT_EQ(a.start_send(pattern(30)), IsoTpStartError::ok);
+  const auto payload = pattern(30);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(a.start_send(payload), IsoTpStartError::ok);
   hal::CanFrame out;
   ASSERT_TRUE(a.poll(0, out));
   hal::CanFrame fc;
@@ -631,7 +638,8 @@ TEST(IsoTp, ReservedFlowStatusEndsTheSend) {
 
 TEST(IsoTp, FlowControlDuringConsecutiveFramesIsIgnored) {
   IsoTpEndpoint<64> a(host_side(false));
-  ASSERT_EQ(a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(a.start_send(payload), IsoTpStartError::ok);
   hal::CanFrame out;
   ASSERT_TRUE(a.poll(0, out));
   hal::CanFrame fc;
@@ -670,7 +678,8 @@ TEST(IsoTp, CancelStopsSending) {
   IsoTpConfig cb = app_side(false);
   cb.st_min = 0x05;
   Loop<> loop(host_side(false), cb);
-  ASSERT_EQ(loop.a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(loop.a.start_send(payload), IsoTpStartError::ok);
   loop.step();
   loop.step();
   loop.a.cancel_send();
@@ -691,7 +700,8 @@ TEST(IsoTp, NextDueIsWhenPollHasWork) {
   IsoTpEndpoint<256> a(ca);
   IsoTpEndpoint<256> b(cb);
   EXPECT_EQ(a.next_due_us(), IsoTpLink::kNothingDue);
-  ASSERT_EQ(a.start_send(pattern(100)), IsoTpStartError::ok);
+  const auto payload = pattern(100);  // outlives the send: the endpoint reads from it
+  ASSERT_EQ(a.start_send(payload), IsoTpStartError::ok);
   EXPECT_EQ(a.next_due_us(), 0u);  // the FF, now
   hal::CanFrame f;
   ASSERT_TRUE(a.poll(1000, f));
