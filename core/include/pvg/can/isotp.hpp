@@ -6,6 +6,8 @@
 //   on_frame(frame)     a frame from the bus; only `rx_id` is looked at
 //   message()           the message received, until release_message()
 //   next_due_us()       when poll next has work (for a caller that sleeps)
+// A frame poll returns counts as sent: when the port's queue is full the caller keeps it
+// and sends it again before polling on (tests/vm/isotp_peer.cpp does).
 // Frames: isotp_frame.hpp. Normal addressing only. Messages of 1..2^32 − 1 bytes (the
 // 32-bit FF_DL escape above 4095); the receiver holds at most `RxCapacity` bytes.
 //
