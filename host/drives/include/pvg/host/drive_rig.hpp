@@ -19,10 +19,15 @@ struct DriveRigConfig {
   can::BusProfile profile = can::BusProfile::fd;
   std::vector<std::uint32_t> rated_torque_mnm;  // per joint (empty: 87 N m each)
   std::int32_t counts_per_rev = 1 << 20;
+  std::vector<std::int32_t> joint_counts_per_rev;  // per joint, replacing counts_per_rev (empty: none)
   double plant_step_s = 1e-4;                   // plant integration step [s]
   hal::Micros boot_delay_us = 2'000;
   can::CyclicProfile cyclic = can::CyclicProfile::pvg_e2e;
   std::shared_ptr<const DriveObjects> objects;  // standard profile: the drives' catalog (null: built-in)
+  // Standard profile: every drive's 0x1018 (the bundled FD EDS's by default).
+  std::uint32_t vendor_id = SimDriveConfig::kExampleVendorId;
+  std::uint32_t product_code = SimDriveConfig::kExampleProductCode;
+  std::uint32_t revision = 0x00010000;
 };
 
 class DriveRig {
