@@ -67,6 +67,8 @@ std::vector<Case> cases() {
          f.drives.dof = 7;
          f.drives.drives[0] = DriveSpec{0, 0, drive_flag::kE2e, 0, 0, 0};
        }, C::e2e_mixed, R::board_e2e_mixed},
+      {"loss_window_n_not_below_m", [](Board& b, app::ImageFacts&) { b.loss_window = {10, 10}; }, C::loss_window,
+       R::board_loss_window},
   };
 }
 

@@ -81,10 +81,11 @@ enum class Reason : std::uint8_t {
   board_telemetry_rate = 88,        // telemetry rate above the image's tick rate
   board_tick_rate = 89,             // the image's SYNC period is not a whole number of µs
   board_e2e_mixed = 90,             // a shared command frame with the E2E header on some drives only
+  board_loss_window = 91,          // the board's intermittent-loss window not 1 ≤ N < M ≤ 256 cycles
 };
 
 // The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
-constexpr bool is_board_reason(Reason r) noexcept { return static_cast<int>(r) >= 80 && static_cast<int>(r) <= 90; }
+constexpr bool is_board_reason(Reason r) noexcept { return static_cast<int>(r) >= 80 && static_cast<int>(r) <= 91; }
 
 inline constexpr std::array kAllReasons = {
     Reason::ok,
@@ -152,6 +153,7 @@ inline constexpr std::array kAllReasons = {
     Reason::board_telemetry_rate,
     Reason::board_tick_rate,
     Reason::board_e2e_mixed,
+    Reason::board_loss_window,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -222,6 +224,7 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::board_telemetry_rate: return "board_telemetry_rate";
     case Reason::board_tick_rate: return "board_tick_rate";
     case Reason::board_e2e_mixed: return "board_e2e_mixed";
+    case Reason::board_loss_window: return "board_loss_window";
   }
   return "unknown";
 }
@@ -295,6 +298,7 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::board_telemetry_rate: return "the board's telemetry rate is above the image's tick rate";
     case Reason::board_tick_rate: return "the image's tick period is not a whole number of microseconds";
     case Reason::board_e2e_mixed: return "the image asks for the E2E header on some drives only, on a shared command frame";
+    case Reason::board_loss_window: return "the board's intermittent-loss window is not 1 <= N < M <= 256 cycles";
   }
   return "unknown reason";
 }
