@@ -80,6 +80,18 @@ if(TARGET pvg)  # the CLI exists in the release build only (PVG_HOST_TOOLS)
            COMMAND ${_expect} 1 "--encoder '8=4096': expected \\[J=\\]COUNTS"
                    $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --encoder 8=4096
                    -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  # Sequences: --previous takes the image's + 1; 0xFFFFFFFF is refused.
+  add_test(NAME pvg_cli_pack_previous_sequence
+           COMMAND bash -c "$<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --sequence 41 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_seq_a.img >/dev/null && $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --previous ${CMAKE_CURRENT_BINARY_DIR}/cli_seq_a.img -o ${CMAKE_CURRENT_BINARY_DIR}/cli_seq_b.img")
+  set_tests_properties(pvg_cli_pack_previous_sequence PROPERTIES PASS_REGULAR_EXPRESSION "cli_seq_b.img: [0-9]+ bytes, sequence 42,")
+  add_test(NAME pvg_cli_pack_refuses_reserved_sequence
+           COMMAND ${_expect} 1 "sequence 4294967295 \\(0xFFFFFFFF\\) is reserved"
+                   $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --sequence 4294967295
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
+  add_test(NAME pvg_cli_pack_previous_must_be_an_image
+           COMMAND ${_expect} 1 "--previous .*two_guides.json: not a valid image"
+                   $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json
+                   --previous ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json -o ${CMAKE_CURRENT_BINARY_DIR}/cli_refused.img)
   add_test(NAME pvg_cli_pack_refuses_bad_joint_limit_syntax
            COMMAND ${_expect} 1 "--joint-limit '3-upper=1': expected J:FIELD=VALUE"
                    $<TARGET_FILE:pvg> pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json --joint-limit 3-upper=1

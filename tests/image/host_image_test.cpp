@@ -4,6 +4,7 @@
 // atomically; the params JSON reader and the inspector say what and where.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -145,10 +146,37 @@ TEST(HostImageWriter, SameInputsGiveTheSameBytes) {
   EXPECT_EQ(pack(bundled_guides()), pack(bundled_guides()));
   host::PackOptions o;
   o.created_unix_s = 1234567;
+  const std::uint32_t before = host::default_sequence(std::chrono::system_clock::now());
   const std::vector<std::uint8_t> img = pack(bundled_guides(), o);
+  const std::uint32_t after = host::default_sequence(std::chrono::system_clock::now());
   image::ImageModel<DefaultLimits> m;
   ASSERT_TRUE(image::load_image<DefaultLimits>(img, m).ok());
-  EXPECT_EQ(m.header.sequence, 1234567u) << "the sequence defaults to the creation time";
+  EXPECT_GE(m.header.sequence, before) << "the sequence defaults to the pack time, not --created";
+  EXPECT_LE(m.header.sequence, after);
+}
+
+// The default sequence counts tenths of a second since 2025-01-01 UTC: packs 0.1 s apart
+// are ordered (the old default, whole seconds, gave two packs of one second the same one).
+TEST(HostImageWriter, DefaultSequenceHasSubSecondResolution) {
+  using namespace std::chrono;
+  const system_clock::time_point epoch{seconds(host::kSequenceEpochUnixS)};
+  EXPECT_EQ(host::default_sequence(epoch + milliseconds(100)), 1u);
+  EXPECT_EQ(host::default_sequence(epoch + hours(24)), 864'000u);
+  EXPECT_LT(host::default_sequence(epoch + seconds(5)), host::default_sequence(epoch + milliseconds(5100)));
+  EXPECT_EQ(host::default_sequence(epoch - hours(1)), 1u) << "a clock before 2025";
+  EXPECT_EQ(host::default_sequence(epoch + hours(24 * 365 * 20)), host::kReservedSequence - 1) << "never the reserved one";
+}
+
+// 0xFFFFFFFF would block every later update: refused, and it has no successor.
+TEST(HostImageWriter, RefusesTheReservedSequence) {
+  host::PackOptions o = fixed_options();
+  o.sequence = host::kReservedSequence;
+  EXPECT_EQ(pack_error(bundled_guides(), o),
+            "sequence 4294967295 (0xFFFFFFFF) is reserved: no image could ever replace it; use a smaller one");
+  std::uint32_t next = 0;
+  EXPECT_EQ(host::sequence_after(41, next), "");
+  EXPECT_EQ(next, 42u);
+  EXPECT_NE(host::sequence_after(host::kReservedSequence - 1, next), "");
 }
 
 TEST(HostImageWriter, RefusesContentBeyondThePackLimitsNamingThem) {

@@ -26,6 +26,7 @@ struct PackArgs {
   host::PackLimits limits;
   std::optional<double> stiffness, damping, cov_floor, force_cap, torque_step, phase_reg, phase_rate;
   std::optional<std::uint32_t> tick_rate, sequence;
+  std::string previous;  // --previous IMAGE: sequence = its + 1
   std::optional<std::uint64_t> created;
   std::string mode;
   std::vector<std::string> joint_limits;  // J:FIELD=VALUE
@@ -203,8 +204,12 @@ void add_pack_command(CLI::App& app) {
   cmd->add_option("--joint-limit", a.joint_limits,
                   "Replace one joint limit of the URDF: J:FIELD=VALUE (J from 1; FIELD lower, upper [rad], velocity "
                   "[rad/s], effort [N m]); repeatable");
-  cmd->add_option("--sequence", a.sequence, "Sequence number (default: creation time in seconds)")
-      ->transform(whole_number(0, UINT32_MAX));
+  auto* sequence = cmd->add_option("--sequence", a.sequence,
+                                   "Sequence number, 0..4294967294 (default: tenths of a second since 2025, or --previous's + 1)")
+                       ->transform(whole_number(0, UINT32_MAX));
+  cmd->add_option("--previous", a.previous, "The image this one replaces: the sequence becomes its + 1")
+      ->check(CLI::ExistingFile)
+      ->excludes(sequence);
   cmd->add_option("--created", a.created, "Creation time [s since 1970 UTC] (default: now)")
       ->transform(whole_number(0, kMaxCreatedUnixS));
   cmd->add_option("--max-guides", a.limits.max_guides, "Guides the target firmware holds")
@@ -223,6 +228,11 @@ void add_pack_command(CLI::App& app) {
     host::PackOptions options;
     options.limits = a.limits;
     options.sequence = a.sequence;
+    if (!a.previous.empty()) {
+      std::uint32_t next = 0;
+      if (std::string e = host::sequence_after_file(a.previous, next); !e.empty()) fail("--previous " + e);
+      options.sequence = next;
+    }
     options.created_unix_s = a.created;
     options.guides_source = a.guides_path;
     for (const std::string& text : a.joint_limits) {

@@ -28,6 +28,7 @@ struct ImageArgs {
   host::RobotSource robot;
   std::string params_path;
   std::optional<std::uint32_t> sequence;
+  std::string previous;                         // --previous IMAGE: the sequence after its
   std::optional<std::uint64_t> created_unix_s;  // pinned, the image is reproducible byte for byte
 };
 
@@ -48,6 +49,11 @@ std::string render_image(const host::GuideSet& set, const ImageArgs& image, std:
   host::PackOptions options;
   options.guides_source = "the trained guide set";
   options.sequence = image.sequence;
+  if (!image.previous.empty()) {
+    std::uint32_t next = 0;
+    if (std::string e = host::sequence_after_file(image.previous, next); !e.empty()) return "--previous " + e;
+    options.sequence = next;
+  }
   options.created_unix_s = image.created_unix_s;
   if (!image.params_path.empty()) {
     if (std::string e = host::read_params_json(image.params_path, options.params); !e.empty()) return e;
@@ -206,8 +212,12 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--params", a.image.params_path, "Controller parameters JSON (for .img; default: the defaults)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--report", a.report, "Training report (JSON); default: OUT with .report.json");
-  cmd->add_option("--sequence", a.image.sequence, "Image sequence number (for .img; default: creation time in s)")
-      ->transform(whole_number(0, UINT32_MAX));
+  auto* sequence = cmd->add_option("--sequence", a.image.sequence,
+                                   "Image sequence number, 0..4294967294 (for .img; default: tenths of a second since 2025)")
+                       ->transform(whole_number(0, UINT32_MAX));
+  cmd->add_option("--previous", a.image.previous, "For .img: the image this one replaces; the sequence becomes its + 1")
+      ->check(CLI::ExistingFile)
+      ->excludes(sequence);
   cmd->add_option("--created", a.image.created_unix_s, "Image creation time [s since 1970 UTC] (for .img; default: now)")
       ->transform(whole_number(0, kMaxCreatedUnixS));
   cmd->add_option("--seed", o.seed, "Seed of the EM restarts; same seed, same bytes")

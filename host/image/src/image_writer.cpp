@@ -6,6 +6,7 @@
 
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/image_inspect.hpp"
+#include "pvg/host/read_file.hpp"
 #include "pvg/host/params_json.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "pvg/image/convert.hpp"
@@ -75,6 +76,34 @@ std::string joint_limits(const UrdfChain& robot, const std::vector<JointLimitOve
 
 }  // namespace
 
+std::uint32_t default_sequence(std::chrono::system_clock::time_point now) {
+  const auto tenths = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() / 100 -
+                      kSequenceEpochUnixS * 10;
+  if (tenths < 1) return 1;  // a clock before 2025
+  if (tenths >= kReservedSequence) return kReservedSequence - 1;
+  return static_cast<std::uint32_t>(tenths);
+}
+
+std::string sequence_after(std::uint32_t previous, std::uint32_t& next) {
+  if (previous >= kReservedSequence - 1) {
+    return "the previous image's sequence " + std::to_string(previous) + " has no successor (4294967295 is reserved)";
+  }
+  next = previous + 1;
+  return {};
+}
+
+std::string sequence_after_file(const std::string& path, std::uint32_t& next) {
+  std::string bytes, error;
+  if (!read_file(path, bytes, error, image::max_image_bytes<DefaultLimits>())) return error;
+  const ImageReport r = inspect_image({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+  if (!r.verdict.ok()) {
+    return path + ": not a valid image (" + std::string(image::to_string(r.verdict.error.reason)) + " at byte " +
+           std::to_string(r.verdict.error.offset) + ")";
+  }
+  if (std::string e = sequence_after(r.header.sequence, next); !e.empty()) return path + ": " + e;
+  return {};
+}
+
 std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackOptions& options,
                         std::vector<std::uint8_t>& image) {
   const HostChain& chain = robot.chain;
@@ -142,7 +171,10 @@ std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackO
   for (std::size_t i = 0; i < heads.size(); ++i) guides.push_back({heads[i], gaussians[i]});
   image::ImageRecords in;
   in.created_unix_s = options.created_unix_s.value_or(static_cast<std::uint64_t>(std::time(nullptr)));
-  in.sequence = options.sequence.value_or(static_cast<std::uint32_t>(in.created_unix_s));
+  in.sequence = options.sequence.value_or(default_sequence(std::chrono::system_clock::now()));
+  if (in.sequence == kReservedSequence) {
+    return "sequence 4294967295 (0xFFFFFFFF) is reserved: no image could ever replace it; use a smaller one";
+  }
   in.chain_head = image::chain_head_record(chain_f);
   in.joints = joints;
   in.params = image::params_record(convert_params<float>(options.params));

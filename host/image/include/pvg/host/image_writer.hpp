@@ -10,6 +10,7 @@
 //   if (auto err = host::write_image_file("guides.img", set, robot, options); !err.empty()) ...
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -48,13 +49,27 @@ struct PackOptions {
   ControllerParams<double> params{};
   PackLimits limits{};
   std::optional<std::uint64_t> created_unix_s;  // default: now
-  std::optional<std::uint32_t> sequence;        // default: the creation time in seconds (grows by itself)
+  std::optional<std::uint32_t> sequence;        // default: default_sequence() at pack time; never kReservedSequence
   std::string guides_source;                    // names the guide set in messages (its file), if set
   std::vector<JointLimitOverride> joint_limits;  // applied over the URDF's <limit> values
   std::vector<DriveSpec> drives;                 // per joint (`pvg pack --drive-eds`); empty: none named
 };
 
 using HostChain = ChainModel<double, config::kMaxDof>;
+
+// Sequence numbers (the image header's `sequence`: boot and update take the larger as the
+// newer). 0xFFFFFFFF is refused: nothing could ever follow it. The default is a timestamp
+// with sub-second resolution, tenths of a second since 2025-01-01 00:00 UTC (2^32 of them
+// last until 2038-08), so two packs more than 0.1 s apart are ordered; `pvg pack
+// --previous IMAGE` takes that image's sequence + 1 instead, for chains packed faster.
+inline constexpr std::uint32_t kReservedSequence = 0xFFFFFFFF;
+inline constexpr std::int64_t kSequenceEpochUnixS = 1'735'689'600;  // 2025-01-01 00:00:00 UTC
+std::uint32_t default_sequence(std::chrono::system_clock::time_point now);
+// The sequence after `previous`, or an error when there is none (previous + 1 reserved).
+std::string sequence_after(std::uint32_t previous, std::uint32_t& next);
+// The same after the image in file `path` (`pvg pack/train --previous`), which must be a
+// valid image; the error names the file.
+std::string sequence_after_file(const std::string& path, std::uint32_t& next);
 
 // Image bytes, or an error naming the guide, field or limit at fault ("" on success). The
 // joints' limits are the URDF's <limit> (UrdfChain::joints) with options.joint_limits over them.
