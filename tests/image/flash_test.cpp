@@ -104,6 +104,74 @@ TYPED_TEST(FlashContract, RefusesBadRequests) {
   EXPECT_EQ(read(*f, 0, 1024), std::vector<std::uint8_t>(1024, 0xFF));
 }
 
+// The non-blocking form completes on every implementation: started, then its result
+// once from poll_operation, then nothing pending.
+TYPED_TEST(FlashContract, NonBlockingOperationsReportTheirResultOnce) {
+  auto f = this->maker.make();
+  const std::vector<std::uint8_t> data = {1, 2, 3, 4};
+  ASSERT_EQ(f->start_program(8, data, 0), FlashStatus::ok);
+  FlashStatus s = FlashStatus::busy;
+  for (hal::Micros t = 0; s == FlashStatus::busy && t < 1'000'000; t += 10) s = f->poll_operation(t);
+  EXPECT_EQ(s, FlashStatus::ok);
+  EXPECT_EQ(f->poll_operation(1'000'000), FlashStatus::ok) << "nothing pending";
+  EXPECT_EQ(read(*f, 8, 4), data);
+  // Programmed twice: refused, at start or at the poll.
+  const FlashStatus again = f->start_program(8, data, 0);
+  EXPECT_EQ(again == FlashStatus::ok ? f->poll_operation(1'000'000) : again, FlashStatus::not_erased);
+}
+
+// ---- Simulated NOR: timing of the non-blocking form ----
+TEST(SimulatedNorFlash, AStartedEraseTakesItsTimeAndBusiesTheBank) {
+  SimulatedNorFlash f(kGeometry);
+  f.set_timing({25'000, 90});
+  const std::vector<std::uint8_t> data = {1, 2, 3, 4};
+  ASSERT_EQ(f.program(0, data), FlashStatus::ok);  // blocking: no time
+  ASSERT_EQ(f.start_erase(0, 1'000), FlashStatus::ok);
+  std::vector<std::uint8_t> buf(4);
+  EXPECT_EQ(f.poll_operation(25'999), FlashStatus::busy);
+  EXPECT_EQ(f.read(0, buf), FlashStatus::busy) << "the bank is busy";
+  EXPECT_EQ(f.program(4, data), FlashStatus::busy);
+  EXPECT_EQ(f.start_program(4, data, 2'000), FlashStatus::busy) << "one operation at a time";
+  EXPECT_EQ(f.contents()[0], 1) << "not erased before its time";
+  EXPECT_EQ(f.poll_operation(26'000), FlashStatus::ok);
+  EXPECT_EQ(read(f, 0, 4), std::vector<std::uint8_t>(4, 0xFF));
+  EXPECT_EQ(f.erase_count(0), 1u);
+}
+
+TEST(SimulatedNorFlash, AStartedProgramTakesItsTimePerUnit) {
+  SimulatedNorFlash f(kGeometry);  // 4-byte program units
+  f.set_timing(kMcuFlashTiming);
+  const std::vector<std::uint8_t> data(16, 0x5A);
+  ASSERT_EQ(f.start_program(16, data, 0), FlashStatus::ok);
+  EXPECT_EQ(f.poll_operation(4 * 90 - 1), FlashStatus::busy);
+  EXPECT_EQ(f.poll_operation(4 * 90), FlashStatus::ok);
+  EXPECT_EQ(read(f, 16, 16), data);
+}
+
+// A request the blocking call would refuse is refused at start: nothing is pending.
+TEST(SimulatedNorFlash, AStartRefusesWhatTheBlockingCallWould) {
+  SimulatedNorFlash f(kGeometry);
+  f.set_timing(kMcuFlashTiming);
+  EXPECT_EQ(f.start_erase(9, 0), FlashStatus::bad_sector);
+  EXPECT_EQ(f.start_program(2, std::vector<std::uint8_t>(4, 0), 0), FlashStatus::misaligned);
+  EXPECT_FALSE(f.operation_pending());
+  ASSERT_EQ(f.program(0, std::vector<std::uint8_t>(4, 0)), FlashStatus::ok);
+  EXPECT_EQ(f.start_program(0, std::vector<std::uint8_t>(4, 0), 0), FlashStatus::not_erased);
+}
+
+// The supply fails while a started program runs: the poll that finds it due reports the
+// torn write, as the blocking call would.
+TEST(SimulatedNorFlash, APowerCutTearsAStartedProgram) {
+  SimulatedNorFlash f(kGeometry);
+  f.set_timing(kMcuFlashTiming);
+  const std::vector<std::uint8_t> data = {1, 2, 3, 4, 5, 6, 7, 8};
+  f.cut_power_after(1, PowerCut::torn);
+  ASSERT_EQ(f.start_program(8, data, 0), FlashStatus::ok);
+  EXPECT_EQ(f.poll_operation(10'000), FlashStatus::power_lost);
+  f.power_on();
+  EXPECT_EQ(read(f, 8, 8), (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6, 7, 0xFF}));
+}
+
 // ---- Simulated NOR: power cuts ----
 TEST(SimulatedNorFlash, CleanCutCompletesTheOperationThenNothingRuns) {
   SimulatedNorFlash f(kGeometry);

@@ -42,6 +42,7 @@ bool SimulatedNorFlash::count_and_check_cut(FlashOperation op) noexcept {
 
 hal::FlashStatus SimulatedNorFlash::read(std::uint32_t address, std::span<std::uint8_t> out) noexcept {
   if (!powered_) return hal::FlashStatus::power_lost;
+  if (pending_) return hal::FlashStatus::busy;
   const bool cut = count_and_check_cut(
       {FlashOperation::Kind::read, address, static_cast<std::uint32_t>(out.size())});
   if (cut && cut_kind_ == PowerCut::torn) return hal::FlashStatus::power_lost;
@@ -51,6 +52,11 @@ hal::FlashStatus SimulatedNorFlash::read(std::uint32_t address, std::span<std::u
 }
 
 hal::FlashStatus SimulatedNorFlash::erase_sector(std::uint32_t sector) noexcept {
+  if (pending_ && powered_) return hal::FlashStatus::busy;
+  return erase_now(sector);
+}
+
+hal::FlashStatus SimulatedNorFlash::erase_now(std::uint32_t sector) noexcept {
   if (!powered_) return hal::FlashStatus::power_lost;
   const std::uint32_t size = cells_.geometry().sector_size_bytes;
   const bool cut = count_and_check_cut({FlashOperation::Kind::erase, sector * size, size});
@@ -66,6 +72,11 @@ hal::FlashStatus SimulatedNorFlash::erase_sector(std::uint32_t sector) noexcept 
 }
 
 hal::FlashStatus SimulatedNorFlash::program(std::uint32_t address, std::span<const std::uint8_t> data) noexcept {
+  if (pending_ && powered_) return hal::FlashStatus::busy;
+  return program_now(address, data);
+}
+
+hal::FlashStatus SimulatedNorFlash::program_now(std::uint32_t address, std::span<const std::uint8_t> data) noexcept {
   if (!powered_) return hal::FlashStatus::power_lost;
   const bool cut = count_and_check_cut(
       {FlashOperation::Kind::program, address, static_cast<std::uint32_t>(data.size())});
@@ -77,6 +88,32 @@ hal::FlashStatus SimulatedNorFlash::program(std::uint32_t address, std::span<con
   }
   cells_.program(address, data, data.size());
   return hal::FlashStatus::ok;
+}
+
+hal::FlashStatus SimulatedNorFlash::start_erase(std::uint32_t sector, hal::Micros now_us) noexcept {
+  if (!powered_) return hal::FlashStatus::power_lost;
+  if (pending_) return hal::FlashStatus::busy;
+  if (const hal::FlashStatus s = cells_.check_erase(sector); s != hal::FlashStatus::ok) return s;
+  pending_ = Pending{FlashOperation::Kind::erase, sector, {}, now_us + timing_.sector_erase_us};
+  return hal::FlashStatus::ok;
+}
+
+hal::FlashStatus SimulatedNorFlash::start_program(std::uint32_t address, std::span<const std::uint8_t> data,
+                                                  hal::Micros now_us) noexcept {
+  if (!powered_) return hal::FlashStatus::power_lost;
+  if (pending_) return hal::FlashStatus::busy;
+  if (const hal::FlashStatus s = cells_.check_program(address, data); s != hal::FlashStatus::ok) return s;
+  const std::uint64_t units = data.size() / cells_.geometry().program_unit_bytes;
+  pending_ = Pending{FlashOperation::Kind::program, address, data, now_us + units * timing_.program_unit_us};
+  return hal::FlashStatus::ok;
+}
+
+hal::FlashStatus SimulatedNorFlash::poll_operation(hal::Micros now_us) noexcept {
+  if (!pending_) return hal::FlashStatus::ok;
+  if (powered_ && now_us < pending_->done_us) return hal::FlashStatus::busy;
+  const Pending p = *pending_;
+  pending_.reset();
+  return p.kind == FlashOperation::Kind::erase ? erase_now(p.sector_or_address) : program_now(p.sector_or_address, p.data);
 }
 
 }  // namespace pvg::target_host

@@ -6,6 +6,13 @@
 // is interrupted: a program leaves all but its last byte programmed, an erase leaves
 // the second half of its sector as it was, a read returns nothing. Either way every
 // later operation fails with power_lost until power_on() (the board restarting).
+//
+// Timing (the non-blocking form of hal/flash.hpp): with a NorTiming set, a started erase
+// takes `sector_erase_us` and a program `program_unit_us` per program unit; until then
+// poll_operation answers busy, the cells are unchanged, and read() and the blocking calls
+// answer busy too (the bank is busy, as on a single-bank part). The operation takes effect
+// when a poll finds it due, and counts then (so a scheduled power cut can tear it). The
+// blocking calls take no time: they stand for boot and the slot commits, which wait anyway.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +26,15 @@
 namespace pvg::target_host {
 
 enum class PowerCut : std::uint8_t { clean, torn };
+
+// How long a started operation takes [µs].
+struct NorTiming {
+  std::uint32_t sector_erase_us = 0;
+  std::uint32_t program_unit_us = 0;
+};
+// Figures of the order an MCU's internal flash takes (chosen for the simulator, not any one
+// datasheet's): 25 ms per 4 KiB sector erase, 90 µs per 8-byte program unit.
+inline constexpr NorTiming kMcuFlashTiming{25'000, 90};
 
 // One operation that ran with power, as the log records it.
 struct FlashOperation {
@@ -36,6 +52,14 @@ class SimulatedNorFlash final : public hal::Flash {
   hal::FlashStatus read(std::uint32_t address, std::span<std::uint8_t> out) noexcept override;
   hal::FlashStatus erase_sector(std::uint32_t sector) noexcept override;
   hal::FlashStatus program(std::uint32_t address, std::span<const std::uint8_t> data) noexcept override;
+  hal::FlashStatus start_erase(std::uint32_t sector, hal::Micros now_us) noexcept override;
+  hal::FlashStatus start_program(std::uint32_t address, std::span<const std::uint8_t> data,
+                                 hal::Micros now_us) noexcept override;
+  hal::FlashStatus poll_operation(hal::Micros now_us) noexcept override;
+
+  void set_timing(const NorTiming& timing) noexcept { timing_ = timing; }
+  const NorTiming& timing() const noexcept { return timing_; }
+  bool operation_pending() const noexcept { return pending_.has_value(); }
 
   // The `operations`-th operation from now (1 = the next) is the last one with power.
   void cut_power_after(std::uint64_t operations, PowerCut kind);
@@ -55,6 +79,17 @@ class SimulatedNorFlash final : public hal::Flash {
  private:
   // Counts and logs the operation; true when it is the one the scheduled cut interrupts or ends.
   bool count_and_check_cut(FlashOperation op) noexcept;
+  hal::FlashStatus erase_now(std::uint32_t sector) noexcept;
+  hal::FlashStatus program_now(std::uint32_t address, std::span<const std::uint8_t> data) noexcept;
+
+  struct Pending {
+    FlashOperation::Kind kind;
+    std::uint32_t sector_or_address;
+    std::span<const std::uint8_t> data;  // program: the caller's bytes
+    hal::Micros done_us;
+  };
+  NorTiming timing_{};
+  std::optional<Pending> pending_;
 
   NorCells cells_;
   std::vector<std::uint32_t> erase_counts_;
