@@ -169,7 +169,16 @@ TEST_P(TrialRefusal, EndsOnTheOldImageRunning) {
     EXPECT_EQ(board.app.reverted_fault(), c.cause) << app::to_string(board.app.reverted_fault());
     EXPECT_EQ(board.app.config_check(), c.check) << "the trial's check, as the app made it";
     EXPECT_TRUE(board.rig.log().contains("trial image refused"));
-    // No manual step: the old image comes up on its own and runs.
+    // No manual step: the old image comes up on its own and runs. After a fault of the
+    // moving arm it comes up disabled, and the host's enable starts it, as without a trial.
+    if (app::arm_fault(c.cause)) {
+      ASSERT_TRUE(board.rig.run_until([&] { return board.app.state() == app::AppState::disabled; }, 1'000'000))
+          << app::to_string(board.app.state());
+      EXPECT_EQ(board.sequence(), 10u);
+      board.rig.run_cycles(50);
+      EXPECT_EQ(board.app.state(), app::AppState::disabled) << "not enabled without the host";
+      ASSERT_EQ(board.rig.send_host(can::HostCommandKind::enable, 0), hal::SendResult::ok);
+    }
     ASSERT_TRUE(board.rig.run_to_running(1'000'000)) << app::to_string(board.app.fault_cause());
     EXPECT_EQ(board.sequence(), 10u);
     EXPECT_EQ(board.boot.last_boot().slot, 0);

@@ -37,6 +37,29 @@ enum class FaultCause : std::uint8_t {
   feedback_intermittent = 14,  // feedback missing in more than N of the last M running cycles (AppConfig::loss_window)
 };
 
+// A fault of the arm while it was enabled or moving (not of the image, the configuration
+// or the start-up): only the host's enable may start it again.
+constexpr bool arm_fault(FaultCause c) noexcept {
+  switch (c) {
+    case FaultCause::feedback_lost:
+    case FaultCause::bus_off:
+    case FaultCause::heartbeat_lost:
+    case FaultCause::drive_fault:
+    case FaultCause::emergency:
+    case FaultCause::overspeed:
+    case FaultCause::duplicate_feedback:
+    case FaultCause::foreign_sender:
+    case FaultCause::feedback_intermittent: return true;
+    case FaultCause::none:
+    case FaultCause::boot_failed:
+    case FaultCause::config_rejected:
+    case FaultCause::sdo_failed:
+    case FaultCause::drive_not_enabling:
+    case FaultCause::boot_timeout: return false;
+  }
+  return true;
+}
+
 constexpr const char* to_string(AppState s) noexcept {
   switch (s) {
     case AppState::booting: return "booting";

@@ -20,6 +20,10 @@
 // bus or feedback fault — reverts: the fault is logged, the drives are reset and the app
 // boots again from the source, which gives the previous model. A reset or power cut
 // during the trial reverts the same way at the next boot (the slot's attempt mark).
+// After a fault of the moving arm (a drive, bus, feedback or sender fault, overspeed) the
+// previous model comes up disabled and waits for the host's enable, as that fault would
+// without a trial; after a refusal before the arm moved (configuration, boot, set-up,
+// enabling) it comes up as it would at power-on.
 //
 // Bus-off: torque off at once (latched; the drives' own command deadline stops them).
 // Non-finite values: the engine zeroes the guide force; the app never sends a
@@ -127,6 +131,7 @@ class ControllerApp {
     revert_pending_ = false;
     trial_ = false;
     reverted_fault_ = status_.fault();
+    wait_for_host_ = arm_fault(reverted_fault_);
     ++trial_reverts_;
     status_.log(hal::LogLevel::error, LogLine() << "app: trial image refused (" << to_string(reverted_fault_)
                                                 << "): reverting to the previous image");
@@ -227,7 +232,7 @@ class ControllerApp {
     }
     bus_.start_cyclic(now);
     hal_.watchdog.start(8 * bus_.period_us() > 20'000 ? 8 * bus_.period_us() : 20'000);
-    status_.set(config_.enable_on_boot ? AppState::enabling_drives : AppState::disabled, now);
+    status_.set(config_.enable_on_boot && !wait_for_host_ ? AppState::enabling_drives : AppState::disabled, now);
   }
 
   void dispatch(const hal::CanFrame& f, hal::Micros now) noexcept {
@@ -256,6 +261,7 @@ class ControllerApp {
     switch (a.kind) {
       case HostAction::Kind::set_mode: pending_mode_ = a.mode; break;
       case HostAction::Kind::enable:
+        wait_for_host_ = false;
         status_.clear_fault();
         bus_.forget_missing_feedback();
         loss_.reset();
@@ -387,6 +393,7 @@ class ControllerApp {
   // Test and confirm.
   bool trial_ = false;
   bool revert_pending_ = false;
+  bool wait_for_host_ = false;  // a trial reverted after a fault of the moving arm
   bool confirm_failed_ = false;
   std::uint32_t healthy_cycles_ = 0;
   std::uint32_t trial_reverts_ = 0;
