@@ -43,6 +43,15 @@ class ForeignSenders : public ::testing::Test {
     rig->run_cycles(20);
   }
   std::uint32_t c(Counter k) { return rig->app().counter(k); }
+  // The next `frames` feedback frames of drive 5 are lost on the bus.
+  void lose_feedback_of_drive_5(int frames) {
+    FaultRule r;
+    r.kind = FaultClass::loss;
+    r.match_id = can::id::tpdo1(5);
+    r.not_before_ns = rig->now_ns();
+    r.count = frames;
+    rig->bus().add_fault(r);
+  }
 
   // After every SYNC, another node sends drive 3's feedback for that cycle, with the right
   // counter and a valid CRC but a position no drive measured, for `cycles` cycles.
@@ -125,12 +134,7 @@ TEST_F(ForeignSenders, AnotherNodeSpeakingAsTheHostLinkLatches) {
 TEST_F(ForeignSenders, IntermittentFeedbackLossLatches) {
   start();
   for (int burst = 0; burst < 4 && rig->app().state() == AppState::running; ++burst) {
-    FaultRule r;
-    r.kind = FaultClass::loss;
-    r.match_id = can::id::tpdo1(5);
-    r.not_before_ns = rig->now_ns();
-    r.count = 20;
-    rig->bus().add_fault(r);
+    lose_feedback_of_drive_5(20);
     for (int k = 0; k < 21 && rig->app().state() == AppState::running; ++k) rig->run_cycles(1);
   }
   EXPECT_EQ(rig->app().fault_cause(), FaultCause::feedback_intermittent);
@@ -142,12 +146,7 @@ TEST_F(ForeignSenders, IntermittentFeedbackLossLatches) {
 // and does not count as intermittent.
 TEST_F(ForeignSenders, OneShortOutageIsNotIntermittent) {
   start();
-  FaultRule r;
-  r.kind = FaultClass::loss;
-  r.match_id = can::id::tpdo1(5);
-  r.not_before_ns = rig->now_ns();
-  r.count = 20;
-  rig->bus().add_fault(r);
+  lose_feedback_of_drive_5(20);
   rig->run_cycles(300);
   EXPECT_EQ(rig->app().state(), AppState::running) << app::to_string(rig->app().fault_cause());
   EXPECT_EQ(c(Counter::feedback_missing), 20u);
