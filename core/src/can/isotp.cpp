@@ -151,7 +151,7 @@ bool IsoTpLink::poll_sender(hal::Micros now_us, hal::CanFrame& out) noexcept {
       } else {
         out.data[0] = kPciFirst;
         out.data[1] = 0;
-        for (int i = 0; i < 4; ++i) out.data[2 + i] = static_cast<std::uint8_t>(length >> (24 - 8 * i));
+        for (std::size_t i = 0; i < 4; ++i) out.data[2 + i] = static_cast<std::uint8_t>(length >> (24 - 8 * i));
       }
       const std::size_t n = config_.tx_dl - pci;  // an FF is full: FF_DL exceeds an SF's room
       std::memcpy(&out.data[pci], tx_data_.data(), n);
