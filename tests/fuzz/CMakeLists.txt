@@ -79,6 +79,7 @@ endif()
 # The core targets: public API of can/ and of ControllerApp only.
 pvg_fuzz_target(can_decode SOURCES can_decode_fuzz.cpp LIBS pvg::core pvg::hal
   SEEDS ${_can_seeds} FIXTURE core_fuzz_seeds)
+pvg_fuzz_target(isotp SOURCES isotp_fuzz.cpp LIBS pvg::core pvg::hal SEEDS ${_seeds}/isotp)
 if(PVG_BUILD_HOST OR PVG_FUZZ_HOST)
   pvg_fuzz_target(app SOURCES app_fuzz.cpp
     LIBS pvg::core pvg::hal pvg::target_host pvg::host_drives pvg::host_robot pvg::host_model
