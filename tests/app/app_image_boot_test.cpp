@@ -13,13 +13,16 @@ namespace {
 
 constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 4096, .sector_count = 32, .program_unit_bytes = 8};
 
-std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, std::vector<DriveSpec> drives = {}) {
+std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, std::vector<DriveSpec> drives = {},
+                                       std::uint8_t loss_window_cycles = 0, std::uint8_t loss_window_missing = 0) {
   host::GuideSet set;
   EXPECT_EQ(host::read_guide_set(std::string(PVG_DATA_DIR) + "/guides/two_guides.json", set), "");
   host::PackOptions o;
   o.sequence = sequence;
   o.created_unix_s = 1'700'000'000;
   o.params.default_mode = mode;
+  o.params.loss_window_cycles = loss_window_cycles;
+  o.params.loss_window_missing = loss_window_missing;
   o.drives = std::move(drives);
   std::vector<std::uint8_t> img;
   EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"}, o, img), "");
@@ -67,6 +70,32 @@ TEST(AppImageBoot, RunsOnTheNewestValidImageInTheSlots) {
   EXPECT_EQ(rig.app.engine().guide_count(), 2);
   EXPECT_EQ(rig.app.engine().chain().dof, 7);
   for (int j = 0; j < 7; ++j) EXPECT_EQ(rig.drives.drive(j).state(), can::cia402::PowerState::operation_enabled);
+}
+
+// The image's intermittent-loss window replaces the board's: with more than 3 missing in
+// 40 cycles, four lost frames of one drive, each followed by good cycles, latch
+// feedback_intermittent (the board's default, more than 20 in 210, would not).
+TEST(AppImageBoot, TheImagesLossWindowIsTheOneInForce) {
+  target_host::SimulatedNorFlash flash(kGeometry);
+  {
+    image::ImageSlots<> installer(flash, image::split_in_halves(kGeometry));
+    image::ImageModel<> scratch;
+    (void)installer.boot(scratch);
+    ASSERT_TRUE(installer.install(packed_image(10, GuideMode::hard, {}, 40, 3)).ok());
+  }
+  FlashBootedApp rig(flash);
+  rig.run_us(300'000);
+  ASSERT_EQ(rig.app.state(), app::AppState::running) << app::to_string(rig.app.fault_cause());
+  for (int k = 0; k < 4; ++k) {
+    target_host::FaultRule r;
+    r.kind = target_host::FaultClass::loss;
+    r.match_id = can::id::tpdo1(5);
+    r.not_before_ns = rig.rig_.now_ns();
+    rig.rig_.bus().add_fault(r);
+    rig.rig_.run_cycles(5);
+  }
+  EXPECT_EQ(rig.app.fault_cause(), app::FaultCause::feedback_intermittent);
+  EXPECT_EQ(rig.app.counter(app::Counter::feedback_missing), 4u);
 }
 
 TEST(AppImageBoot, FallsBackToTheOlderImageWhenTheNewerIsDamaged) {

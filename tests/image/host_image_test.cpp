@@ -275,8 +275,10 @@ TEST(ParamsJson, ReadsEveryFieldInEachForm) {
     "damping_ns_per_m": [[30, 1, 0], [1, 30, 0], [0, 0, 25]],
     "cov_floor_m2": 1e-5, "force_cap_n": 40, "torque_step_cap_nm": 0.5,
     "phase_regularisation_ns": 0.002, "max_phase_rate_per_s": 3,
-    "tick_rate_hz": 500, "default_mode": "soft" })";
+    "tick_rate_hz": 500, "default_mode": "soft", "loss_window_cycles": 40, "loss_window_missing": 3 })";
   ASSERT_EQ(host::parse_params_json(text, "p.json", p), "");
+  EXPECT_EQ(p.loss_window_cycles, 40);
+  EXPECT_EQ(p.loss_window_missing, 3);
   EXPECT_EQ(p.stiffness_n_per_m(1, 1), 350);
   EXPECT_EQ(p.stiffness_n_per_m(0, 1), 0);
   EXPECT_EQ(p.damping_ns_per_m(0, 1), 1);
@@ -314,6 +316,10 @@ TEST(ParamsJson, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(err(R"({"force_cap_n": 151})"), "my.json: /force_cap_n: 151 is outside (0, 150] N");
   EXPECT_EQ(err(R"({"default_mode": "firm"})"), "my.json: /default_mode: expected \"zero\", \"soft\" or \"hard\"");
   EXPECT_EQ(err(R"({"tick_rate_hz": 1000.5})"), "my.json: /tick_rate_hz: 1000.5 is not a whole number in 100..10000");
+  EXPECT_EQ(err(R"({"loss_window_cycles": 40, "loss_window_missing": 40})"),
+            "my.json: /loss_window_missing: 40 of loss_window_cycles 40: expected both 0 (the board's window) or 1 <= "
+            "missing < cycles");
+  EXPECT_EQ(err(R"({"loss_window_cycles": 256})"), "my.json: /loss_window_cycles: 256 is outside 0..255");
   EXPECT_EQ(err(R"({"stiffness_n_per_m": [1, 2]})"),
             "my.json: /stiffness_n_per_m: expected a number, a diagonal [a, b, c] or 3 rows of 3 numbers");
   EXPECT_EQ(err(R"({"stiffness_n_per_m": [[1, 0, 0], [0, 1, 0], [0, "x", 1]]})"),

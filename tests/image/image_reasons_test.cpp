@@ -179,6 +179,12 @@ std::vector<Case> cases() {
   c.push_back({"TickRateHigh", Reason::tick_rate_out_of_range,
                records([](auto& i) { i.params.tick_rate_hz = 20000; })});
   c.push_back({"Mode", Reason::bad_default_mode, records([](auto& i) { i.params.default_mode = 3; })});
+  c.push_back({"LossWindowMissingNotBelowCycles", Reason::bad_loss_window, records([](auto& i) {
+                 i.params.loss_window_cycles = 50;
+                 i.params.loss_window_missing = 50;
+               })});
+  c.push_back({"LossWindowMissingWithoutCycles", Reason::bad_loss_window,
+               records([](auto& i) { i.params.loss_window_missing = 3; })});
   // ---- guides ----
   c.push_back({"GuideCountOverSection", Reason::guide_overruns_section, bytes([](auto& b) { b[17] = 3; })});
   c.push_back({"GaussiansOverSection", Reason::guide_overruns_section,

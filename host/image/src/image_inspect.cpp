@@ -249,6 +249,10 @@ std::string report_text(const ImageReport& r, const std::string& source) {
     out += "        phase regularisation " + fmt("%g", static_cast<double>(p.phase_regularisation_ns)) +
            " N s, max phase rate " + fmt("%g", static_cast<double>(p.max_phase_rate_per_s)) + " 1/s, tick " +
            std::to_string(p.tick_rate_hz) + " Hz, default mode " + mode_name(p.default_mode) + "\n";
+    if (p.loss_window_cycles != 0 || p.loss_window_missing != 0) {
+      out += "        intermittent loss: more than " + std::to_string(p.loss_window_missing) + " missing in " +
+             std::to_string(p.loss_window_cycles) + " cycles latches\n";
+    }
   }
   out += "guides:\n";
   for (const InspectedGuide& g : r.guides) {
@@ -334,6 +338,10 @@ std::string report_json(const ImageReport& r, const std::string& source) {
                    {"max_phase_rate_per_s", p.max_phase_rate_per_s},
                    {"tick_rate_hz", p.tick_rate_hz},
                    {"default_mode", mode_name(p.default_mode)}};
+    if (p.loss_window_cycles != 0 || p.loss_window_missing != 0) {
+      j["params"]["loss_window_cycles"] = p.loss_window_cycles;
+      j["params"]["loss_window_missing"] = p.loss_window_missing;
+    }
   }
   json guides = json::array();
   for (const InspectedGuide& g : r.guides) {

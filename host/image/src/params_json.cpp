@@ -81,6 +81,10 @@ std::string check_params(const ControllerParams<double>& p) {
     return "tick_rate_hz: " + std::to_string(p.tick_rate_hz) + " is outside [" + std::to_string(R::kMinTickRate) +
            ", " + std::to_string(R::kMaxTickRate) + "] Hz";
   }
+  if (!loss_window_valid(p)) {
+    return "loss_window_missing: " + std::to_string(p.loss_window_missing) + " of loss_window_cycles " +
+           std::to_string(p.loss_window_cycles) + ": expected both 0 (the board's window) or 1 <= missing < cycles";
+  }
   if (validate_params(p) != Status::ok) return "the core's validate_params() refuses these parameters";
   return {};
 }
@@ -118,6 +122,10 @@ std::string parse_params_json(const std::string& text, const std::string& source
       std::int64_t hz = 0;
       ok = rd.integer(v, at, ParamRanges::kMinTickRate, ParamRanges::kMaxTickRate, hz);
       if (ok) p.tick_rate_hz = static_cast<std::uint32_t>(hz);
+    } else if (key == "loss_window_cycles" || key == "loss_window_missing") {
+      std::int64_t n = 0;
+      ok = rd.integer(v, at, 0, 255, n);
+      if (ok) (key == "loss_window_cycles" ? p.loss_window_cycles : p.loss_window_missing) = static_cast<std::uint8_t>(n);
     } else if (key == "default_mode") {
       std::string m;
       ok = rd.string(v, at, m);
@@ -153,7 +161,7 @@ std::string params_to_json(const ControllerParams<double>& p) {
     for (int i = 0; i < 3; ++i) r.push_back({m(i, 0), m(i, 1), m(i, 2)});
     return r;
   };
-  const json j = {{"format", kFormat},
+  json j = {{"format", kFormat},
                   {"version", kVersion},
                   {"stiffness_n_per_m", rows(p.stiffness_n_per_m)},
                   {"damping_ns_per_m", rows(p.damping_ns_per_m)},
@@ -164,6 +172,10 @@ std::string params_to_json(const ControllerParams<double>& p) {
                   {"max_phase_rate_per_s", p.max_phase_rate_per_s},
                   {"tick_rate_hz", p.tick_rate_hz},
                   {"default_mode", to_string(p.default_mode)}};
+  if (p.loss_window_cycles != 0 || p.loss_window_missing != 0) {  // written only when the image sets one
+    j["loss_window_cycles"] = p.loss_window_cycles;
+    j["loss_window_missing"] = p.loss_window_missing;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -23,6 +23,9 @@ struct BootResult {
   JointLimits<config::kMaxDof> joint_limits{};
   // The joints' drives the image names (identity, E2E, encoder; dof 0: none).
   DriveSpecs<config::kMaxDof> drives{};
+  // The image's intermittent-loss window (M cycles, N missing; 0 and 0: the board's).
+  std::uint8_t loss_window_cycles = 0;
+  std::uint8_t loss_window_missing = 0;
   // The model is on trial (test and confirm, image_boot.hpp): the app confirms it once it
   // ran healthily, and on any refusal or fault before that loads again, which gives the
   // previous model.

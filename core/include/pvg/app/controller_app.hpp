@@ -181,6 +181,9 @@ class ControllerApp {
     take_torque_limits(config_, boot_result_.joint_limits);  // image_rules.hpp: the rules pvg pack checks too
     take_envelope(boot_result_.joint_limits);
     take_drives(config_, boot_result_.drives);
+    if (boot_result_.loss_window_cycles != 0) {  // the image's window over the board's (validated with the image)
+      config_.loss_window = {boot_result_.loss_window_cycles, boot_result_.loss_window_missing};
+    }
     const std::uint32_t rate = engine_.params().tick_rate_hz;
     config_check_ = check_app_config(config_, engine_.chain().dof, rate, engine_.guide_count());
     if (config_check_ != ConfigCheck::ok) {

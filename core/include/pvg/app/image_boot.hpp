@@ -51,6 +51,8 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
       ok.drives.drives[static_cast<std::size_t>(j)] = model_.drives.drives[static_cast<std::size_t>(j)];
     }
     ok.drives.dof = model_.drives.dof < config::kMaxDof ? model_.drives.dof : config::kMaxDof;
+    ok.loss_window_cycles = model_.params.loss_window_cycles;
+    ok.loss_window_missing = model_.params.loss_window_missing;
     return ok;
   }
 

@@ -21,7 +21,19 @@ struct ControllerParams {
   S max_phase_rate_per_s{math::cst<S>(5.0)};   // |ṡ| bound [1/s]
   std::uint32_t tick_rate_hz{1000};
   GuideMode default_mode{GuideMode::hard};
+  // Intermittent feedback loss (app/loss_window.hpp): latch when more than
+  // `loss_window_missing` of the last `loss_window_cycles` running cycles missed feedback;
+  // both 0: the board's window (by default derived from its consecutive-loss latch).
+  std::uint8_t loss_window_cycles{0};
+  std::uint8_t loss_window_missing{0};
 };
+
+// Both 0, or 1 ≤ missing < cycles.
+template <typename S>
+constexpr bool loss_window_valid(const ControllerParams<S>& p) noexcept {
+  if (p.loss_window_cycles == 0 && p.loss_window_missing == 0) return true;
+  return p.loss_window_missing >= 1 && p.loss_window_missing < p.loss_window_cycles;
+}
 
 // Documented ranges (also what the image validator enforces).
 struct ParamRanges {
@@ -68,7 +80,7 @@ Status validate_params(const ControllerParams<S>& p) noexcept {
       !in_open_closed(p.phase_regularisation_ns, c(0.0), c(1e3)) ||
       !in_open_closed(p.max_phase_rate_per_s, c(0.0), c(1e3)) ||
       p.tick_rate_hz < ParamRanges::kMinTickRate || p.tick_rate_hz > ParamRanges::kMaxTickRate ||
-      static_cast<std::uint8_t>(p.default_mode) > static_cast<std::uint8_t>(GuideMode::hard)) {
+      static_cast<std::uint8_t>(p.default_mode) > static_cast<std::uint8_t>(GuideMode::hard) || !loss_window_valid(p)) {
     return Status::invalid_parameter;
   }
   return Status::ok;
@@ -91,6 +103,8 @@ ControllerParams<To> convert_params(const ControllerParams<From>& in) noexcept {
   out.max_phase_rate_per_s = c(in.max_phase_rate_per_s);
   out.tick_rate_hz = in.tick_rate_hz;
   out.default_mode = in.default_mode;
+  out.loss_window_cycles = in.loss_window_cycles;
+  out.loss_window_missing = in.loss_window_missing;
   return out;
 }
 

@@ -93,6 +93,8 @@ inline Params params_record(const ControllerParams<float>& p) noexcept {
   r.max_phase_rate_per_s = p.max_phase_rate_per_s;
   r.tick_rate_hz = p.tick_rate_hz;
   r.default_mode = static_cast<std::uint8_t>(p.default_mode);
+  r.loss_window_cycles = p.loss_window_cycles;
+  r.loss_window_missing = p.loss_window_missing;
   return r;
 }
 
@@ -108,6 +110,8 @@ inline ControllerParams<float> params_from_record(const Params& r) noexcept {
   p.max_phase_rate_per_s = r.max_phase_rate_per_s;
   p.tick_rate_hz = r.tick_rate_hz;
   p.default_mode = static_cast<GuideMode>(r.default_mode);
+  p.loss_window_cycles = r.loss_window_cycles;
+  p.loss_window_missing = r.loss_window_missing;
   return p;
 }
 

@@ -147,7 +147,9 @@ struct Params {
   float max_phase_rate_per_s = 0;            // [1/s]
   std::uint32_t tick_rate_hz = 0;            // [Hz]
   std::uint8_t default_mode = 0;             // GuideMode: 0 zero, 1 soft, 2 hard
-  std::array<std::uint8_t, 3> reserved{};    // zero
+  std::uint8_t loss_window_cycles = 0;       // M of the intermittent-loss window; 0 with N 0: the board's
+  std::uint8_t loss_window_missing = 0;      // N: more than N missing in M latches
+  std::array<std::uint8_t, 1> reserved{};    // zero
   template <typename Io, typename Self>
   static constexpr void fields(Io& io, Self& r) {
     io(r.stiffness_n_per_m);
@@ -159,6 +161,8 @@ struct Params {
     io(r.max_phase_rate_per_s);
     io(r.tick_rate_hz);
     io(r.default_mode);
+    io(r.loss_window_cycles);
+    io(r.loss_window_missing);
     io(r.reserved);
   }
 };

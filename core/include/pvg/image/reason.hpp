@@ -82,6 +82,8 @@ enum class Reason : std::uint8_t {
   board_tick_rate = 89,             // the image's SYNC period is not a whole number of µs
   board_e2e_mixed = 90,             // a shared command frame with the E2E header on some drives only
   board_loss_window = 91,          // the board's intermittent-loss window not 1 ≤ N < M ≤ 256 cycles
+  // Params section, added later (50–59 are taken).
+  bad_loss_window = 92,            // the image's intermittent-loss window: not both 0, nor 1 ≤ N < M
 };
 
 // The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
@@ -154,6 +156,7 @@ inline constexpr std::array kAllReasons = {
     Reason::board_tick_rate,
     Reason::board_e2e_mixed,
     Reason::board_loss_window,
+    Reason::bad_loss_window,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -225,6 +228,7 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::board_tick_rate: return "board_tick_rate";
     case Reason::board_e2e_mixed: return "board_e2e_mixed";
     case Reason::board_loss_window: return "board_loss_window";
+    case Reason::bad_loss_window: return "bad_loss_window";
   }
   return "unknown";
 }
@@ -299,6 +303,7 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::board_tick_rate: return "the image's tick period is not a whole number of microseconds";
     case Reason::board_e2e_mixed: return "the image asks for the E2E header on some drives only, on a shared command frame";
     case Reason::board_loss_window: return "the board's intermittent-loss window is not 1 <= N < M <= 256 cycles";
+    case Reason::bad_loss_window: return "the intermittent-loss window is neither 0 and 0 nor 1 <= N < M cycles";
   }
   return "unknown reason";
 }

@@ -283,6 +283,10 @@ class Validator {
     if (rec.default_mode > static_cast<std::uint8_t>(GuideMode::hard)) {
       return fail(Reason::bad_default_mode, field(&Params::default_mode));
     }
+    const bool no_window = rec.loss_window_cycles == 0 && rec.loss_window_missing == 0;
+    if (!no_window && !(rec.loss_window_missing >= 1 && rec.loss_window_missing < rec.loss_window_cycles)) {
+      return fail(Reason::bad_loss_window, field(&Params::loss_window_cycles));
+    }
     const ControllerParams<float> p = params_from_record(rec);
     using pvg::detail::in_open_closed;
     using pvg::detail::symmetric_with_positive_diagonal;
