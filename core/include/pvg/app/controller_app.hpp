@@ -251,8 +251,7 @@ class ControllerApp {
       const bool second_sender = c == FaultCause::duplicate_feedback || c == FaultCause::foreign_sender;
       if (!second_sender || config_.foreign_frames == Config::ForeignFrames::latch) latch(c, now, ev.drive);
     }
-    if (ev.kind == DriveBus::Event::Kind::foreign_frame) return;  // never acted on
-    if (ev.kind != DriveBus::Event::Kind::not_mine) return;
+    if (ev.kind != DriveBus::Event::Kind::not_mine) return;  // a foreign frame is never acted on
     can::HostCommand c;
     const HostLinkServer::Accept a = host_.accept(f, c);
     if (a == HostLinkServer::Accept::fresh) on_host_command(c, now);
