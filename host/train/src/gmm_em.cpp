@@ -62,62 +62,91 @@ struct ChunkResult {
   std::vector<Stats> stats;
 };
 
+// Points go through in blocks, each Gaussian over the whole block at a time, so the
+// Mahalanobis terms run as straight loops over points (vectorised). Every value and every
+// sum is formed in the same order as one point at a time: the result does not depend on
+// the block size.
+constexpr std::size_t kBlock = 256;
+
 void e_step_chunk(const Points4& x, std::size_t begin, std::size_t end, const std::vector<Prepared>& comps,
                   bool accumulate, ChunkResult& out) {
   const std::size_t e_count = comps.size();
   out.log_likelihood = 0;
   if (accumulate) out.stats.assign(e_count, Stats{});
-  double lw[kMaxGaussiansEm];
-  double diff[kMaxGaussiansEm][4];
-  for (std::size_t i = begin; i < end; ++i) {
-    const double* r = x[i].data();
-    double top = -std::numeric_limits<double>::infinity();
+  alignas(64) static thread_local double lw[kMaxGaussiansEm][kBlock];
+  alignas(64) static thread_local double top[kBlock];
+  alignas(64) static thread_local double inv[kBlock];
+  for (std::size_t b = begin; b < end; b += kBlock) {
+    const std::size_t n = std::min(kBlock, end - b);
+    const Eigen::Vector4d* r = x.data() + b;
+    for (std::size_t i = 0; i < n; ++i) top[i] = -std::numeric_limits<double>::infinity();
     for (std::size_t e = 0; e < e_count; ++e) {
       const Prepared& p = comps[e];
-      const double d0 = r[0] - p.mean[0], d1 = r[1] - p.mean[1], d2 = r[2] - p.mean[2], d3 = r[3] - p.mean[3];
-      const double* a = p.linv;
-      const double y0 = a[0] * d0;
-      const double y1 = a[1] * d0 + a[2] * d1;
-      const double y2 = a[3] * d0 + a[4] * d1 + a[5] * d2;
-      const double y3 = a[6] * d0 + a[7] * d1 + a[8] * d2 + a[9] * d3;
-      const double v = p.log_weight - 0.5 * (y0 * y0 + y1 * y1 + y2 * y2 + y3 * y3);
-      lw[e] = v;
-      diff[e][0] = d0;
-      diff[e][1] = d1;
-      diff[e][2] = d2;
-      diff[e][3] = d3;
-      top = std::max(top, v);
+      // Locals, so the compiler knows no store below changes them.
+      const double m0 = p.mean[0], m1 = p.mean[1], m2 = p.mean[2], m3 = p.mean[3];
+      const double a0 = p.linv[0], a1 = p.linv[1], a2 = p.linv[2], a3 = p.linv[3], a4 = p.linv[4],
+                   a5 = p.linv[5], a6 = p.linv[6], a7 = p.linv[7], a8 = p.linv[8], a9 = p.linv[9];
+      const double log_weight = p.log_weight;
+      const double* __restrict q = r->data();
+      double* __restrict v = lw[e];
+      double* __restrict t = top;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double d0 = q[4 * i] - m0, d1 = q[4 * i + 1] - m1, d2 = q[4 * i + 2] - m2, d3 = q[4 * i + 3] - m3;
+        const double y0 = a0 * d0;
+        const double y1 = a1 * d0 + a2 * d1;
+        const double y2 = a3 * d0 + a4 * d1 + a5 * d2;
+        const double y3 = a6 * d0 + a7 * d1 + a8 * d2 + a9 * d3;
+        const double value = log_weight - 0.5 * (y0 * y0 + y1 * y1 + y2 * y2 + y3 * y3);
+        v[i] = value;
+        t[i] = t[i] < value ? value : t[i];
+      }
     }
-    double sum = 0;
-    for (std::size_t e = 0; e < e_count; ++e) {
-      const double rel = lw[e] - top;
-      lw[e] = rel < kNegligibleLogWeight ? 0.0 : std::exp(rel);
-      sum += lw[e];
+    // exp(0) = 1 and log(1) = 0 exactly: the top Gaussian, and a point that only one
+    // Gaussian explains, need neither call (the same bits, a third of the E-step's time).
+    for (std::size_t i = 0; i < n; ++i) {
+      double sum = 0;
+      for (std::size_t e = 0; e < e_count; ++e) {
+        const double rel = lw[e][i] - top[i];
+        lw[e][i] = rel == 0.0 ? 1.0 : rel < kNegligibleLogWeight ? 0.0 : std::exp(rel);
+        sum += lw[e][i];
+      }
+      out.log_likelihood += top[i] + (sum == 1.0 ? 0.0 : std::log(sum));
+      inv[i] = 1.0 / sum;
     }
-    out.log_likelihood += top + std::log(sum);
     if (!accumulate) continue;
-    const double inv = 1.0 / sum;
     for (std::size_t e = 0; e < e_count; ++e) {
-      const double w = lw[e] * inv;
-      if (w == 0.0) continue;
-      Stats& s = out.stats[e];
-      const double* d = diff[e];
-      s.n += w;
-      const double w0 = w * d[0], w1 = w * d[1], w2 = w * d[2], w3 = w * d[3];
-      s.s1[0] += w0;
-      s.s1[1] += w1;
-      s.s1[2] += w2;
-      s.s1[3] += w3;
-      s.s2[0] += w0 * d[0];
-      s.s2[1] += w0 * d[1];
-      s.s2[2] += w0 * d[2];
-      s.s2[3] += w0 * d[3];
-      s.s2[4] += w1 * d[1];
-      s.s2[5] += w1 * d[2];
-      s.s2[6] += w1 * d[3];
-      s.s2[7] += w2 * d[2];
-      s.s2[8] += w2 * d[3];
-      s.s2[9] += w3 * d[3];
+      const Prepared& p = comps[e];
+      const double m0 = p.mean[0], m1 = p.mean[1], m2 = p.mean[2], m3 = p.mean[3];
+      const double* __restrict q = r->data();
+      const double* __restrict weight = lw[e];
+      // The sums in registers, added in point order as before.
+      Stats s = out.stats[e];
+      double n_sum = s.n, s10 = s.s1[0], s11 = s.s1[1], s12 = s.s1[2], s13 = s.s1[3];
+      double s20 = s.s2[0], s21 = s.s2[1], s22 = s.s2[2], s23 = s.s2[3], s24 = s.s2[4], s25 = s.s2[5],
+             s26 = s.s2[6], s27 = s.s2[7], s28 = s.s2[8], s29 = s.s2[9];
+      for (std::size_t i = 0; i < n; ++i) {
+        const double w = weight[i] * inv[i];
+        if (w == 0.0) continue;
+        const double d0 = q[4 * i] - m0, d1 = q[4 * i + 1] - m1, d2 = q[4 * i + 2] - m2, d3 = q[4 * i + 3] - m3;
+        n_sum += w;
+        const double w0 = w * d0, w1 = w * d1, w2 = w * d2, w3 = w * d3;
+        s10 += w0;
+        s11 += w1;
+        s12 += w2;
+        s13 += w3;
+        s20 += w0 * d0;
+        s21 += w0 * d1;
+        s22 += w0 * d2;
+        s23 += w0 * d3;
+        s24 += w1 * d1;
+        s25 += w1 * d2;
+        s26 += w1 * d3;
+        s27 += w2 * d2;
+        s28 += w2 * d3;
+        s29 += w3 * d3;
+      }
+      s = Stats{n_sum, {s10, s11, s12, s13}, {s20, s21, s22, s23, s24, s25, s26, s27, s28, s29}};
+      out.stats[e] = s;
     }
   }
 }
