@@ -29,6 +29,7 @@ held out on two demonstrations, lands tenths of a nat either side of pvg's. One 
 import glob
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -221,21 +222,34 @@ def check(pvg, demos):
     return 1 if failures else 0
 
 
-def timing(pvg, demos):
-    print("wall time of the same fits: `pvg train --gaussians E` (whole process, default restarts) "
-          f"vs GaussianMixture(E, n_init={SKLEARN_FITS})")
+def timing(pvg, demos, repeats=3):
+    print("time of the same fits: `pvg train --gaussians E --threads 1` (whole process, default restarts) "
+          f"vs GaussianMixture(E, n_init={SKLEARN_FITS}), one BLAS thread; the least of {repeats} runs each, "
+          "as wall time and as CPU time (user + system; the fairer figure on a loaded machine)")
     with tempfile.TemporaryDirectory() as tmp:
-        total_pvg = total_sk = 0.0
+        totals = {"pvg wall": 0.0, "pvg cpu": 0.0, "sk wall": 0.0, "sk cpu": 0.0}
         for task, e, files, x, _ in cases(demos):
-            _, _, seconds = pvg_fit(pvg, files, e, tmp, ["--threads", "1"])
-            started = time.perf_counter()
-            GaussianMixture(e, covariance_type="full", n_init=SKLEARN_FITS, random_state=0).fit(x)
-            sk = time.perf_counter() - started
-            total_pvg += seconds
-            total_sk += sk
-            print(f"  {task} E={e}: pvg {seconds * 1e3:7.1f} ms, sklearn {sk * 1e3:7.1f} ms ({sk / seconds:.1f}x)")
-        print(f"  total: pvg {total_pvg:.2f} s, sklearn {total_sk:.2f} s: pvg {total_sk / total_pvg:.1f}x faster "
-              "(target >= 3x)")
+            best = {k: float("inf") for k in totals}
+            for _ in range(repeats):
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                _, _, seconds = pvg_fit(pvg, files, e, tmp, ["--threads", "1"])
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+                best["pvg wall"] = min(best["pvg wall"], seconds)
+                best["pvg cpu"] = min(best["pvg cpu"], cpu)
+                started, started_cpu = time.perf_counter(), time.process_time()
+                GaussianMixture(e, covariance_type="full", n_init=SKLEARN_FITS, random_state=0).fit(x)
+                best["sk wall"] = min(best["sk wall"], time.perf_counter() - started)
+                best["sk cpu"] = min(best["sk cpu"], time.process_time() - started_cpu)
+            for k in totals:
+                totals[k] += best[k]
+            print(f"  {task} E={e}: wall pvg {best['pvg wall'] * 1e3:6.1f} ms, sklearn {best['sk wall'] * 1e3:6.1f} ms "
+                  f"({best['sk wall'] / best['pvg wall']:.1f}x); cpu pvg {best['pvg cpu'] * 1e3:6.1f} ms, "
+                  f"sklearn {best['sk cpu'] * 1e3:6.1f} ms ({best['sk cpu'] / best['pvg cpu']:.1f}x)")
+        print(f"  total wall: pvg {totals['pvg wall']:.2f} s, sklearn {totals['sk wall']:.2f} s: "
+              f"pvg {totals['sk wall'] / totals['pvg wall']:.1f}x faster (target >= 3x)")
+        print(f"  total cpu:  pvg {totals['pvg cpu']:.2f} s, sklearn {totals['sk cpu']:.2f} s: "
+              f"pvg {totals['sk cpu'] / totals['pvg cpu']:.1f}x faster (target >= 3x)")
     return 0
 
 
