@@ -20,6 +20,7 @@ option(PVG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 # which tests then run in the release build only, and why that is safe.
 option(PVG_HOST_TOOLS "Build training, the MuJoCo simulation, the pvg CLI and pvg-fwdata" ON)
 # Benchmarks print numbers and are run by hand; the sanitised build leaves them out.
+option(PVG_PYTHON "Build the Python module `import pvg` (with the host tools; pybind11)" ON)
 option(PVG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PVG_FUZZ "Build the libFuzzer targets (clang; see tools/fuzz.sh)" OFF)
 

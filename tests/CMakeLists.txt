@@ -49,4 +49,7 @@ if(PVG_HOST_TOOLS)  # the host-only programs' tests and the tools' benchmarks
   add_subdirectory(train)
   add_subdirectory(timing)
   add_subdirectory(vm)
+  if(PVG_PYTHON)
+    add_subdirectory(python)  # `import pvg`
+  endif()
 endif()

@@ -25,6 +25,9 @@ packages=(
   libmujoco-dev libqhull-dev gnuplot-nox  # (MuJoCo's CMake config names qhull's headers)
   # scikit-learn for Debian's /usr/bin/python3: tests/train/peer_sklearn.py checks EM against it
   python3-sklearn
+  # `import pvg` (host/python, docs/python.md): pybind11, and numpy, pytest and matplotlib
+  # for its tests and example, all for Debian's /usr/bin/python3
+  pybind11-dev python3-numpy python3-pytest python3-matplotlib
   # SocketCAN tests in a VM: QEMU boots Debian's kernel (fetched by tools/vm/prepare.sh)
   # with an initramfs of busybox, the CAN modules and can-utils
   qemu-system-x86 busybox-static can-utils kmod cpio
