@@ -56,8 +56,9 @@ pvg_python_pic(pvg_python)
 # The package around the extension.
 configure_file(pvg/__init__.py ${CMAKE_BINARY_DIR}/python/pvg/__init__.py COPYONLY)
 
-# Install where Debian's python3 looks for packages of its own (dist-packages).
-set(PVG_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+# Install where Debian's python3 looks: <prefix>/lib/python3.X/dist-packages is on its
+# path for both /usr/local (the default prefix) and /usr.
+set(PVG_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages" CACHE STRING
   "Where cmake --install puts the pvg Python package (relative to the prefix)")
 install(TARGETS pvg_python LIBRARY DESTINATION ${PVG_PYTHON_INSTALL_DIR}/pvg)
 install(FILES pvg/__init__.py DESTINATION ${PVG_PYTHON_INSTALL_DIR}/pvg)
