@@ -44,6 +44,7 @@ add_subdirectory(canlog)
 add_subdirectory(eds)
 add_subdirectory(fixed)
 add_subdirectory(layers)
+add_subdirectory(stm32g4)  # the STM32G474 board's FDCAN logic against RM0440
 if(PVG_HOST_TOOLS)  # the host-only programs' tests and the tools' benchmarks
   add_subdirectory(sim)
   add_subdirectory(train)
