@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "pvg/cortexm/semihosting.hpp"
+#include "pvg/cortexm/board_io.hpp"
 
 namespace pvg::cortexm {
 
@@ -14,7 +14,7 @@ void Console::put(char c) noexcept {
 void Console::flush() noexcept {
   if (used_ == 0) return;
   line_[used_] = '\0';
-  semihost::write(line_);
+  board_write(line_);
   used_ = 0;
 }
 

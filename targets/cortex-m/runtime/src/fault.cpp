@@ -1,21 +1,19 @@
 // Fault reporting: every fault and unexpected exception ends here (through
 // pvg_fault_entry in startup.S, already on the fault stack), is described over
-// semihosting with the registers the core stacked, and exits with kExitFault.
+// the board's text output (board_io.hpp) with the registers the core stacked, and exits with kExitFault.
 #include <cstdint>
 
 #include "pvg/cortexm/console.hpp"
 #include "pvg/cortexm/registers.hpp"
 #include "pvg/cortexm/runtime.hpp"
-#include "pvg/cortexm/semihosting.hpp"
+#include "pvg/cortexm/board_io.hpp"
 
 extern "C" [[noreturn]] void pvg_fault_report(const std::uint32_t* frame, std::uint32_t exc_return) noexcept;
-extern "C" std::uint32_t __main_stack_limit[];
+extern "C" std::uint32_t __main_stack_limit[], __ram_start[], __ram_end[];  // linker script
 
 namespace pvg::cortexm {
 namespace {
 
-constexpr std::uint32_t kRamStart = 0x20000000;
-constexpr std::uint32_t kRamEnd = 0x20400000;
 constexpr std::uint32_t kFrameBytes = 8 * 4;  // r0-r3, r12, lr, pc, xPSR
 
 const char* exception_name(std::uint32_t number) noexcept {
@@ -61,7 +59,7 @@ void fatal(const char* what, const char* file, int line) noexcept {
   Console& out = console();
   out.flush();
   out.text("FATAL: ").text(what).text(" at ").text(file).text(":").dec(line).endl();
-  semihost::exit(semihost::kExitFault);
+  board_exit(kExitFault);
 }
 
 }  // namespace pvg::cortexm
@@ -85,7 +83,9 @@ extern "C" void pvg_fault_report(const std::uint32_t* frame, std::uint32_t exc_r
 
   const auto at = reinterpret_cast<std::uint32_t>(frame);
   const bool stacking_failed = (cfsr & (scb::kCfsrMemStackingError | scb::kCfsrBusStackingError)) != 0;
-  if (stacking_failed || at < kRamStart || at > kRamEnd - kFrameBytes) {
+  const auto ram_start = reinterpret_cast<std::uint32_t>(__ram_start);
+  const auto ram_end = reinterpret_cast<std::uint32_t>(__ram_end);
+  if (stacking_failed || at < ram_start || at > ram_end - kFrameBytes) {
     out.text("  no exception frame (SP=").hex(at).text(")");
     if (at < reinterpret_cast<std::uint32_t>(__main_stack_limit)) out.text(": main stack overflow");
     out.endl();
@@ -95,5 +95,5 @@ extern "C" void pvg_fault_report(const std::uint32_t* frame, std::uint32_t exc_r
     for (int i = 0; i < 8; ++i) out.text(" ").text(kNames[i]).text("=").hex(frame[i]);
     out.endl();
   }
-  semihost::exit(semihost::kExitFault);
+  board_exit(kExitFault);
 }

@@ -14,6 +14,9 @@ MEMORY
 
 ENTRY(pvg_reset_handler)
 
+__ram_start = ORIGIN(RAM);  /* the fault report checks a stacked frame lies in RAM */
+__ram_end = ORIGIN(RAM) + LENGTH(RAM);
+
 PVG_MAIN_STACK_BYTES = DEFINED(PVG_MAIN_STACK_BYTES) ? PVG_MAIN_STACK_BYTES : 16K;
 PVG_FAULT_STACK_BYTES = 1K;
 PVG_STACK_GUARD_BYTES = 1K;   /* an MPU region: a power of two, aligned to its size */

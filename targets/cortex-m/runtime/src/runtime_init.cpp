@@ -5,7 +5,7 @@
 #include "pvg/cortexm/console.hpp"
 #include "pvg/cortexm/registers.hpp"
 #include "pvg/cortexm/runtime.hpp"
-#include "pvg/cortexm/semihosting.hpp"
+#include "pvg/cortexm/board_io.hpp"
 
 using InitFunction = void (*)();
 
@@ -67,10 +67,10 @@ extern "C" void pvg_runtime_init() noexcept {
 }
 
 extern "C" void pvg_runtime_exit(int status) noexcept {
-  using pvg::cortexm::semihost::kMaxFailureStatus;
+  using pvg::cortexm::kMaxFailureStatus;
   pvg::cortexm::console().flush();
   if (status < 0 || status > kMaxFailureStatus) status = kMaxFailureStatus;
-  pvg::cortexm::semihost::exit(status);
+  pvg::cortexm::board_exit(status);
 }
 
 namespace pvg::cortexm {

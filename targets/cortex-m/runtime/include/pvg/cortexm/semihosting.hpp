@@ -4,12 +4,13 @@
 
 #include <cstddef>
 
+#include "pvg/cortexm/board_io.hpp"
+
 namespace pvg::cortexm::semihost {
 
-// Exit statuses. A test image exits with its failed-check count, so counts saturate one
-// below the fault status to keep the two apart (and away from 0 after the host's 8 bits).
-inline constexpr int kExitFault = 255;
-inline constexpr int kMaxFailureStatus = 254;
+// Exit statuses: the board's (board_io.hpp), which QEMU passes on as its own.
+using cortexm::kExitFault;
+using cortexm::kMaxFailureStatus;
 
 // SYS_WRITE0: a zero-terminated string.
 void write(const char* text) noexcept;
