@@ -8,8 +8,11 @@ if(PVG_BUILD_HOST OR PVG_FUZZ)
   add_subdirectory(host)
 endif()
 if(PVG_BUILD_HOST)
-  add_subdirectory(stm32g4/fdcan)  # the NUCLEO-G474RE's FDCAN logic, for its host tests
+  add_subdirectory(stm32g4/logic)  # the NUCLEO-G474RE's driver logic, for its host tests
 endif()
-if(CMAKE_CROSSCOMPILING AND PVG_ARM_CPU)
+set(PVG_BOARD "" CACHE STRING "A real board to build for (stm32g474); empty: the QEMU board of PVG_ARM_CPU")
+if(CMAKE_CROSSCOMPILING AND PVG_BOARD STREQUAL "stm32g474")
+  add_subdirectory(stm32g4)
+elseif(CMAKE_CROSSCOMPILING AND PVG_ARM_CPU)
   add_subdirectory(cortex-m)
 endif()

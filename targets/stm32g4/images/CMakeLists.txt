@@ -1,0 +1,14 @@
+# The NUCLEO-G474RE's images: the controller firmware, and the silicon calibration image
+# (the timing scenarios of the QEMU M4F board, timed with DWT CYCCNT).
+pvg_add_g4_firmware(pvg_g474_app SOURCES app_main.cpp LIBS pvg::core)
+
+# The tick data (pvg-fwdata) the QEMU boards' timing image uses: the same content and
+# scenarios, with fewer distinct joint states and checked steps so that it fits the part's
+# 256 KiB bank (the QEMU boards have 4 MiB; the worst states are among the first ones).
+set(PVG_FWDATA_EXTRA_ARGS --segment-ticks 10 --scenario-ticks 200 --checked 10)
+include(${PROJECT_SOURCE_DIR}/targets/cortex-m/images/fwdata.cmake)
+set(_common ${PROJECT_SOURCE_DIR}/targets/cortex-m/images/common)
+pvg_add_g4_firmware(pvg_g474_calibration SOURCES calibration_main.cpp ${_common}/test_content.cpp
+  LIBS pvg::core pvg_fwdata)
+target_include_directories(pvg_g474_calibration PRIVATE ${_common})
+target_compile_definitions(pvg_g474_calibration PRIVATE PVG_CORE_FIXED=0)
