@@ -26,6 +26,7 @@ add_library(pvg_core STATIC
   src/app/drive_setup.cpp
   src/app/fault_reaction.cpp
   src/app/host_link_server.cpp
+  src/app/update_session.cpp
 )
 foreach(_scalar IN LISTS PVG_CORE_SCALARS)
   list(FIND _scalar_sources ${_scalar} _at)

@@ -1,6 +1,6 @@
 # Simulated CiA 402 drives, the joint-space plant they move, and host views of the protocol (DBC).
 add_library(pvg_host_drives STATIC src/joint_plant.cpp src/sim_drive.cpp src/drive_objects.cpp src/drive_rig.cpp src/dbc.cpp
-  src/socket_drives.cpp src/object_dictionary.cpp src/sdo_server.cpp)
+  src/socket_drives.cpp src/object_dictionary.cpp src/sdo_server.cpp src/image_uploader.cpp)
 add_library(pvg::host_drives ALIAS pvg_host_drives)
 target_include_directories(pvg_host_drives PUBLIC include)
 target_link_libraries(pvg_host_drives PUBLIC pvg::core pvg::hal pvg::target_host PRIVATE pvg::warnings)

@@ -17,3 +17,11 @@ pvg_add_gtest(app_scalar_io_test SOURCES scalar_io_test.cpp LIBS pvg::core)
 pvg_add_gtest(app_parts_test SOURCES parts/drive_bus_test.cpp parts/host_link_server_test.cpp
   parts/fault_reaction_test.cpp parts/torque_output_test.cpp parts/command_stage_test.cpp
   LIBS pvg::core pvg::target_host)
+# The image upload over the bus: good upload + trial boot, busy, abort, timeout, corrupted
+# segment, the validator's refusal, and the control cycle's misses during an upload (FD
+# and classic; the measured numbers are printed). The session alone: a power cut after
+# every flash operation of an upload, and no allocation in its poll.
+pvg_add_gtest(app_update_test HOT SOURCES update_test.cpp
+  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
+pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
+  LIBS pvg::host_drives pvg::host_image pvg::target_host pvg_test_allocation_counter)

@@ -15,8 +15,12 @@ class BusPort {
  public:
   BusPort(hal::Can& can, Counters& counters) noexcept : can_(&can), counters_(&counters) {}
 
-  void send(const hal::CanFrame& f) noexcept {
-    if (!bus_off_ && can_->send(f) != hal::SendResult::ok) counters_->count(Counter::tx_failed);
+  // Whether the frame was queued (the update session sends a refused frame again).
+  bool send(const hal::CanFrame& f) noexcept {
+    if (bus_off_) return false;
+    if (can_->send(f) == hal::SendResult::ok) return true;
+    counters_->count(Counter::tx_failed);
+    return false;
   }
   bool receive(hal::CanFrame& f) noexcept { return can_->receive(f); }
 

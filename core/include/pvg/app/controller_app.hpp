@@ -3,6 +3,7 @@
 //   DriveBus        NMT, SDO set-up, heartbeat/EMCY, SYNC, feedback per cycle, commands
 //   fault_reaction  missing feedback: hold → ramp → latch
 //   HostLinkServer  host commands, acks, telemetry, events, counters
+//   UpdateSession   image upload over ISO-TP into the inactive slot (optional, attach_update)
 //   AppStatus       the state and the latched fault, logged
 // and the two that do: the unit conversions at the bus edge (CommandStage) and the
 // engine tick.
@@ -47,6 +48,7 @@
 #include "pvg/app/host_link_server.hpp"
 #include "pvg/app/image_rules.hpp"
 #include "pvg/app/task_events.hpp"
+#include "pvg/app/update_session.hpp"
 #include "pvg/fixed/engine.hpp"
 #include "pvg/guide/engine.hpp"
 #include "pvg/hal/watchdog.hpp"
@@ -91,12 +93,23 @@ class ControllerApp {
       case AppState::resetting_nodes: wait_for_boot_up(now); break;
       case AppState::configuring_drives: configure_drives(now); break;
       default:
-        if (bus_.close_cycle_if_due(now)) process_cycle(now);
+        if (bus_.close_cycle_if_due(now)) {
+          process_cycle(now);
+          cycle_ran_ = true;
+        }
         bus_.open_cycle_if_due(now);
     }
     host_.continue_counter_dump();
+    if (update_ != nullptr && !cycle_ran_) update_->poll(now, port_);  // idle time: not in a control cycle's poll
+    cycle_ran_ = false;
     if (revert_pending_) revert_trial(now);
   }
+
+  // The image update over the bus (update_session.hpp): frames on 0x6A0 go to `session`,
+  // which works in the polls that run no control cycle. Without one the app ignores them
+  // (counted as unknown frames), as before.
+  void attach_update(UpdateSession& session) noexcept { update_ = &session; }
+  const UpdateSession* update() const noexcept { return update_; }
 
   AppState state() const noexcept { return status_.state(); }
   FaultCause fault_cause() const noexcept { return status_.fault(); }
@@ -252,6 +265,7 @@ class ControllerApp {
       if (!second_sender || config_.foreign_frames == Config::ForeignFrames::latch) latch(c, now, ev.drive);
     }
     if (ev.kind != DriveBus::Event::Kind::not_mine) return;  // a foreign frame is never acted on
+    if (update_ != nullptr && update_->on_frame(f)) return;
     can::HostCommand c;
     const HostLinkServer::Accept a = host_.accept(f, c);
     if (a == HostLinkServer::Accept::fresh) on_host_command(c, now);
@@ -400,6 +414,9 @@ class ControllerApp {
   std::uint32_t healthy_cycles_ = 0;
   std::uint32_t trial_reverts_ = 0;
   FaultCause reverted_fault_ = FaultCause::none;
+  // Image update over the bus.
+  UpdateSession* update_ = nullptr;
+  bool cycle_ran_ = false;  // this poll processed a control cycle
 };
 
 // Compiled once, in core/src/instances (PVG_CORE_SCALARS), not in every file that runs an

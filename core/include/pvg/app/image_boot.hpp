@@ -8,6 +8,8 @@
 // before the confirm passes the trial over and gives the previous image: that is how the
 // app reverts a refused or failing trial.
 //
+// It is also the update session's store (UpdateStore): where an upload over the bus writes.
+//
 // On failure BootResult::code says why, for the log and the host:
 //   0x8000 | slot 0 state << 4 | slot 1 state   no slot holds a valid committed image
 //                                               (image::SlotState values; per-slot detail
@@ -18,13 +20,14 @@
 #include <cstdint>
 
 #include "pvg/app/boot.hpp"
+#include "pvg/app/update_session.hpp"
 #include "pvg/guide/engine.hpp"
 #include "pvg/image/slots.hpp"
 
 namespace pvg::app {
 
 template <typename S, typename L = DefaultLimits>
-class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
+class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStore {
  public:
   ImageBoot(hal::Flash& flash, image::SlotLayout layout) noexcept : slots_(flash, layout) {}
 
@@ -57,6 +60,19 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
   }
 
   bool confirm() noexcept override { return slots_.confirm().ok(); }
+
+  // The update session's view of the slots (update_session.hpp).
+  image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept override {
+    return slots_.update_area(total_size, out);
+  }
+  image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
+                                  std::array<std::uint8_t, image::kCommitRecordBytes>& record,
+                                  std::uint32_t& sequence) noexcept override {
+    return slots_.seal_update(area, total_size, record, sequence);
+  }
+  std::uint32_t running_sequence() const noexcept override {
+    return slots_.running_slot() >= 0 ? slots_.running_sequence() : 0;
+  }
 
   const image::BootResult& last_boot() const noexcept { return last_; }
   const image::ImageModel<L>& model() const noexcept { return model_; }

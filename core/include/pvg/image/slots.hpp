@@ -189,6 +189,18 @@ struct UpdateResult {
   bool ok() const noexcept { return status == UpdateStatus::ok; }
 };
 
+// Where an update driven from outside (the app's non-blocking update session,
+// pvg/app/update_session.hpp) writes: the inactive slot's sectors and addresses. It erases
+// the commit record's sector first and programs the image from `base`, as begin_update /
+// write do, then asks seal_update() for the commit record.
+struct UpdateArea {
+  int slot = -1;
+  std::uint32_t first_sector = 0;
+  std::uint32_t sector_count = 0;
+  std::uint32_t base = 0;            // the slot's first byte
+  std::uint32_t commit_address = 0;  // the commit record's first byte
+};
+
 // A window of the flash as a validator byte source.
 class FlashSource {
  public:
@@ -391,6 +403,41 @@ class ImageSlots {
     if (const auto s = flash_.read(at, back); s != hal::FlashStatus::ok) return failed(s);
     if (back != record) return {UpdateStatus::commit_failed, hal::FlashStatus::ok, {}, target_};
     return {UpdateStatus::ok, hal::FlashStatus::ok, {}, target_};
+  }
+
+  // The area an update of `total_size` bytes would write (the slot that is not running),
+  // with begin_update's refusals; touches no flash.
+  UpdateResult update_area(std::uint32_t total_size, UpdateArea& out) const noexcept {
+    if (!layout_ok()) return {UpdateStatus::bad_layout};
+    if (!booted_) return {UpdateStatus::not_booted};
+    if (open_) return {UpdateStatus::busy};
+    if (running_trial_) return {UpdateStatus::trial_pending};
+    if (total_size < kMinImageBytes || total_size > capacity_bytes()) return {UpdateStatus::bad_size};
+    const int target = running_ == 0 ? 1 : 0;
+    out.slot = target;
+    out.first_sector = layout_.first_sector[static_cast<std::size_t>(target)];
+    out.sector_count = layout_.sector_count;
+    out.base = slot_base(target);
+    out.commit_address = commit_address(target);
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, target};
+  }
+
+  // finish_update's verify for an image programmed into `area`: the full validator over
+  // exactly `total_size` bytes and newer than the running image. On ok `record` holds
+  // the commit record to program at area.commit_address (a trial when an image runs) and
+  // `sequence` the image's. Reads only.
+  UpdateResult seal_update(const UpdateArea& area, std::uint32_t total_size,
+                           std::array<std::uint8_t, kCommitRecordBytes>& record, std::uint32_t& sequence) noexcept {
+    if (area.slot < 0 || area.slot > 1 || area.slot == running_) return {UpdateStatus::no_update};
+    const ImageCheck check = check_image<L>(FlashSource(flash_, area.base, total_size), LengthRule::exact);
+    if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, area.slot};
+    sequence = check.header.sequence;
+    if (running_ >= 0 && !(check.header.sequence > running_sequence_)) {
+      return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, area.slot};
+    }
+    wire::encode(commit_record_for(check, kCommitMagic, running_ >= 0 ? kCommitFlagTrial : 0u),
+                 std::span<std::uint8_t>(record));
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, area.slot};
   }
 
   // Drops an open update; the half-written slot stays uncommitted.

@@ -1,0 +1,141 @@
+// The app's image update over the bus: the host link's update commands
+// (pvg/can/update_messages.hpp) over the app's ISO-TP endpoint on 0x6A0/0x6A1, written
+// into the inactive A/B slot through the non-blocking flash (hal::Flash start/poll).
+//
+//   begin   check (size, newer than the running image, no session open, no trial
+//           pending), then erase the inactive slot, its commit record's sector first: from
+//           the first erase on that slot cannot boot
+//   data    program the piece at the next offset, hashing it on the way
+//   commit  SHA-256 of every byte received against begin's, the full validator over the
+//           slot (the app's one rule set, image/validate.hpp), the header's sequence
+//           against begin's; then the commit record (a trial: the next boot runs it on
+//           trial, the app confirms or reverts it, image_boot.hpp)
+//   abort, a failure, or no request for `idle_timeout_us`: the session ends, the inactive
+//           slot stays uncommitted (it cannot boot), the running image and the loaded
+//           guides are never touched
+//
+// Per-poll budget (the app polls it only in polls that ran no control cycle): at most one
+// flash operation started or finished, at most `program_chunk_bytes` hashed and programmed,
+// at most kMaxFramesPerPoll ISO-TP frames sent. The one step above it is commit's
+// validator, one pass over the image (docs/can-protocol.md, "Image update", measures it).
+// Rate limit: the app's receiver asks the uploader for `st_min_us` between consecutive
+// frames and a flow control every `block_size` frames. No heap, never blocks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "pvg/app/bus_port.hpp"
+#include "pvg/can/isotp.hpp"
+#include "pvg/can/profile.hpp"
+#include "pvg/can/update_messages.hpp"
+#include "pvg/crypto/sha256.hpp"
+#include "pvg/hal/flash.hpp"
+#include "pvg/image/slots.hpp"
+
+namespace pvg::app {
+
+// What the session needs of the board's A/B slots (ImageBoot implements it on its ImageSlots).
+class UpdateStore {
+ public:
+  virtual image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept = 0;
+  virtual image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
+                                          std::array<std::uint8_t, image::kCommitRecordBytes>& record,
+                                          std::uint32_t& sequence) noexcept = 0;
+  virtual std::uint32_t running_sequence() const noexcept = 0;
+
+ protected:
+  UpdateStore() = default;
+  UpdateStore(const UpdateStore&) = default;
+  UpdateStore& operator=(const UpdateStore&) = default;
+  ~UpdateStore() = default;
+};
+
+struct UpdateConfig {
+  can::BusProfile profile = can::BusProfile::fd;  // FD: 64-byte ISO-TP frames; classic: 8
+  std::uint32_t idle_timeout_us = 5'000'000;      // a session with no request for this long ends [µs]
+  std::uint32_t program_chunk_bytes = 256;        // per program operation started [bytes] (a multiple of 64)
+  std::uint32_t st_min_us = 1000;                 // asked of the uploader between its frames [µs]
+  std::uint8_t block_size = 16;                   // frames per flow control asked of the uploader
+  std::uint32_t n_cr_us = 1'000'000;              // ISO-TP N_Cr of the app's receiver [µs]
+};
+
+// True when the session can run with `c`: a chunk that is a non-zero multiple of 64 bytes
+// (every program unit divides 64, slots.hpp's layout_ok) and a non-zero timeout.
+constexpr bool is_valid(const UpdateConfig& c) noexcept {
+  return c.program_chunk_bytes != 0 && c.program_chunk_bytes % can::kUpdateDataAlignBytes == 0 &&
+         c.idle_timeout_us != 0;
+}
+
+class UpdateSession {
+ public:
+  static constexpr int kMaxFramesPerPoll = 2;  // ISO-TP frames (FCs, replies) sent per poll
+
+  UpdateSession(hal::Flash& flash, UpdateStore& store, const UpdateConfig& config) noexcept;
+  UpdateSession(const UpdateSession&) = delete;
+  UpdateSession& operator=(const UpdateSession&) = delete;
+
+  // A frame from the bus: true when it was the update link's (0x6A0), taken.
+  bool on_frame(const hal::CanFrame& f) noexcept;
+  // The session's work for this poll, within the budget; frames out through `port`.
+  void poll(hal::Micros now_us, BusPort& port) noexcept;
+
+  can::UpdateState state() const noexcept { return state_; }
+  bool open() const noexcept { return state_ != can::UpdateState::idle; }
+  std::uint32_t received() const noexcept { return programmed_; }
+  // What ended the last session (ok: committed or aborted, or none ended yet).
+  can::UpdateCode last_end() const noexcept { return last_end_; }
+  std::uint32_t commits() const noexcept { return commits_; }
+  int target_slot() const noexcept { return area_.slot; }
+  const can::IsoTpLink& link() const noexcept { return link_; }
+  const UpdateConfig& config() const noexcept { return config_; }
+
+ private:
+  void on_request(hal::Micros now) noexcept;
+  void begin(std::span<const std::uint8_t> m) noexcept;
+  void data(std::span<const std::uint8_t> m) noexcept;
+  void commit() noexcept;
+  void step_erase(hal::Micros now) noexcept;
+  void step_program(hal::Micros now) noexcept;
+  void step_verify(hal::Micros now) noexcept;
+  void step_commit_done() noexcept;
+  void finish_flash_operation(hal::Micros now) noexcept;
+  // Replies to the request held and releases it.
+  void reply(can::UpdateKind kind, can::UpdateCode code, std::uint8_t detail = 0) noexcept;
+  // Ends the session with `code` and replies with it.
+  void end(can::UpdateKind kind, can::UpdateCode code, std::uint8_t detail = 0) noexcept;
+  void send_frames(hal::Micros now, BusPort& port) noexcept;
+
+  hal::Flash* flash_;
+  UpdateStore* store_;
+  UpdateConfig config_;
+  can::IsoTpEndpoint<can::kUpdateMaxRequestBytes> link_;
+
+  can::UpdateState state_ = can::UpdateState::idle;
+  can::UpdateCode last_end_ = can::UpdateCode::ok;
+  bool request_held_ = false;  // a request taken from the link, not answered yet
+  bool op_pending_ = false;    // a flash operation started, not finished
+  hal::Micros last_request_us_ = 0;  // the last request, or the app's last poll working on one
+  std::uint32_t commits_ = 0;
+
+  image::UpdateArea area_{};
+  std::uint32_t size_ = 0;        // announced [bytes]
+  std::uint32_t sequence_ = 0;    // announced
+  crypto::Sha256Digest sha256_{};  // announced
+  crypto::Sha256 hash_{};          // of the bytes received
+  std::uint32_t erased_ = 0;       // sectors erased so far
+  std::uint32_t programmed_ = 0;   // image bytes programmed [bytes]
+  // The data request being programmed: its bytes (in the link's buffer) and how far.
+  std::span<const std::uint8_t> piece_{};
+  std::uint32_t piece_done_ = 0;
+  std::array<std::uint8_t, can::kUpdateDataAlignBytes> tail_{};  // the last partial unit, padded
+  std::array<std::uint8_t, image::kCommitRecordBytes> record_{};
+  bool sealed_ = false;  // commit: hash and validator passed, record_ built
+
+  std::array<std::uint8_t, can::kUpdateReplyBytes> reply_{};
+  hal::CanFrame held_frame_{};  // a frame the port refused, sent again first
+  bool frame_held_ = false;
+};
+
+}  // namespace pvg::app
