@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
-# The multi-process subcommands (`pvg app`, `pvg drives` on SocketCAN) compiled once, for
+# The multi-process subcommands (`pvg app`, `pvg drives`, `pvg upload` on SocketCAN) compiled once, for
 # the CLI and for the statically linked copy the SocketCAN VM runs (tests/vm).
-add_library(pvg_cli_can OBJECT pvg/cmd_app.cpp pvg/cmd_drives.cpp pvg/process.cpp pvg/cli_support.cpp)
+add_library(pvg_cli_can OBJECT pvg/cmd_app.cpp pvg/cmd_drives.cpp pvg/cmd_upload.cpp pvg/process.cpp pvg/cli_support.cpp)
 target_include_directories(pvg_cli_can PUBLIC pvg)
 target_link_libraries(pvg_cli_can PUBLIC CLI11::CLI11 pvg::host_drives pvg::host_eds pvg::host_common pvg::target_host
   PRIVATE pvg::warnings)

@@ -9,5 +9,6 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   pvg::cli::add_app_command(app);
   pvg::cli::add_drives_command(app);
+  pvg::cli::add_upload_command(app);
   return pvg::cli::run_main(app, argc, argv);  // pvg's exit codes (cli_support.hpp)
 }

@@ -4,13 +4,16 @@
 // newest valid one — then resets, configures and enables the drives on the bus and
 // runs the closed loop in real time (CLOCK_MONOTONIC), until it has ticked --ticks
 // times or gets SIGINT/SIGTERM. The drives are other processes (`pvg drives`, or real
-// CiA 402 drives); a host talks to it over the host link (docs/can-protocol.md).
+// CiA 402 drives); a host talks to it over the host link (docs/can-protocol.md), and
+// `pvg upload` sends it a new image into the inactive slot of that flash (in memory: a
+// new process boots the --image again).
 //
 // Pacing: the loop sleeps in ppoll() on the socket until a frame arrives or the app's
 // next deadline. It learns those from what the app sends: a SYNC at t means the
 // feedback deadline at t + deadline and the next SYNC at t + period.
 #include <poll.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -24,6 +27,7 @@
 #include "process.hpp"
 #include "pvg/app/controller_app.hpp"
 #include "pvg/app/image_boot.hpp"
+#include "pvg/app/update_session.hpp"
 #include "pvg/can/sync.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
@@ -77,10 +81,12 @@ class PacedPort final : public hal::Can {
 
 using App = app::ControllerApp<float>;
 
-// A flash large enough for two slots of this image (4 KiB sectors).
+// A flash large enough for two slots of this image, or of the largest one an upload
+// may bring (4 KiB sectors).
 hal::FlashGeometry flash_for(std::size_t image_bytes) {
   const std::uint32_t sector = 4096;
-  const auto per_slot = static_cast<std::uint32_t>((image_bytes + image::kCommitRecordBytes) / sector + 2);
+  const std::size_t largest = std::max(image_bytes, image::max_image_bytes<DefaultLimits>());
+  const auto per_slot = static_cast<std::uint32_t>((largest + image::kTrailerAreaBytes) / sector + 2);
   return {.sector_size_bytes = sector, .sector_count = 2 * per_slot, .program_unit_bytes = 8};
 }
 
@@ -94,6 +100,7 @@ struct Board {
   std::unique_ptr<target_host::SimWatchdog> watchdog;
   target_host::StderrLog log;
   std::unique_ptr<App> app;
+  std::unique_ptr<app::UpdateSession> update;  // uploads over the bus (pvg upload)
 };
 
 void install_image(Board& b, const std::string& bytes, const std::string& path) {
@@ -197,11 +204,18 @@ int run(const AppArgs& a) {
       app::AppHal{*b.port, b.clock, *b.watchdog, b.log},
       make_config(a, peek->chain.dof), b.boot);
 
+  app::UpdateConfig uc;
+  uc.profile = fd ? can::BusProfile::fd : can::BusProfile::classic;
+  b.update = std::make_unique<app::UpdateSession>(b.flash, b.boot, uc);
+  b.app->attach_update(*b.update);
+  b.flash.set_timing(target_host::kMcuFlashTiming);  // uploads meet an MCU's erase and program times
+
   if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
   stop_on_signals();
   std::uint64_t ticks = 0;
   std::uint32_t seen_cycle = 0;
   bool announced = false;
+  std::uint32_t commits = 0;
   pollfd pfd{b.socket.native_handle(), POLLIN, 0};
   while (!stop_requested()) {
     b.app->poll();
@@ -220,6 +234,11 @@ int run(const AppArgs& a) {
       if (!a.ready_file.empty()) {
         if (std::string e = host::write_file_atomically(a.ready_file, "running\n"); !e.empty()) fail(e);
       }
+    }
+    if (b.update->commits() != commits) {
+      commits = b.update->commits();
+      std::printf("pvg app: upload committed to slot %d: it runs on trial at the next boot\n", b.update->target_slot());
+      std::fflush(stdout);
     }
     if (a.ticks != 0 && ticks >= a.ticks) break;
     if (b.app->state() == app::AppState::fault && (a.stop_on_fault || permanent(b.app->fault_cause()))) break;
