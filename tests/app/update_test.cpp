@@ -111,7 +111,7 @@ bool upload_until(Board& b, host::ImageUploader& up, const std::function<bool()>
   return ok;
 }
 
-struct Fixture : ::testing::Test {
+struct UploadOverTheBus : ::testing::Test {
   std::unique_ptr<target_host::SimulatedNorFlash> flash = std::make_unique<target_host::SimulatedNorFlash>(kGeometry);
   std::vector<std::uint8_t> old_image = packed(10, GuideMode::hard);
   std::vector<std::uint8_t> new_image = packed(11, GuideMode::soft);
@@ -136,7 +136,7 @@ struct Fixture : ::testing::Test {
   }
 };
 
-TEST_F(Fixture, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
+TEST_F(UploadOverTheBus, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
   {
     Board b(*flash);
     ASSERT_TRUE(b.rig.run_to_running());
@@ -175,7 +175,7 @@ TEST_F(Fixture, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
   EXPECT_EQ(again.session.target_slot(), 0);
 }
 
-TEST_F(Fixture, ASecondUploaderIsRefusedWithBusyAndTheFirstGoesOn) {
+TEST_F(UploadOverTheBus, ASecondUploaderIsRefusedWithBusyAndTheFirstGoesOn) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader first(b.uploader_port, {});
@@ -200,7 +200,7 @@ TEST_F(Fixture, ASecondUploaderIsRefusedWithBusyAndTheFirstGoesOn) {
   EXPECT_EQ(b.inactive().sequence, 11u);
 }
 
-TEST_F(Fixture, AnAbortLeavesTheInactiveSlotInvalid) {
+TEST_F(UploadOverTheBus, AnAbortLeavesTheInactiveSlotInvalid) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});
@@ -214,7 +214,7 @@ TEST_F(Fixture, AnAbortLeavesTheInactiveSlotInvalid) {
   expect_old_image_survives(b);
 }
 
-TEST_F(Fixture, ASessionWithoutRequestsTimesOut) {
+TEST_F(UploadOverTheBus, ASessionWithoutRequestsTimesOut) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});
@@ -234,7 +234,7 @@ TEST_F(Fixture, ASessionWithoutRequestsTimesOut) {
   expect_old_image_survives(b);
 }
 
-TEST_F(Fixture, ACorruptedSegmentIsRefusedAtCommit) {
+TEST_F(UploadOverTheBus, ACorruptedSegmentIsRefusedAtCommit) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});
@@ -250,7 +250,7 @@ TEST_F(Fixture, ACorruptedSegmentIsRefusedAtCommit) {
 
 // The app's own validator decides: an image the board rules refuse (tick rate 2000 Hz:
 // bus load) is refused at commit with its reason, and never becomes the trial.
-TEST_F(Fixture, AnImageTheAppWouldRefuseIsRefusedAtCommitWithItsReason) {
+TEST_F(UploadOverTheBus, AnImageTheAppWouldRefuseIsRefusedAtCommitWithItsReason) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});
@@ -265,7 +265,7 @@ TEST_F(Fixture, AnImageTheAppWouldRefuseIsRefusedAtCommitWithItsReason) {
   expect_old_image_survives(b);
 }
 
-TEST_F(Fixture, AnOlderImageIsRefusedAtBegin) {
+TEST_F(UploadOverTheBus, AnOlderImageIsRefusedAtBegin) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});

@@ -97,6 +97,24 @@ pvg_add_vm_check(system candump.system FILES system.log
 pvg_add_vm_check(system candump.standard FILES system-standard.log
   COMMAND $<TARGET_FILE:vm_check_system_log> check-standard)
 
+# ---- The image upload over vcan0 (upload.vm.sh): `pvg upload` to a running `pvg app`
+# (with `pvg drives`), a newer image committed and an older one refused. 3 000 ticks.
+set(vm_upload_image ${CMAKE_CURRENT_BINARY_DIR}/upload.pvgimg)
+add_custom_command(OUTPUT ${vm_upload_image}
+  COMMAND pvg pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json -o ${vm_upload_image}
+          --sequence 2 --created 1700000000 --tick-rate 1000 --mode soft
+  DEPENDS pvg ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  COMMENT "Packing the VM upload test's newer image" VERBATIM)
+add_custom_target(vm_upload_data ALL DEPENDS ${vm_upload_image})
+pvg_add_vm_group(upload
+  ICOUNT_SHIFT 1
+  SCRIPT upload.vm.sh
+  IFACES vcan0
+  PROGRAMS vm_pvg
+  DATA ${vm_image} ${vm_upload_image}
+  STEPS upload.run
+  TIMEOUT 150)
+
 # ---- The paper's setup over vcan0 (sim.vm.sh): `pvg sim --can` (MuJoCo arm, drives,
 # person) and `pvg app --can` as separate processes — the CLI users run, linked
 # against Debian's shared MuJoCo and urdfdom, which go into the VM with it. A plant

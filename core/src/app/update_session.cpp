@@ -108,6 +108,7 @@ void UpdateSession::on_request(hal::Micros now) noexcept {
 }
 
 void UpdateSession::begin(std::span<const std::uint8_t> m) noexcept {
+  programmed_ = 0;  // no session is open: a refusal reports nothing programmed
   can::UpdateBegin b;
   if (m.size() != can::kUpdateBeginBytes || !wire::decode(m, b)) return reply(UpdateKind::begin, UpdateCode::bad_request);
   image::UpdateArea area;

@@ -114,8 +114,8 @@ void ImageUploader::on_reply(const can::UpdateReply& r) {
   last_reply_ = r;
   if (r.kind != static_cast<std::uint8_t>(awaiting_)) return;  // a stale reply: not the one awaited
   waiting_ = false;
-  acked_ = r.received;
   const auto code = static_cast<can::UpdateCode>(r.result);
+  if (code == can::UpdateCode::ok) acked_ = r.received;
   if (standalone_) {
     phase_ = Phase::done;
     return;
