@@ -13,6 +13,8 @@
 #include "allocation_counter.hpp"
 #include "pvg/app/image_boot.hpp"
 #include "pvg/app/update_session.hpp"
+#include "pvg/can/ids.hpp"
+#include "pvg/crypto/sha256.hpp"
 #include "pvg/host/image_uploader.hpp"
 #include "pvg/host/image_writer.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
@@ -121,6 +123,100 @@ TEST(UpdateSession, ItsPollAllocatesNothing) {
   ASSERT_TRUE(rig->run_upload(new_image, true)) << rig->uploader.error();
   EXPECT_EQ(allocations(), 0);
   EXPECT_EQ(rig->session.commits(), 1u);
+}
+
+// Requests the uploader never sends, as raw ISO-TP messages: each refused with its code.
+struct RawHost {
+  explicit RawHost(Rig& r) : rig(&r), link(config()) {}
+  static can::IsoTpConfig config() {
+    can::IsoTpConfig c;
+    c.tx_id = can::id::kIsoTpHostToApp;
+    c.rx_id = can::id::kIsoTpAppToHost;
+    c.fd = true;
+    c.tx_dl = 64;
+    c.bit_rate_switch = true;
+    return c;
+  }
+  // Sends `bytes` and steps until the app's reply.
+  can::UpdateReply request(const std::vector<std::uint8_t>& bytes) {
+    EXPECT_EQ(link.start_send(bytes), can::IsoTpStartError::ok);
+    can::UpdateReply r{};
+    for (int k = 0; k < 100'000; ++k) {
+      rig->now += kStepUs;
+      hal::CanFrame f;
+      while (rig->port.receive(f)) rig->session.on_frame(f);
+      rig->session.poll(rig->now, rig->bus_port);
+      while (rig->host_port.receive(f)) link.on_frame(f);
+      while (link.poll(rig->now, f)) (void)rig->host_port.send(f);
+      if (link.rx_state() == can::IsoTpRxState::complete) {
+        EXPECT_TRUE(can::decode_update_reply(link.message(), r));
+        link.release_message();
+        return r;
+      }
+    }
+    ADD_FAILURE() << "no reply";
+    return r;
+  }
+  Rig* rig;
+  can::IsoTpEndpoint<64> link;
+};
+
+std::vector<std::uint8_t> begin_request(const std::vector<std::uint8_t>& image, std::uint32_t sequence) {
+  can::UpdateBegin b;
+  b.size = static_cast<std::uint32_t>(image.size());
+  b.sequence = sequence;
+  b.sha256 = crypto::sha256(image);
+  std::vector<std::uint8_t> m(can::kUpdateBeginBytes);
+  EXPECT_EQ(can::encode_update_begin(b, m), m.size());
+  return m;
+}
+
+std::vector<std::uint8_t> data_request(const std::vector<std::uint8_t>& image, std::size_t offset, std::size_t n) {
+  std::vector<std::uint8_t> m(can::kUpdateMaxRequestBytes);
+  m.resize(can::encode_update_data(static_cast<std::uint32_t>(offset),
+                                   std::span<const std::uint8_t>(image).subspan(offset, n), m));
+  return m;
+}
+
+TEST(UpdateSession, RefusesEachBadRequestWithItsCode) {
+  const std::vector<std::uint8_t> old_image = packed(10), new_image = packed(11);
+  auto flash = factory_board(old_image);
+  auto rig = std::make_unique<Rig>(*flash);
+  ASSERT_TRUE(rig->boot_board());
+  RawHost host(*rig);
+  const auto code = [](const can::UpdateReply& r) { return static_cast<can::UpdateCode>(r.result); };
+  EXPECT_EQ(code(host.request({3})), can::UpdateCode::no_session) << "commit without begin";
+  EXPECT_EQ(code(host.request(data_request(new_image, 0, 64))), can::UpdateCode::no_session);
+  EXPECT_EQ(code(host.request({9})), can::UpdateCode::bad_request) << "unknown kind";
+  EXPECT_EQ(code(host.request({5, 0})), can::UpdateCode::bad_request) << "status with a byte too many";
+  std::vector<std::uint8_t> short_begin = begin_request(new_image, 11);
+  short_begin.pop_back();
+  EXPECT_EQ(code(host.request(short_begin)), can::UpdateCode::bad_request);
+  EXPECT_EQ(code(host.request(begin_request(std::vector<std::uint8_t>(20'000, 0), 11))), can::UpdateCode::bad_size);
+  EXPECT_EQ(code(host.request(begin_request(new_image, 10))), can::UpdateCode::not_newer);
+  EXPECT_EQ(rig->session.state(), can::UpdateState::idle);
+
+  ASSERT_EQ(code(host.request(begin_request(new_image, 11))), can::UpdateCode::ok);
+  const can::UpdateReply status = host.request({5});
+  EXPECT_EQ(code(status), can::UpdateCode::ok);
+  EXPECT_EQ(status.detail, static_cast<std::uint8_t>(can::UpdateState::receiving));
+  EXPECT_EQ(code(host.request(data_request(new_image, 64, 64))), can::UpdateCode::out_of_order);
+  EXPECT_EQ(code(host.request(data_request(new_image, 0, 100))), can::UpdateCode::misaligned);
+  EXPECT_EQ(code(host.request({3})), can::UpdateCode::incomplete) << "the session stays open";
+  const can::UpdateReply piece = host.request(data_request(new_image, 0, 1024));
+  EXPECT_EQ(code(piece), can::UpdateCode::ok);
+  EXPECT_EQ(piece.received, 1024u);
+  std::vector<std::uint8_t> longer = new_image;
+  longer.resize(new_image.size() + 64, 0);
+  EXPECT_EQ(code(host.request(data_request(longer, 1024, longer.size() - 1024))), can::UpdateCode::overrun);
+  EXPECT_EQ(rig->session.state(), can::UpdateState::idle) << "an overrun ends the session";
+  // A begin whose sequence is not the image's: refused at commit, after the validator.
+  ASSERT_EQ(code(host.request(begin_request(new_image, 12))), can::UpdateCode::ok);
+  ASSERT_EQ(code(host.request(data_request(new_image, 0, 1024))), can::UpdateCode::ok);
+  ASSERT_EQ(code(host.request(data_request(new_image, 1024, new_image.size() - 1024))), can::UpdateCode::ok);
+  EXPECT_EQ(code(host.request({3})), can::UpdateCode::sequence_mismatch);
+  image::ImageSlots<> slots(*flash, image::split_in_halves(kGeometry));
+  EXPECT_NE(slots.inspect(1).state, image::SlotState::valid);
 }
 
 // The upload's flash operations, in a run without a cut: how many from the upload's

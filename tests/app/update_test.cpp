@@ -163,6 +163,13 @@ TEST_F(UploadOverTheBus, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
   EXPECT_EQ(again.sequence(), 11u);
   EXPECT_TRUE(again.app.on_trial());
   EXPECT_EQ(again.app.mode(), GuideMode::soft);
+  {
+    host::ImageUploader early(again.uploader_port, {});
+    early.start(packed(12, GuideMode::hard));
+    ASSERT_TRUE(upload_until(again, early, [&] { return early.finished(); }, 1'000'000));
+    ASSERT_TRUE(early.last_reply().has_value());
+    EXPECT_EQ(early.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::trial_pending)) << early.error();
+  }
   again.rig.run_cycles(kConfirmCycles + 5);
   EXPECT_FALSE(again.app.on_trial());
   EXPECT_TRUE(again.rig.log().contains("trial image confirmed"));

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "pvg/can/ids.hpp"
+#include "pvg/check.hpp"
 
 namespace pvg::app {
 namespace {
@@ -47,7 +48,9 @@ UpdateCode code_of(image::UpdateStatus s) noexcept {
 }  // namespace
 
 UpdateSession::UpdateSession(hal::Flash& flash, UpdateStore& store, const UpdateConfig& config) noexcept
-    : flash_(&flash), store_(&store), config_(config), link_(link_config(config)) {}
+    : flash_(&flash), store_(&store), config_(config), link_(link_config(config)) {
+  PVG_DCHECK(is_valid(config));
+}
 
 bool UpdateSession::on_frame(const hal::CanFrame& f) noexcept {
   if (f.extended || f.id != can::id::kIsoTpHostToApp) return false;
