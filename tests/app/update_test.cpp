@@ -255,20 +255,35 @@ TEST_F(UploadOverTheBus, ACorruptedSegmentIsRefusedAtCommit) {
   expect_old_image_survives(b);
 }
 
-// The app's own validator decides: an image the board rules refuse (tick rate 2000 Hz:
-// bus load) is refused at commit with its reason, and never becomes the trial.
-TEST_F(UploadOverTheBus, AnImageTheAppWouldRefuseIsRefusedAtCommitWithItsReason) {
+// The app's own rules decide at commit, as its boot would: an image the validator refuses
+// (a damaged header), and one valid in itself that this board refuses (tick rate 2000 Hz:
+// the bus load), each with its reason; neither becomes the trial.
+TEST_F(UploadOverTheBus, AnImageTheValidatorRefusesIsRefusedAtCommitWithItsReason) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   host::ImageUploader up(b.uploader_port, {});
   std::vector<std::uint8_t> bad = packed(11, GuideMode::soft);
-  bad[8] ^= 0xFF;  // total_size in the header: the framing check refuses it
+  bad[8] ^= 0xFF;  // total_size in the header
   up.start(bad);
   ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000));
   EXPECT_FALSE(up.ok());
   ASSERT_TRUE(up.last_reply().has_value());
   EXPECT_EQ(up.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::invalid_image));
   EXPECT_NE(up.error().find("image reason"), std::string::npos) << up.error();
+  expect_old_image_survives(b);
+}
+
+TEST_F(UploadOverTheBus, AnImageThisBoardWouldRefuseIsRefusedAtCommitWithItsReason) {
+  Board b(*flash);
+  ASSERT_TRUE(b.rig.run_to_running());
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(packed(11, GuideMode::soft, 2000));
+  ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000));
+  EXPECT_FALSE(up.ok());
+  ASSERT_TRUE(up.last_reply().has_value());
+  EXPECT_EQ(up.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::invalid_image));
+  EXPECT_EQ(up.last_reply()->detail, static_cast<std::uint8_t>(image::Reason::board_bus_load)) << up.error();
+  EXPECT_NE(up.error().find(image::to_string(image::Reason::board_bus_load)), std::string::npos) << up.error();
   expect_old_image_survives(b);
 }
 

@@ -198,12 +198,16 @@ void UpdateSession::step_verify(hal::Micros now) noexcept {
   if (!sealed_) {
     if (hash_.finish() != sha256_) return end(UpdateKind::commit, UpdateCode::sha_mismatch);
     std::uint32_t sequence = 0;
-    const image::UpdateResult r = store_->seal_update(area_, size_, record_, sequence);
+    const image::UpdateResult r = store_->seal_update(area_, size_, record_, sequence, scratch_);
     if (r.status == image::UpdateStatus::invalid_image) {
       return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(r.image.reason));
     }
     if (r.ok() && sequence != sequence_) return end(UpdateKind::commit, UpdateCode::sequence_mismatch);
     if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
+    if (board_rule_ != nullptr) {  // what the app's boot would refuse on this board
+      const image::Reason board = board_rule_(board_context_, facts_of(scratch_));
+      if (board != image::Reason::ok) return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(board));
+    }
     sealed_ = true;
   }
   const hal::FlashStatus s = flash_->start_program(area_.commit_address, record_, now);

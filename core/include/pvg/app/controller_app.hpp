@@ -106,9 +106,17 @@ class ControllerApp {
   }
 
   // The image update over the bus (update_session.hpp): frames on 0x6A0 go to `session`,
-  // which works in the polls that run no control cycle. Without one the app ignores them
+  // which works in the polls that run no control cycle and judges an upload at commit by
+  // this board's rules, as boot would. Without one the app ignores them
   // (counted as unknown frames), as before.
-  void attach_update(UpdateSession& session) noexcept { update_ = &session; }
+  void attach_update(UpdateSession& session) noexcept {
+    update_ = &session;
+    session.set_board_rule(
+        [](const void* self, const ImageFacts& facts) noexcept {
+          return to_image_reason(check_image_on_board(static_cast<const ControllerApp*>(self)->board_config_, facts));
+        },
+        this);
+  }
   const UpdateSession* update() const noexcept { return update_; }
 
   AppState state() const noexcept { return status_.state(); }

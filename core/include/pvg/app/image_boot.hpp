@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "pvg/app/boot.hpp"
 #include "pvg/app/update_session.hpp"
@@ -66,9 +67,14 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
     return slots_.update_area(total_size, out);
   }
   image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
-                                  std::array<std::uint8_t, image::kCommitRecordBytes>& record,
-                                  std::uint32_t& sequence) noexcept override {
-    return slots_.seal_update(area, total_size, record, sequence);
+                                  std::array<std::uint8_t, image::kCommitRecordBytes>& record, std::uint32_t& sequence,
+                                  image::ImageModel<DefaultLimits>& scratch) noexcept override {
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      return slots_.seal_update(area, total_size, record, sequence, &scratch);
+    } else {  // the session's scratch model is DefaultLimits': validate without it
+      (void)scratch;
+      return slots_.seal_update(area, total_size, record, sequence);
+    }
   }
   std::uint32_t running_sequence() const noexcept override {
     return slots_.running_slot() >= 0 ? slots_.running_sequence() : 0;

@@ -7,8 +7,9 @@
 //           the first erase on that slot cannot boot
 //   data    program the piece at the next offset, hashing it on the way
 //   commit  SHA-256 of every byte received against begin's, the full validator over the
-//           slot (the app's one rule set, image/validate.hpp), the header's sequence
-//           against begin's; then the commit record (a trial: the next boot runs it on
+//           slot (image/validate.hpp) and the board's rules (image_rules.hpp: the app's one
+//           rule set, as its boot applies them), the header's sequence against begin's;
+//           then the commit record (a trial: the next boot runs it on
 //           trial, the app confirms or reverts it, image_boot.hpp)
 //   abort, a failure, or no request for `idle_timeout_us`: the session ends, the inactive
 //           slot stays uncommitted (it cannot boot), the running image and the loaded
@@ -18,6 +19,8 @@
 // flash operation started or finished, at most `program_chunk_bytes` hashed and programmed,
 // at most kMaxFramesPerPoll ISO-TP frames sent. The one step above it is commit's
 // validator, one pass over the image (docs/can-protocol.md, "Image update", measures it).
+// RAM: the session holds one image model (scratch_, 11 KB at the default limits) for the
+// board rules; boards without uploads attach no session and pay nothing.
 // Rate limit: the app's receiver asks the uploader for `st_min_us` between consecutive
 // frames and a flow control every `block_size` frames. No heap, never blocks.
 #pragma once
@@ -27,6 +30,7 @@
 #include <span>
 
 #include "pvg/app/bus_port.hpp"
+#include "pvg/app/image_rules.hpp"
 #include "pvg/can/isotp.hpp"
 #include "pvg/can/profile.hpp"
 #include "pvg/can/update_messages.hpp"
@@ -40,9 +44,10 @@ namespace pvg::app {
 class UpdateStore {
  public:
   virtual image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept = 0;
+  // ImageSlots::seal_update, the model loaded into `scratch`.
   virtual image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
                                           std::array<std::uint8_t, image::kCommitRecordBytes>& record,
-                                          std::uint32_t& sequence) noexcept = 0;
+                                          std::uint32_t& sequence, image::ImageModel<DefaultLimits>& scratch) noexcept = 0;
   virtual std::uint32_t running_sequence() const noexcept = 0;
 
  protected:
@@ -68,6 +73,10 @@ constexpr bool is_valid(const UpdateConfig& c) noexcept {
          c.idle_timeout_us != 0;
 }
 
+// The board's rules for an image (image_rules.hpp: check_image_on_board for the board's
+// configuration), as the app gives them to the session: image::Reason::ok or a board_* reason.
+using BoardRule = image::Reason (*)(const void* context, const ImageFacts& facts) noexcept;
+
 class UpdateSession {
  public:
   static constexpr int kMaxFramesPerPoll = 2;  // ISO-TP frames (FCs, replies) sent per poll
@@ -75,6 +84,12 @@ class UpdateSession {
   UpdateSession(hal::Flash& flash, UpdateStore& store, const UpdateConfig& config) noexcept;
   UpdateSession(const UpdateSession&) = delete;
   UpdateSession& operator=(const UpdateSession&) = delete;
+
+  // The board rules commit applies after the validator (the app sets them: attach_update).
+  void set_board_rule(BoardRule rule, const void* context) noexcept {
+    board_rule_ = rule;
+    board_context_ = context;
+  }
 
   // A frame from the bus: true when it was the update link's (0x6A0), taken.
   bool on_frame(const hal::CanFrame& f) noexcept;
@@ -131,6 +146,9 @@ class UpdateSession {
   std::uint32_t piece_done_ = 0;
   std::array<std::uint8_t, can::kUpdateDataAlignBytes> tail_{};  // the last partial unit, padded
   std::array<std::uint8_t, image::kCommitRecordBytes> record_{};
+  image::ImageModel<DefaultLimits> scratch_{};  // commit: the uploaded image's model, for the board rules
+  BoardRule board_rule_ = nullptr;
+  const void* board_context_ = nullptr;
   bool sealed_ = false;  // commit: hash and validator passed, record_ built
 
   std::array<std::uint8_t, can::kUpdateReplyBytes> reply_{};

@@ -425,11 +425,15 @@ class ImageSlots {
   // finish_update's verify for an image programmed into `area`: the full validator over
   // exactly `total_size` bytes and newer than the running image. On ok `record` holds
   // the commit record to program at area.commit_address (a trial when an image runs) and
-  // `sequence` the image's. Reads only.
+  // `sequence` the image's; with `loaded` the model is loaded into it on the way (a
+  // scratch model, never the running one). Reads only.
   UpdateResult seal_update(const UpdateArea& area, std::uint32_t total_size,
-                           std::array<std::uint8_t, kCommitRecordBytes>& record, std::uint32_t& sequence) noexcept {
+                           std::array<std::uint8_t, kCommitRecordBytes>& record, std::uint32_t& sequence,
+                           ImageModel<L>* loaded = nullptr) noexcept {
     if (area.slot < 0 || area.slot > 1 || area.slot == running_) return {UpdateStatus::no_update};
-    const ImageCheck check = check_image<L>(FlashSource(flash_, area.base, total_size), LengthRule::exact);
+    const FlashSource source(flash_, area.base, total_size);
+    const ImageCheck check = loaded != nullptr ? load_image<L>(source, *loaded, LengthRule::exact)
+                                               : check_image<L>(source, LengthRule::exact);
     if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, area.slot};
     sequence = check.header.sequence;
     if (running_ >= 0 && !(check.header.sequence > running_sequence_)) {
