@@ -30,9 +30,19 @@ constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 4096, .sector_count 
 constexpr std::uint32_t kConfirmCycles = 200;
 constexpr std::uint32_t kIdleTimeoutUs = 200'000;  // short, to see the timeout cheaply
 
-std::vector<std::uint8_t> packed(std::uint32_t sequence, GuideMode mode, std::uint32_t tick_rate_hz = 1000) {
+// The bundled two-guide set; with `copies` > 1 its guides repeated under new ids (a larger
+// image, up to the default limit of 8 guides).
+std::vector<std::uint8_t> packed(std::uint32_t sequence, GuideMode mode, std::uint32_t tick_rate_hz = 1000,
+                                 int copies = 1) {
   host::GuideSet set;
   EXPECT_EQ(host::read_guide_set(std::string(PVG_DATA_DIR) + "/guides/two_guides.json", set), "");
+  const std::vector<host::Guide> two = set.guides;
+  for (int c = 1; c < copies; ++c) {
+    for (host::Guide g : two) {
+      g.id += 10 * c;
+      set.guides.push_back(g);
+    }
+  }
   host::PackOptions o;
   o.sequence = sequence;
   o.created_unix_s = 1'700'000'000;
@@ -314,12 +324,12 @@ struct CycleImpact {
 
 // A SYNC is late when it starts on the bus more than one longest frame of the profile
 // after its slot on the period grid: the one blocking frame `pvg busload` budgets for.
-CycleImpact measure(const BoardOptions& o, std::uint32_t tick_rate_hz) {
+CycleImpact measure(const BoardOptions& o, std::uint32_t tick_rate_hz, int copies = 1) {
   CycleImpact m;
   auto flash = std::make_unique<target_host::SimulatedNorFlash>(kGeometry);
   factory_install(*flash, packed(10, GuideMode::hard, tick_rate_hz));
   flash->set_timing(target_host::kMcuFlashTiming);
-  const std::vector<std::uint8_t> image = packed(11, GuideMode::soft, tick_rate_hz);
+  const std::vector<std::uint8_t> image = packed(11, GuideMode::soft, tick_rate_hz, copies);
   Board b(*flash, o);
   if (!b.rig.run_to_running()) {
     ADD_FAILURE() << "not running: " << app::to_string(b.app.fault_cause()) << ", " << app::to_string(b.app.config_check());
@@ -407,6 +417,16 @@ TEST(UploadRateLimit, FdPvgProfileAt1kHzMissesNothing) {
   EXPECT_EQ(m.late_feedback, 0u);
   EXPECT_EQ(m.overruns, 0u);
   EXPECT_LT(m.load_during, 0.70);
+}
+
+// Eight guides (the default limit): a larger image, and eight guide frames in the telemetry.
+TEST(UploadRateLimit, FdEightGuidesAt1kHzMissesNothing) {
+  const CycleImpact m = measure({can::BusProfile::fd, can::CyclicProfile::standard}, 1000, 4);
+  print("fd standard 1 kHz, 8 guides", m);
+  EXPECT_EQ(m.late_syncs, 0u);
+  EXPECT_EQ(m.missing, 0u);
+  EXPECT_EQ(m.late_feedback, 0u);
+  EXPECT_EQ(m.overruns, 0u);
 }
 
 // Classic CAN cannot carry seven drives at 1 kHz (pvg busload: 269 %); at 250 Hz it can.
