@@ -25,3 +25,7 @@ pvg_add_gtest(app_update_test HOT SOURCES update_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
 pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
   LIBS pvg::host_drives pvg::host_image pvg::target_host pvg_test_allocation_counter)
+# Hot swap of a committed image's guides between two ticks (app/guide_swap.hpp): phases kept,
+# torque continuous, trial confirm and revert, refusals, and no allocation over 2·10⁴ ticks.
+pvg_add_gtest(app_hot_swap_test HOT SOURCES hot_swap_test.cpp
+  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host pvg_test_allocation_counter)

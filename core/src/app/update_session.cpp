@@ -119,6 +119,7 @@ void UpdateSession::begin(std::span<const std::uint8_t> m) noexcept {
     return reply(UpdateKind::begin, code_of(r.status));
   }
   if (!(b.sequence > store_->running_sequence())) return reply(UpdateKind::begin, UpdateCode::not_newer);
+  committed_ = false;  // this begin erases the slot a commit before wrote
   area_ = area;
   size_ = b.size;
   sequence_ = b.sequence;
@@ -224,6 +225,7 @@ void UpdateSession::step_commit_done() noexcept {
   }
   if (back != record_) return end(UpdateKind::commit, UpdateCode::commit_failed);
   ++commits_;
+  committed_ = true;  // scratch_ holds its model until the next begin
   end(UpdateKind::commit, UpdateCode::ok);
 }
 

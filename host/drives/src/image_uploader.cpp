@@ -74,6 +74,7 @@ void ImageUploader::start(std::span<const std::uint8_t> image) {
   error_.clear();
   phase_ = Phase::begin;
   send_message(can::UpdateKind::begin, can::encode_update_begin(b, message_));
+  stamp_at_poll_ = true;  // called between polls: its time is the next poll's, not the last one's
 }
 
 void ImageUploader::send_request(can::UpdateKind kind) {
@@ -81,6 +82,7 @@ void ImageUploader::send_request(can::UpdateKind kind) {
   error_.clear();
   phase_ = kind == can::UpdateKind::begin ? Phase::begin : Phase::commit;
   send_message(kind, can::encode_update_simple(kind, message_));
+  stamp_at_poll_ = true;
 }
 
 void ImageUploader::send_message(can::UpdateKind kind, std::size_t length) {
@@ -140,6 +142,10 @@ void ImageUploader::fail(const std::string& why) {
 
 void ImageUploader::poll(std::uint64_t now_us) {
   now_us_ = now_us;
+  if (stamp_at_poll_) {
+    sent_at_us_ = now_us;
+    stamp_at_poll_ = false;
+  }
   hal::CanFrame f;
   while (port_->receive(f)) link_.on_frame(f);
   if (link_.rx_state() == can::IsoTpRxState::complete) {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 
+#include "pvg/app/guide_swap.hpp"
 #include "pvg/limits.hpp"
 #include "pvg/robot/drive_spec.hpp"
 #include "pvg/robot/joint_limits.hpp"
@@ -41,6 +42,18 @@ class ModelSource {
   // Makes the model of a trial load() permanent; false when that failed (it stays on
   // trial). A source that never gives a trial (a model built directly) keeps this default.
   virtual bool confirm() noexcept { return true; }
+  // The id of the loaded model's guide n (an image's guide id); a source without ids keeps
+  // this default, the index. A hot swap matches carts by it (guide_swap.hpp).
+  virtual std::uint16_t guide_id(int n) const noexcept { return static_cast<std::uint16_t>(n); }
+  // Hot swap (guide_swap.hpp): take `next`, the image an update just committed into `slot`,
+  // as the loaded model and the running trial without a boot, when only its guides differ
+  // from the loaded model's. ok, or why not; on ok guide_id() gives next's ids. A source
+  // without slots keeps this default.
+  virtual SwapCheck adopt(const image::ImageModel<DefaultLimits>& next, int slot) noexcept {
+    (void)next;
+    (void)slot;
+    return SwapCheck::not_supported;
+  }
 
  protected:
   ModelSource() = default;

@@ -91,6 +91,10 @@ struct AppConfig {
 
   // Cycles a trial image must run healthily before the app confirms it (≥ 1).
   std::uint32_t trial_confirm_cycles = kTrialConfirmCycles;
+  // Hot swap (guide_swap.hpp): a committed update whose robot and parameters equal the
+  // running image's replaces the guides between two ticks and runs as the trial, instead
+  // of waiting for the next boot. Off: the update runs from the next boot only.
+  bool hot_swap = false;
 
   // The joints' position and velocity envelope around the model's joint limits.
   JointEnvelopeConfig envelope{};

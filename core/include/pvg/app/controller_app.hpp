@@ -36,6 +36,7 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
 
 #include "pvg/app/app_status.hpp"
 #include "pvg/app/boot.hpp"
@@ -45,6 +46,7 @@
 #include "pvg/app/config.hpp"
 #include "pvg/app/drive_bus.hpp"
 #include "pvg/app/fault_reaction.hpp"
+#include "pvg/app/guide_swap.hpp"
 #include "pvg/app/host_link_server.hpp"
 #include "pvg/app/image_rules.hpp"
 #include "pvg/app/task_events.hpp"
@@ -100,7 +102,10 @@ class ControllerApp {
         bus_.open_cycle_if_due(now);
     }
     host_.continue_counter_dump();
-    if (update_ != nullptr && !cycle_ran_) update_->poll(now, port_);  // idle time: not in a control cycle's poll
+    if (update_ != nullptr && !cycle_ran_) {  // idle time: not in a control cycle's poll
+      update_->poll(now, port_);
+      if (config_.hot_swap && update_->committed() != nullptr) swap_in_committed(now);
+    }
     cycle_ran_ = false;
     if (revert_pending_) revert_trial(now);
   }
@@ -132,6 +137,9 @@ class ControllerApp {
   // Trials reverted since start, and the fault that reverted the last one.
   std::uint32_t trial_reverts() const noexcept { return trial_reverts_; }
   FaultCause reverted_fault() const noexcept { return reverted_fault_; }
+  // Hot swaps done since start, and the result of the last attempt (guide_swap.hpp).
+  std::uint32_t swaps() const noexcept { return swaps_; }
+  SwapCheck last_swap() const noexcept { return last_swap_; }
   GuideMode mode() const noexcept { return engine_.mode(); }
   bool cyclic_running() const noexcept { return bus_.cyclic_running(); }
   std::uint32_t period_us() const noexcept { return bus_.period_us(); }
@@ -160,6 +168,59 @@ class ControllerApp {
     bus_ = DriveBus(port_, counters_, report_);  // forget the cycle and every drive
     status_.clear_fault();
     status_.set(AppState::booting, now);
+  }
+
+  // Hot swap (guide_swap.hpp), between two ticks: the committed image's guides replace the
+  // running ones, and that image is the trial from now on.
+  void swap_in_committed(hal::Micros now) noexcept {
+    const image::ImageModel<DefaultLimits>& next = *update_->committed();
+    const int slot = update_->target_slot();
+    update_->take_committed();  // one attempt per commit
+    int kept = 0;
+    last_swap_ = swap_guides(next, slot, now, kept);
+    if (last_swap_ != SwapCheck::ok) {
+      status_.log(hal::LogLevel::warning, LogLine() << "app: hot swap " << to_string(last_swap_));
+      return;
+    }
+    ++swaps_;
+    status_.log(hal::LogLevel::info, LogLine() << "app: hot swap: " << static_cast<std::uint32_t>(next.guide_count)
+                                               << " guides (" << static_cast<std::uint32_t>(kept)
+                                               << " kept their phase), image " << next.header.sequence << " on trial");
+  }
+
+  SwapCheck swap_guides(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now, int& kept) noexcept {
+    const AppState state = status_.state();
+    if (state == AppState::fault || revert_pending_ || report_.missing_run > 0) return SwapCheck::fault_hold;
+    if (state != AppState::running && state != AppState::disabled) return SwapCheck::not_ready;
+    if (trial_) return SwapCheck::on_trial;
+    if constexpr (!std::is_same_v<L, DefaultLimits>) {
+      (void)next, (void)slot, (void)now, (void)kept;
+      return SwapCheck::not_supported;
+    } else {
+      std::array<int, L::kMaxGuides> from{};  // the running guide whose cart guide n takes over
+      from.fill(-1);
+      for (int n = 0; n < next.guide_count; ++n) {
+        for (int o = 0; o < engine_.guide_count(); ++o) {
+          if (next.guides[idx(n)].id == source_->guide_id(o)) from[idx(n)] = o;
+        }
+        kept += from[idx(n)] >= 0 ? 1 : 0;
+      }
+      if (const SwapCheck a = source_->adopt(next, slot); a != SwapCheck::ok) return a;
+      trial_ = true;  // from here on as if booted on trial
+      healthy_cycles_ = 0;
+      confirm_failed_ = false;
+      const Status s = engine_.swap_guides(
+          next.guide_count,
+          [&next](int n, typename Engine::Model& out) noexcept { return load_swap_guide<S, L>(next, n, out); }, from,
+          stage_.measured(false));
+      if (s != Status::ok) {
+        status_.log(hal::LogLevel::error, LogLine() << "app: hot swap: guide refused: " << to_string(s));
+        latch(FaultCause::boot_failed, now);  // torque off; the trial reverts to the previous image
+        return SwapCheck::guide_refused;
+      }
+      tasks_.arm_all();  // guide indices may have moved
+      return SwapCheck::ok;
+    }
   }
 
   // After the cycle's commands are out: a trial that ran long enough becomes permanent.
@@ -425,6 +486,8 @@ class ControllerApp {
   // Image update over the bus.
   UpdateSession* update_ = nullptr;
   bool cycle_ran_ = false;  // this poll processed a control cycle
+  std::uint32_t swaps_ = 0;
+  SwapCheck last_swap_ = SwapCheck::ok;
 };
 
 // Compiled once, in core/src/instances (PVG_CORE_SCALARS), not in every file that runs an

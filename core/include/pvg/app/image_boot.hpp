@@ -62,6 +62,24 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
 
   bool confirm() noexcept override { return slots_.confirm().ok(); }
 
+  std::uint16_t guide_id(int n) const noexcept override { return model_.guides[static_cast<std::size_t>(n)].id; }
+
+  // Hot swap (guide_swap.hpp): same robot and parameters byte for byte, then the slot's
+  // attempt mark; then `next` is the loaded model (an 11 KB copy at the default limits).
+  SwapCheck adopt(const image::ImageModel<DefaultLimits>& next, int slot) noexcept override {
+    if constexpr (!std::is_same_v<L, DefaultLimits>) {
+      (void)next;
+      (void)slot;
+      return SwapCheck::not_supported;
+    } else {
+      if (slots_.running_trial()) return SwapCheck::on_trial;
+      if (!slots_.same_robot(slot, model_.header, next.header)) return SwapCheck::robot_differs;
+      if (!slots_.adopt_trial(slot).ok()) return SwapCheck::mark_failed;
+      model_ = next;
+      return SwapCheck::ok;
+    }
+  }
+
   // The update session's view of the slots (update_session.hpp).
   image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept override {
     return slots_.update_area(total_size, out);

@@ -104,6 +104,10 @@ class UpdateSession {
   std::uint32_t commits() const noexcept { return commits_; }
   int target_slot() const noexcept { return area_.slot; }
   const can::IsoTpLink& link() const noexcept { return link_; }
+  // The image the last commit wrote, validated, in target_slot(): its model, until the next
+  // begin or take_committed() (the app's hot swap, guide_swap.hpp); nullptr when none.
+  const image::ImageModel<DefaultLimits>* committed() const noexcept { return committed_ ? &scratch_ : nullptr; }
+  void take_committed() noexcept { committed_ = false; }
   const UpdateConfig& config() const noexcept { return config_; }
 
  private:
@@ -150,6 +154,7 @@ class UpdateSession {
   BoardRule board_rule_ = nullptr;
   const void* board_context_ = nullptr;
   bool sealed_ = false;  // commit: hash and validator passed, record_ built
+  bool committed_ = false;  // a commit succeeded; scratch_ is its model (committed())
 
   std::array<std::uint8_t, can::kUpdateReplyBytes> reply_{};
   hal::CanFrame held_frame_{};  // a frame the port refused, sent again first

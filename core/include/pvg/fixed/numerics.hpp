@@ -91,6 +91,19 @@ struct GuideNumerics<fixed::Scalar, L> {
     return fixed::step_cart(rail, phase, arm.hand_position_m, arm.hand_velocity_mps, params);
   }
 
+  // |x_r − μ_vm(s)|² in Pose units squared (comparable between phases, not converted): each
+  // axis' difference saturated at ±2^30 so the sum of the three squares fits in 63 bits.
+  static std::int64_t rail_distance_sq(const Rail& rail, const Arm& arm) noexcept {
+    constexpr std::int64_t kMax = std::int64_t{1} << 30;
+    std::int64_t sum = 0;
+    for (int a = 0; a < 3; ++a) {
+      std::int64_t d = std::int64_t{arm.hand_position_m[a].raw()} - std::int64_t{rail.mean_m[a].raw()};
+      d = d > kMax ? kMax : (d < -kMax ? -kMax : d);
+      sum += d * d;
+    }
+    return sum;
+  }
+
   static Likelihood likelihood(const Rail& rail, const Arm& arm) noexcept {
     return fixed::likelihood(rail, arm.hand_position_m);
   }

@@ -76,6 +76,43 @@ class GuideEngine {
     return Status::ok;
   }
 
+  // A hot swap between two ticks (the app's guide_swap.hpp): the guide set becomes `count`
+  // guides, guide n written in place by `load(n, Model&)` (a Status; no copy of the set is
+  // held anywhere). Guide n's cart keeps the phase old guide phase_from[n] had (−1: a new
+  // guide, its cart starts at the phase of the kSwapPhaseSamples evenly spaced ones whose
+  // rail point is nearest the hand at q_rad). The torque command is not touched: the next
+  // tick's torque-step limit starts from the last one, so the torque stays continuous.
+  // A load or model refusal returns its Status and leaves the engine without guides (the
+  // caller stops the arm and loads a whole model again).
+  static constexpr int kSwapPhaseSamples = 65;  // phase resolution 1/64 for a new guide's cart
+
+  template <typename LoadGuide>
+  Status swap_guides(int count, LoadGuide&& load, const std::array<int, kMaxGuides>& phase_from,
+                     const JointVector& q_rad) noexcept {
+    if (count < 1) return Status::empty_guide;  // (the app refuses such an image before)
+    if (count > kMaxGuides) return Status::too_many_guides;
+    const std::array<Phase, kMaxGuides> old = phase_;
+    const int old_count = guide_count_;
+    guide_count_ = 0;
+    const typename Numerics::Arm arm = Numerics::arm_state(chain_, q_rad, JointVector::Zero());
+    for (int n = 0; n < count; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      if (const Status s = load(n, guides_[i]); s != Status::ok) return s;
+      if (const Status s = Numerics::check_model(guides_[i]); s != Status::ok) return s;
+      const int from = phase_from[i];
+      phase_[i] = from >= 0 && from < old_count ? old[static_cast<std::size_t>(from)] : nearest_phase(guides_[i], arm);
+    }
+    for (int n = count; n < kMaxGuides; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      phase_[i] = Phase{};
+      out_.phase[i] = S(0);
+      out_.weight[i] = S(0);
+      out_.guide_force_n[i] = Vec3<S>::Zero();
+    }
+    guide_count_ = count;
+    return Status::ok;
+  }
+
   // Takes effect at the next tick. The torque-step limit keeps the change smooth.
   void set_mode(GuideMode mode) noexcept { mode_ = mode; }
   GuideMode mode() const noexcept { return mode_; }
@@ -116,6 +153,23 @@ class GuideEngine {
 
  private:
   using Phase = typename Numerics::Phase;  // the carts' state s_n (S, or finer)
+  Phase nearest_phase(const Model& model, const typename Numerics::Arm& arm) const noexcept {
+    Phase best{};
+    auto best_distance = Numerics::rail_distance_sq(Numerics::rail(model, best, params_), arm);
+    constexpr S kStep = math::cst<S>(1.0 / (kSwapPhaseSamples - 1));  // exact in binary
+    S at = S(0);
+    for (int k = 1; k < kSwapPhaseSamples; ++k) {
+      at = at + kStep;
+      const Phase s = Numerics::to_phase(at);
+      const auto d = Numerics::rail_distance_sq(Numerics::rail(model, s, params_), arm);
+      if (d < best_distance) {
+        best_distance = d;
+        best = s;
+      }
+    }
+    return best;
+  }
+
   std::array<Model, kMaxGuides> guides_{};
   std::array<Phase, kMaxGuides> phase_{};
   int guide_count_ = 0;

@@ -94,6 +94,12 @@ struct GuideNumerics {
                      params.max_phase_rate_per_s, dt_s);
   }
 
+  // |x_r − μ_vm(s)|² [m²]: how far the hand is from the rail at s (a hot swap starts a new
+  // guide's cart at the phase that minimises it, guide/engine.hpp swap_guides).
+  static S rail_distance_sq(const Rail& rail, const Arm& arm) noexcept {
+    return Vec3<S>(arm.tool_position_m - rail.mean).squaredNorm();
+  }
+
   // Mahalanobis distance of the hand and log|Σ_vm|; valid = false if Σ_vm is not PD.
   static Likelihood likelihood(const Rail& rail, const Arm& arm) noexcept {
     const Cholesky3<S> chol = Cholesky3<S>::factor(rail.cov, S(0));

@@ -444,6 +444,58 @@ class ImageSlots {
     return {UpdateStatus::ok, hal::FlashStatus::ok, {}, area.slot};
   }
 
+  // Hot swap (pvg/app/guide_swap.hpp): the chain and params sections (robot, joint limits,
+  // drives, controller parameters) of the running image and of the image in `slot` are
+  // byte-identical, so only the guides differ. `running` and `next` are their headers as
+  // validated. Reads 64 bytes at a time; false on any difference or read failure.
+  bool same_robot(int slot, const Header& running, const Header& next) const noexcept {
+    if (!booted_ || running_ < 0 || slot < 0 || slot > 1 || slot == running_) return false;
+    for (const Section section : {Section::chain, Section::params}) {
+      const SectionEntry& a = running.sections[static_cast<std::size_t>(section)];
+      const SectionEntry& b = next.sections[static_cast<std::size_t>(section)];
+      if (a.size != b.size) return false;
+      std::array<std::uint8_t, 64> x{}, y{};
+      for (std::uint32_t at = 0; at < a.size; at += 64) {
+        const std::size_t n = a.size - at < 64 ? a.size - at : 64;
+        if (flash_.read(slot_base(running_) + a.offset + at, std::span(x).first(n)) != hal::FlashStatus::ok ||
+            flash_.read(slot_base(slot) + b.offset + at, std::span(y).first(n)) != hal::FlashStatus::ok) {
+          return false;
+        }
+        if (x != y) return false;
+      }
+    }
+    return true;
+  }
+
+  // Hot swap: makes `slot`, a trial an update committed while this image runs (newer, never
+  // started), the running trial without a boot, writing its attempt mark as boot would before
+  // loading it. From then confirm() confirms it, and a boot before that passes it over
+  // (trial_failed) and runs the previous image. One 64-byte program and two reads.
+  UpdateResult adopt_trial(int slot) noexcept {
+    if (!booted_ || running_ < 0) return {UpdateStatus::not_booted};
+    if (open_) return {UpdateStatus::busy};
+    if (running_trial_) return {UpdateStatus::trial_pending};
+    if (slot < 0 || slot > 1 || slot == running_) return {UpdateStatus::no_update};
+    std::array<std::uint8_t, kCommitRecordBytes> bytes{}, attempt{};
+    if (const auto f = flash_.read(commit_address(slot), bytes); f != hal::FlashStatus::ok) {
+      return {UpdateStatus::flash_error, f, {}, slot};
+    }
+    if (const auto f = flash_.read(attempt_address(slot), attempt); f != hal::FlashStatus::ok) {
+      return {UpdateStatus::flash_error, f, {}, slot};
+    }
+    CommitRecord rec;
+    wire::decode(std::span<const std::uint8_t>(bytes), rec);
+    if (rec.magic != kCommitMagic || rec.seal != kCommitSeal || (rec.flags & kCommitFlagTrial) == 0 || !erased(attempt)) {
+      return {UpdateStatus::no_update, hal::FlashStatus::ok, {}, slot};
+    }
+    if (!(rec.sequence > running_sequence_)) return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, slot};
+    if (!write_mark(slot, kAttemptMagic)) return {UpdateStatus::commit_failed, hal::FlashStatus::ok, {}, slot};
+    running_ = slot;
+    running_sequence_ = rec.sequence;
+    running_trial_ = true;
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, slot};
+  }
+
   // Drops an open update; the half-written slot stays uncommitted.
   void abort_update() noexcept { open_ = false; }
 

@@ -71,6 +71,7 @@ class ImageUploader {
   can::UpdateKind awaiting_ = can::UpdateKind::status;
   bool waiting_ = false;
   std::uint64_t sent_at_us_ = 0;
+  bool stamp_at_poll_ = false;  // a request sent outside poll(): its reply timeout starts at the next poll
   std::uint64_t now_us_ = 0;
   std::size_t acked_ = 0;
   std::size_t next_offset_ = 0;

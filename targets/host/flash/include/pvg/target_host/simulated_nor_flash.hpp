@@ -72,6 +72,9 @@ class SimulatedNorFlash final : public hal::Flash {
   std::uint32_t erase_count(std::uint32_t sector) const noexcept;
   // Every operation that ran with power, in order (log()[k] is operation k + 1).
   const std::vector<FlashOperation>& log() const noexcept { return log_; }
+  // Room for `more` operations in the log, so that logging them allocates nothing (for the
+  // tests that count the allocations of code using the flash).
+  void reserve_log(std::size_t more) { log_.reserve(log_.size() + more); }
   std::span<const std::uint8_t> contents() const noexcept { return cells_.bytes(); }
   // Flips bits in place, outside the NOR rules (bit rot, for tests).
   void flip_bits(std::uint32_t address, std::uint8_t mask) noexcept { cells_.flip_bits(address, mask); }
