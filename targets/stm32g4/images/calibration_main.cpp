@@ -12,8 +12,14 @@
 extern "C" void pvg_fdcan1_it0_handler() {}
 
 namespace {
-pvg::image_test::Engine g_engine;
-}
+using Engine = pvg::image_test::Engine;
+Engine g_engine;
+// Called through a pointer, so that the compiler keeps the tick as one out-of-line
+// function (no clone specialised for this call site): the machine code that runs here is
+// the function tools/compare-tick.sh compares with the QEMU M4F board's.
+using TickFn = const Engine::Output& (Engine::*)(const Engine::JointVector&, const Engine::JointVector&) noexcept;
+TickFn volatile g_tick = &Engine::tick;
+}  // namespace
 
 int main() {
   using namespace pvg;
@@ -36,7 +42,7 @@ int main() {
       const auto qd = image_test::joint_velocities(in);
       asm volatile("" ::"r"(&q), "r"(&qd) : "memory");
       const std::uint32_t t0 = stm32g4::cycle_count();
-      (void)g_engine.tick(q, qd);
+      (void)(g_engine.*g_tick)(q, qd);
       const std::uint32_t cycles = stm32g4::cycle_count() - t0;
       total += cycles;
       if (cycles > worst) worst = cycles;
