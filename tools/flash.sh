@@ -12,7 +12,7 @@
 #   --log    after flashing, print the board's log (115 200 8N1) until Ctrl-C
 #   --dry-run  print the commands instead of running them (no board needed)
 # Dual-bank mode (option bit DBANK = 1) is the part's factory default; the firmware checks it
-# at boot. Alternatives that work with the same files: STM32CubeProgrammer
+# at boot and does not start without it. Alternatives that work with the same files: STM32CubeProgrammer
 # (`STM32_Programmer_CLI -c port=SWD -w FIRMWARE.elf -v -rst`, the slots with `-w slots.bin
 # 0x08040000`), pyOCD (`pyocd flash -t stm32g474retx FIRMWARE.elf`, `pyocd flash -t
 # stm32g474retx --base-address 0x08040000 slots.bin`); stlink's `st-flash` only writes raw

@@ -7,3 +7,9 @@ pvg_add_gtest(pvg_stm32g4_tests
   SOURCES fdcan_message_ram_test.cpp fdcan_bit_timing_test.cpp fdcan_port_test.cpp g4_flash_test.cpp
   LIBS pvg::stm32g4_logic pvg_image_test_support pvg::core)
 target_include_directories(pvg_stm32g4_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(TARGET pvg)  # the CLI exists in the release build only
+  add_test(NAME stm32g4.flash_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flash_tools_test.sh $<TARGET_FILE:pvg>
+    ${PROJECT_SOURCE_DIR})
+  set_tests_properties(stm32g4.flash_tools PROPERTIES LABELS cli)
+endif()

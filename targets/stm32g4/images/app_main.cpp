@@ -70,6 +70,14 @@ int main() {
   out.text("pvg ").text(PVG_VERSION).text(" on NUCLEO-G474RE (STM32G474RE, Cortex-M4F 170 MHz)").endl();
   out.text("clock: ").text(stm32g4::to_string(source)).endl();
   out.text("reset: ").text(reset_cause(csr)).endl();
+  // The slots are bank 2 of a dual-bank flash: in single-bank mode those addresses are
+  // other pages of the one bank (and erasing them would stall the tick). Refuse to run.
+  if ((stm32g4::mmio(stm32g4::flash::kOptr) & stm32g4::flash::kDualBank) == 0) {
+    out.text("flash is in single-bank mode (FLASH_OPTR.DBANK = 0): set DBANK with STM32CubeProgrammer "
+             "(-ob DBANK=1) and reflash; the app does not start").endl();
+    for (;;) {
+    }
+  }
   if (const auto e = g_port.configure(can_config()); e != stm32g4::fdcan::ConfigureError::ok) {
     out.text("FDCAN1 configuration failed: code ").udec(static_cast<std::uint32_t>(e)).endl();
   }
