@@ -172,6 +172,27 @@ TEST(SimulatedNorFlash, APowerCutTearsAStartedProgram) {
   EXPECT_EQ(read(f, 8, 8), (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6, 7, 0xFF}));
 }
 
+TEST(SimulatedNorFlash, InEccModeATornUnitReadsAsAHardwareFaultUntilErased) {
+  SimulatedNorFlash f(kGeometry);
+  f.set_ecc(true);
+  const std::vector<std::uint8_t> data(16, 0x5A);
+  f.cut_power_after(1, PowerCut::torn);
+  EXPECT_EQ(f.program(0, data), FlashStatus::power_lost);
+  f.power_on();
+  const std::uint32_t unit = kGeometry.program_unit_bytes;
+  std::vector<std::uint8_t> buf(unit);
+  EXPECT_EQ(f.read(0, buf), FlashStatus::ok);                  // the units before the cut are whole
+  EXPECT_EQ(f.read(16 - unit, buf), FlashStatus::hardware_fault);  // the one cut off mid-way
+  std::vector<std::uint8_t> all(16);
+  EXPECT_EQ(f.read(0, all), FlashStatus::hardware_fault);      // any read over it
+  ASSERT_EQ(f.erase_sector(0), FlashStatus::ok);
+  EXPECT_EQ(f.read(0, all), FlashStatus::ok);
+  f.cut_power_after(1, PowerCut::torn);
+  EXPECT_EQ(f.erase_sector(0), FlashStatus::power_lost);
+  f.power_on();
+  EXPECT_EQ(f.read(kGeometry.sector_size_bytes - unit, buf), FlashStatus::hardware_fault);  // a torn erase: the whole sector
+}
+
 // ---- Simulated NOR: power cuts ----
 TEST(SimulatedNorFlash, CleanCutCompletesTheOperationThenNothingRuns) {
   SimulatedNorFlash f(kGeometry);

@@ -244,6 +244,7 @@ TEST(ImageSlots, ACommitRecordForAnotherImageDoesNotCommit) {
 // `both`, the slot the update will overwrite holds an even older valid image (sequence 1).
 struct Start {
   bool both;
+  bool ecc = false;  // the flash in ECC mode: a torn unit reads as hardware_fault (simulated_nor_flash.hpp)
   std::vector<std::uint8_t> running = image_with(2);
   std::vector<std::uint8_t> older = image_with(1, 2, 2);
   std::vector<std::uint8_t> update = image_with(3, 3, 3);  // larger: reaches the commit record's sector
@@ -251,6 +252,7 @@ struct Start {
 
 std::unique_ptr<SimulatedNorFlash> prepare(const Start& s) {
   auto flash = std::make_unique<SimulatedNorFlash>(kGeometry);
+  flash->set_ecc(s.ecc);
   Slots slots(*flash, image::split_in_halves(kGeometry));
   Model m;
   (void)slots.boot(m);
@@ -290,8 +292,8 @@ CutOutcome dry_run(const Start& s, std::size_t chunk) {
   return out;
 }
 
-void cut_after_every_operation(bool both, std::size_t chunk) {
-  const Start s{both};
+void cut_after_every_operation(bool both, std::size_t chunk, bool ecc = false) {
+  const Start s{both, ecc};
   const Model old_model = model_of(s.running);
   const Model new_model = model_of(s.update);
   const CutOutcome plan = dry_run(s, chunk);
@@ -331,6 +333,9 @@ void cut_after_every_operation(bool both, std::size_t chunk) {
 TEST(ImageSlotsPowerCut, AfterEveryOperationOneSlotInUse) { cut_after_every_operation(false, 64); }
 TEST(ImageSlotsPowerCut, AfterEveryOperationBothSlotsInUse) { cut_after_every_operation(true, 64); }
 TEST(ImageSlotsPowerCut, AfterEveryOperationOddChunks) { cut_after_every_operation(true, 37); }
+// A part with ECC (the STM32G4's flash): a torn unit is not a bit pattern the validator
+// rejects but a read error; the slots must treat it the same.
+TEST(ImageSlotsPowerCut, AfterEveryOperationWithEcc) { cut_after_every_operation(true, 64, true); }
 
 TEST(ImageSlotsPowerCut, TornCommitLeavesTheSlotUncommitted) {
   const Start s{false};

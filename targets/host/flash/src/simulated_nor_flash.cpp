@@ -47,8 +47,21 @@ hal::FlashStatus SimulatedNorFlash::read(std::uint32_t address, std::span<std::u
       {FlashOperation::Kind::read, address, static_cast<std::uint32_t>(out.size())});
   if (cut && cut_kind_ == PowerCut::torn) return hal::FlashStatus::power_lost;
   const hal::FlashStatus s = cells_.check_read(address, out.size());
-  if (s == hal::FlashStatus::ok) cells_.read(address, out);
+  if (s != hal::FlashStatus::ok) return s;
+  if (!ecc_bad_.empty() && !out.empty()) {
+    const std::uint32_t unit = cells_.geometry().program_unit_bytes;
+    for (std::uint32_t u = address / unit; u <= (address + static_cast<std::uint32_t>(out.size()) - 1) / unit; ++u) {
+      if (ecc_bad_[u]) return hal::FlashStatus::hardware_fault;  // a detected double error: no data
+    }
+  }
+  cells_.read(address, out);
   return s;
+}
+
+void SimulatedNorFlash::mark_units(std::uint32_t address, std::uint32_t length, bool bad) noexcept {
+  if (ecc_bad_.empty() || length == 0) return;
+  const std::uint32_t unit = cells_.geometry().program_unit_bytes;
+  for (std::uint32_t u = address / unit; u <= (address + length - 1) / unit; ++u) ecc_bad_[u] = bad;
 }
 
 hal::FlashStatus SimulatedNorFlash::erase_sector(std::uint32_t sector) noexcept {
@@ -65,9 +78,11 @@ hal::FlashStatus SimulatedNorFlash::erase_now(std::uint32_t sector) noexcept {
   ++erase_counts_[sector];
   if (cut && cut_kind_ == PowerCut::torn) {
     cells_.erase(sector, size / 2);
+    mark_units(sector * size, size, true);
     return hal::FlashStatus::power_lost;
   }
   cells_.erase(sector, size);
+  mark_units(sector * size, size, false);
   return hal::FlashStatus::ok;
 }
 
@@ -82,11 +97,15 @@ hal::FlashStatus SimulatedNorFlash::program_now(std::uint32_t address, std::span
       {FlashOperation::Kind::program, address, static_cast<std::uint32_t>(data.size())});
   const hal::FlashStatus s = cells_.check_program(address, data);
   if (s != hal::FlashStatus::ok) return s;
+  const auto length = static_cast<std::uint32_t>(data.size());
   if (cut && cut_kind_ == PowerCut::torn) {
     cells_.program(address, data, data.empty() ? 0 : data.size() - 1);
+    mark_units(address, length - (length > 0 ? 1 : 0), false);
+    if (length > 0) mark_units(address + length - 1, 1, true);  // the unit cut off mid-way
     return hal::FlashStatus::power_lost;
   }
   cells_.program(address, data, data.size());
+  mark_units(address, length, false);
   return hal::FlashStatus::ok;
 }
 

@@ -7,6 +7,12 @@
 // the second half of its sector as it was, a read returns nothing. Either way every
 // later operation fails with power_lost until power_on() (the board restarting).
 //
+// ECC mode (set_ecc(true)): as a part whose flash stores check bits per program unit (the
+// STM32G4: 8 ECC bits per 8-byte double word). A torn program leaves the unit holding its
+// last byte inconsistent with its check bits, a torn erase every unit of its sector; a read
+// over such a unit returns hardware_fault (the part's detected double error) instead of
+// the bits. A clean erase or program makes its units consistent again.
+//
 // Timing (the non-blocking form of hal/flash.hpp): with a NorTiming set, a started erase
 // takes `sector_erase_us` and a program `program_unit_us` per program unit; until then
 // poll_operation answers busy, the cells are unchanged, and read() and the blocking calls
@@ -58,6 +64,8 @@ class SimulatedNorFlash final : public hal::Flash {
   hal::FlashStatus poll_operation(hal::Micros now_us) noexcept override;
 
   void set_timing(const NorTiming& timing) noexcept { timing_ = timing; }
+  void set_ecc(bool on) { ecc_bad_.assign(on ? cells_.geometry().size_bytes() / cells_.geometry().program_unit_bytes : 0, false); }
+  bool ecc() const noexcept { return !ecc_bad_.empty(); }
   const NorTiming& timing() const noexcept { return timing_; }
   bool operation_pending() const noexcept { return pending_.has_value(); }
 
@@ -81,6 +89,8 @@ class SimulatedNorFlash final : public hal::Flash {
   bool count_and_check_cut(FlashOperation op) noexcept;
   hal::FlashStatus erase_now(std::uint32_t sector) noexcept;
   hal::FlashStatus program_now(std::uint32_t address, std::span<const std::uint8_t> data) noexcept;
+  // ECC mode: mark the program units of [address, address + length) bad or good.
+  void mark_units(std::uint32_t address, std::uint32_t length, bool bad) noexcept;
 
   struct Pending {
     FlashOperation::Kind kind;
@@ -93,6 +103,7 @@ class SimulatedNorFlash final : public hal::Flash {
 
   NorCells cells_;
   std::vector<std::uint32_t> erase_counts_;
+  std::vector<bool> ecc_bad_;  // per program unit; empty: ECC mode off
   std::vector<FlashOperation> log_;
   bool powered_ = true;
   std::uint64_t operations_ = 0;
