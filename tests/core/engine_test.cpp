@@ -214,5 +214,47 @@ TYPED_TEST(EngineTest, SetUpErrorsAreReported) {
   EXPECT_EQ(this->engine.set_phase(0, math::cst<TypeParam>(0.5)), Status::bad_guide_index);
 }
 
+// A hot swap (swap_guides): the kept carts carry on exactly as without the swap, whatever
+// their new index; a new guide's cart starts at the sampled phase nearest the hand; the
+// torque command carries on. A refused guide leaves the engine without guides.
+TYPED_TEST(EngineTest, ASwapKeepsTheKeptCartsExactlyAndStartsANewOneNearTheHand) {
+  using S = TypeParam;
+  using Model = typename TestFixture::Engine::Model;
+  const auto guides = test::bundled_guides();
+  this->add(guides[0]);
+  this->add(guides[1]);
+  const auto q = TestFixture::reach(evaluate_gmr(guides[0], 0.4, 0.0).mean);
+  this->hold(q, 400);  // guide 0's cart settles at the hand
+  auto twin = this->engine;  // the same engine, not swapped
+  const std::array<Model, 3> next = {convert_model<S>(guides[1]), convert_model<S>(guides[0]),
+                                     convert_model<S>(guides[0])};
+  std::array<int, config::kMaxGuides> from{};
+  from.fill(-1);
+  from[0] = 1;  // guide 1 moves to index 0, guide 0 to 1; index 2 is new
+  from[1] = 0;
+  const auto load = [&](int n, Model& out) noexcept {
+    out = next[static_cast<std::size_t>(n)];
+    return Status::ok;
+  };
+  ASSERT_EQ(this->engine.swap_guides(3, load, from, TestFixture::joints(q)), Status::ok);
+  ASSERT_EQ(this->engine.guide_count(), 3);
+  const auto& got = this->engine.tick(TestFixture::joints(q), TestFixture::Joints::Zero());
+  const auto& want = twin.tick(TestFixture::joints(q), TestFixture::Joints::Zero());
+  EXPECT_EQ(got.phase[0], want.phase[1]);
+  EXPECT_EQ(got.phase[1], want.phase[0]);
+  EXPECT_EQ(got.guide_force_n[0], want.guide_force_n[1]);
+  EXPECT_EQ(got.guide_force_n[1], want.guide_force_n[0]);
+  const double step = TestFixture::d(this->engine.params().max_phase_rate_per_s * this->engine.tick_period_s());
+  EXPECT_NEAR(TestFixture::d(got.phase[2]), 0.4, 0.5 / 64 + step) << "the sample nearest the hand";
+  for (int j = 0; j < this->engine.chain().dof; ++j) {
+    EXPECT_LE(std::abs(TestFixture::d(got.torque_nm(j) - want.torque_nm(j))), 2 * TestFixture::d(this->engine.params().torque_step_cap_nm));
+  }
+  const auto refuse = [](int n, Model&) noexcept { return n == 1 ? Status::invalid_parameter : Status::ok; };
+  std::array<int, config::kMaxGuides> none{};
+  none.fill(-1);
+  EXPECT_EQ(this->engine.swap_guides(2, refuse, none, TestFixture::joints(q)), Status::invalid_parameter);
+  EXPECT_EQ(this->engine.guide_count(), 0);
+}
+
 }  // namespace
 }  // namespace pvg
