@@ -79,13 +79,11 @@ class GuideEngine {
   // A hot swap between two ticks (the app's guide_swap.hpp): the guide set becomes `count`
   // guides, guide n written in place by `load(n, Model&)` (a Status; no copy of the set is
   // held anywhere). Guide n's cart keeps the phase old guide phase_from[n] had (−1: a new
-  // guide, its cart starts at the phase of the kSwapPhaseSamples evenly spaced ones whose
-  // rail point is nearest the hand at q_rad). The torque command is not touched: the next
+  // guide, its cart starts at the phase, to 1/64, whose rail point is nearest the hand at
+  // q_rad: nearest_phase, 23 rail evaluations per new guide). The torque command is not touched: the next
   // tick's torque-step limit starts from the last one, so the torque stays continuous.
   // A load or model refusal returns its Status and leaves the engine without guides (the
   // caller stops the arm and loads a whole model again).
-  static constexpr int kSwapPhaseSamples = 65;  // phase resolution 1/64 for a new guide's cart
-
   template <typename LoadGuide>
   Status swap_guides(int count, LoadGuide&& load, const std::array<int, kMaxGuides>& phase_from,
                      const JointVector& q_rad) noexcept {
@@ -153,21 +151,32 @@ class GuideEngine {
 
  private:
   using Phase = typename Numerics::Phase;  // the carts' state s_n (S, or finer)
+  // Coarse to fine: the 17 phases k/16, then the 1/64 steps within ±3/64 of the best (23
+  // rail evaluations instead of 65 for the same 1/64 resolution, the rail's nearest point
+  // being unique near the hand).
   Phase nearest_phase(const Model& model, const typename Numerics::Arm& arm) const noexcept {
-    Phase best{};
-    auto best_distance = Numerics::rail_distance_sq(Numerics::rail(model, best, params_), arm);
-    constexpr S kStep = math::cst<S>(1.0 / (kSwapPhaseSamples - 1));  // exact in binary
-    S at = S(0);
-    for (int k = 1; k < kSwapPhaseSamples; ++k) {
-      at = at + kStep;
-      const Phase s = Numerics::to_phase(at);
-      const auto d = Numerics::rail_distance_sq(Numerics::rail(model, s, params_), arm);
+    constexpr S kCoarse = math::cst<S>(1.0 / 16);
+    constexpr S kFine = math::cst<S>(1.0 / 64);
+    S best = S(0);
+    auto best_distance = Numerics::rail_distance_sq(Numerics::rail(model, Numerics::to_phase(best), params_), arm);
+    const auto consider = [&](S at) noexcept {
+      const auto d = Numerics::rail_distance_sq(Numerics::rail(model, Numerics::to_phase(at), params_), arm);
       if (d < best_distance) {
         best_distance = d;
-        best = s;
+        best = at;
       }
+    };
+    S at = S(0);
+    for (int k = 1; k <= 16; ++k) consider(at = at + kCoarse);
+    const S centre = best;
+    S below = centre, above = centre;
+    for (int k = 1; k <= 3; ++k) {
+      below = below - kFine;
+      above = above + kFine;
+      if (S(0) <= below) consider(below);
+      if (above <= S(1)) consider(above);
     }
-    return best;
+    return Numerics::to_phase(best);
   }
 
   std::array<Model, kMaxGuides> guides_{};

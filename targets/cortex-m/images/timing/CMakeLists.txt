@@ -60,6 +60,10 @@ endforeach()
 pvg_add_qemu_test(timing.worst_soft_absurd_angles IMAGE pvg_timing ICOUNT 6
   ARGS "worst_soft_absurd_angles ${_ticks} ${PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS}" TIMEOUT 300 LABELS timing)
 
+# The instructions of a hot swap of the worst case's guide set (every cart kept, every cart
+# new) and of the tick after it (docs/can-protocol.md, "Hot swap"); no budget, printed.
+pvg_add_qemu_test(timing.swap IMAGE pvg_timing ICOUNT 6 ARGS "swap worst_soft" TIMEOUT 120 LABELS timing)
+
 # Two independent counts must agree: the image's SysTick count and the insn_mix plugin's
 # exact count (QEMU TCG plugin), on the worst case.
 if(PVG_QEMU_INSN_MIX)

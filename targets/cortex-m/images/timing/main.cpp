@@ -6,6 +6,10 @@
 //   all TICKS               time every scenario, no budget (the table in docs/timing.md)
 //   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
 //                           (float core only)
+//   swap SCENARIO           instructions of a hot swap of the scenario's guide set
+//                           (GuideEngine::swap_guides, app/guide_swap.hpp) after 100 ticks:
+//                           every cart kept, then every cart new (its nearest-phase search),
+//                           and the tick after each
 //   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
 //                           if a worst_* tick takes expf's fast paths more than once per
 //                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
@@ -45,6 +49,7 @@ struct Args {
   std::uint32_t budget = 0;  // 0: none
   bool breakdown = false;
   bool census = false;
+  bool swap = false;
   bool ok = false;
 };
 
@@ -73,6 +78,12 @@ Args parse(char* line) noexcept {
   if (name != nullptr && std::strcmp(name, "breakdown") == 0 && ticks != nullptr) {
     std::strncpy(a.scenario, ticks, sizeof a.scenario - 1);
     a.breakdown = true;
+    a.ok = true;
+    return a;
+  }
+  if (name != nullptr && std::strcmp(name, "swap") == 0 && ticks != nullptr) {
+    std::strncpy(a.scenario, ticks, sizeof a.scenario - 1);
+    a.swap = true;
     a.ok = true;
     return a;
   }
@@ -177,6 +188,43 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
   return finite;
 }
 
+// The guide set a swap writes back (the engine's own, copied out before the swap).
+std::array<Engine::Model, Engine::kMaxGuides> g_swap_models;
+
+// A hot swap of the scenario's guide set after 100 ticks, counted: every cart kept, then
+// every cart new; each followed by one counted tick.
+void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter, image_test::Checks& checks) noexcept {
+  auto& c = console();
+  const int guides = g_engine.guide_count();
+  for (int k = 0; k < 100; ++k) {
+    const fwdata::Input& in = sc.inputs[k % sc.step_count];
+    image_test::prepare_step(g_engine, in, k < sc.step_count);
+    g_engine.tick(image_test::joint_positions(in), image_test::joint_velocities(in));
+  }
+  for (int n = 0; n < guides; ++n) g_swap_models[static_cast<std::size_t>(n)] = g_engine.guide(n);
+  const fwdata::Input& in = sc.inputs[100 % sc.step_count];
+  const Engine::JointVector q = image_test::joint_positions(in);
+  const Engine::JointVector qd = image_test::joint_velocities(in);
+  const auto load = [](int n, Engine::Model& out) noexcept {
+    out = g_swap_models[static_cast<std::size_t>(n)];
+    return Status::ok;
+  };
+  for (const bool keep : {true, false}) {
+    std::array<int, Engine::kMaxGuides> from{};
+    for (int n = 0; n < Engine::kMaxGuides; ++n) from[static_cast<std::size_t>(n)] = keep ? n : -1;
+    asm volatile("" ::"r"(&q), "r"(&from) : "memory");
+    std::uint32_t mark = counter.begin();
+    const Status s = g_engine.swap_guides(guides, load, from, q);
+    const std::uint32_t swap = counter.instructions_since(mark);
+    mark = counter.begin();
+    g_engine.tick(q, qd);
+    const std::uint32_t tick = counter.instructions_since(mark);
+    checks.check(s == Status::ok && g_engine.guide_count() == guides, "swap");
+    c.text("swap ").text(sc.name).text(keep ? " kept" : " new").text(" guides=").dec(guides).text(" swap=")
+        .udec(swap).text(" tick_after=").udec(tick).endl();
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -185,7 +233,7 @@ int main() {
   const Args args = parse(line);
   auto& c = console();
   if (!args.ok) {
-    c.text("usage: SCENARIO TICKS BUDGET | all TICKS | breakdown SCENARIO (TICKS <= ").dec(kMaxTicks).text(")").endl();
+    c.text("usage: SCENARIO TICKS BUDGET | all TICKS | breakdown SCENARIO | swap SCENARIO (TICKS <= ").dec(kMaxTicks).text(")").endl();
     return 1;
   }
   image_test::TickCounter counter;
@@ -209,6 +257,10 @@ int main() {
 #else
       checks.check(false, "census needs the census image (pvg_timing_census)");
 #endif
+      continue;
+    }
+    if (args.swap) {
+      run_swap(*sc, counter, checks);
       continue;
     }
     if (args.breakdown) {
