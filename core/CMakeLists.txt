@@ -17,6 +17,7 @@ add_library(pvg_core STATIC
   src/crypto/edwards25519.cpp
   src/crypto/ed25519.cpp
   src/security/monotonic_counter.cpp
+  src/keys/key_area.cpp
   src/can/isotp.cpp
   src/can/protocol_checks.cpp
   src/can/sdo_client.cpp

@@ -18,6 +18,7 @@ add_executable(pvg
   pvg/cmd_demos.cpp
   pvg/cmd_sim.cpp
   pvg/cmd_experiment.cpp
+  pvg/cmd_keys.cpp
 )
 target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)

@@ -35,6 +35,8 @@ struct PackArgs {
   std::string bus = "fd";
   bool e2e = false;
   bool no_board_check = false;
+  std::string sign_key;                 // --sign KEY
+  std::uint32_t security_version = 0;   // --security-version N
 };
 
 // --drive-eds: every joint's drive must be able to run the standard profile as the image's
@@ -216,6 +218,12 @@ void add_pack_command(CLI::App& app) {
   cmd->add_flag("--no-board-check", a.no_board_check,
                 "Do not refuse what the app would refuse on the default board (one drive per joint, CAN FD, standard "
                 "profile: docs/image-format.md, \"The board's rules\"); for another board");
+  cmd->add_option("--sign", a.sign_key,
+                  "Sign with this Ed25519 private key (pvg keygen): a format-3 image with a signature section");
+  cmd->add_option("--security-version", a.security_version,
+                  "Anti-rollback: the board refuses the image below its security counter and raises the counter to "
+                  "it when the image is confirmed (needs --sign; default 0)")
+      ->transform(whole_number(0, UINT32_MAX));
   cmd->add_option("--max-guides", a.limits.max_guides, "Guides the target firmware holds")
       ->transform(whole_number(1, config::kMaxGuides))
       ->capture_default_str();
@@ -228,6 +236,7 @@ void add_pack_command(CLI::App& app) {
   cmd->callback([] {
     std::vector<host::NamedFile> inputs = {{"--guides", a.guides_path}, {"--urdf", a.robot.urdf_path}};
     if (!a.params_path.empty()) inputs.push_back({"--params", a.params_path});
+    if (!a.sign_key.empty()) inputs.push_back({"--sign", a.sign_key});
     check_outputs("pack", inputs, {{"-o", a.output_path}});
     host::PackOptions options;
     options.limits = a.limits;
@@ -240,6 +249,16 @@ void add_pack_command(CLI::App& app) {
     options.created_unix_s = a.created;
     options.guides_source = a.guides_path;
     options.board_check = !a.no_board_check;
+    if (a.security_version != 0 && a.sign_key.empty()) {
+      fail("--security-version " + std::to_string(a.security_version) +
+           ": only a signed image carries a security version (add --sign KEY)");
+    }
+    if (!a.sign_key.empty()) {
+      host::SigningKey key;
+      if (std::string e = host::read_signing_key(a.sign_key, key); !e.empty()) fail("--sign " + e);
+      options.signer = key;
+      options.security_version = a.security_version;
+    }
     for (const std::string& text : a.joint_limits) {
       host::JointLimitOverride o;
       if (std::string e = parse_joint_limit(text, o); !e.empty()) fail(e);
@@ -277,6 +296,10 @@ void add_pack_command(CLI::App& app) {
                 report.header.sequence, report.guides.size(), report.chain_head.dof);
     for (const host::InspectedGuide& g : report.guides) {
       std::printf("  id %u '%s': %d Gaussians\n", static_cast<unsigned>(g.id), g.name.c_str(), g.gaussians);
+    }
+    if (report.signed_image) {
+      std::printf("  signed: Ed25519, key id %s, security version %u\n",
+                  host::key_id_hex(report.signature.key_id).c_str(), report.header.security_version);
     }
   });
 }

@@ -30,6 +30,8 @@ struct ImageArgs {
   std::optional<std::uint32_t> sequence;
   std::string previous;                         // --previous IMAGE: the sequence after its
   std::optional<std::uint64_t> created_unix_s;  // pinned, the image is reproducible byte for byte
+  std::string sign_key;                         // --sign KEY: a signed image
+  std::uint32_t security_version = 0;           // --security-version N (signed images only)
 };
 
 // Each -o is one output; its kind follows the extension. Every output is rendered in
@@ -55,6 +57,16 @@ std::string render_image(const host::GuideSet& set, const ImageArgs& image, std:
     options.sequence = next;
   }
   options.created_unix_s = image.created_unix_s;
+  if (image.security_version != 0 && image.sign_key.empty()) {
+    return "--security-version " + std::to_string(image.security_version) +
+           ": only a signed image carries a security version (add --sign KEY)";
+  }
+  if (!image.sign_key.empty()) {
+    host::SigningKey key;
+    if (std::string e = host::read_signing_key(image.sign_key, key); !e.empty()) return "--sign " + e;
+    options.signer = key;
+    options.security_version = image.security_version;
+  }
   if (!image.params_path.empty()) {
     if (std::string e = host::read_params_json(image.params_path, options.params); !e.empty()) return e;
   }
@@ -136,6 +148,7 @@ void run(TrainArgs& a) {
   }
   inputs.push_back({"--urdf", a.image.robot.urdf_path});
   if (!a.image.params_path.empty()) inputs.push_back({"--params", a.image.params_path});
+  if (!a.image.sign_key.empty()) inputs.push_back({"--sign", a.image.sign_key});
   for (const std::string& out : a.outputs) outputs.push_back({"-o", out});
   outputs.push_back({"--report", a.report});
   check_outputs("train", inputs, outputs);
@@ -220,6 +233,10 @@ void add_train_command(CLI::App& app) {
       ->excludes(sequence);
   cmd->add_option("--created", a.image.created_unix_s, "Image creation time [s since 1970 UTC] (for .img; default: now)")
       ->transform(whole_number(0, kMaxCreatedUnixS));
+  cmd->add_option("--sign", a.image.sign_key, "For .img: sign with this Ed25519 private key (pvg keygen)");
+  cmd->add_option("--security-version", a.image.security_version,
+                  "For .img: the anti-rollback security version (needs --sign; default 0)")
+      ->transform(whole_number(0, UINT32_MAX));
   cmd->add_option("--seed", o.seed, "Seed of the EM restarts; same seed, same bytes")
       ->transform(whole_number(0, UINT64_MAX))
       ->capture_default_str();

@@ -18,5 +18,6 @@ void add_app_command(CLI::App& app);
 void add_drives_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
+void add_keys_commands(CLI::App& app);  // keygen, provision
 
 }  // namespace pvg::cli

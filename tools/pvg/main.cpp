@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     pvg::cli::add_drives_command(app);
     pvg::cli::add_sim_command(app);
     pvg::cli::add_experiment_command(app);
+    pvg::cli::add_keys_commands(app);
     return pvg::cli::run_main(app, argc, argv);
   } catch (...) {  // registering the commands allocates: out of memory before run_main
     return static_cast<int>(pvg::cli::Exit::input_error);

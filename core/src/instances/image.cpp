@@ -4,8 +4,8 @@
 #include "pvg/image/validate.hpp"
 
 namespace pvg::image {
-template ImageCheck check_image<DefaultLimits, SpanSource>(const SpanSource&, LengthRule) noexcept;
-template ImageCheck load_image<DefaultLimits, SpanSource>(const SpanSource&, ImageModel<DefaultLimits>&,
-                                                          LengthRule) noexcept;
+template ImageCheck check_image<DefaultLimits, SpanSource>(const SpanSource&, LengthRule, const ImagePolicy&) noexcept;
+template ImageCheck load_image<DefaultLimits, SpanSource>(const SpanSource&, ImageModel<DefaultLimits>&, LengthRule,
+                                                          const ImagePolicy&) noexcept;
 template class ImageSlots<DefaultLimits>;
 }  // namespace pvg::image

@@ -81,14 +81,15 @@ void sync_folder(const std::string& folder) {
   ::close(fd);
 }
 
-// Writes `bytes` to a new temporary beside `path`, flushed, with the mode of the file it
-// will replace. Returns "" and the temporary's name, or what failed.
-std::string write_temporary(const std::string& path, std::string_view bytes, std::string& tmp) {
+// Writes `bytes` to a new temporary beside `path`, flushed, with `mode` (created with it,
+// so the bytes are never readable wider) or, for -1, the mode of the file it will replace.
+// Returns "" and the temporary's name, or what failed.
+std::string write_temporary(const std::string& path, std::string_view bytes, std::string& tmp, int mode = -1) {
   struct stat target {};
   const bool replaces = ::stat(path.c_str(), &target) == 0;
   if (replaces && S_ISDIR(target.st_mode)) return path + ": is a folder, not a file";
   tmp = temp_name(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode >= 0 ? static_cast<mode_t>(mode) : 0666);
   if (fd < 0) return path + ": cannot create a temporary file beside it: " + errno_text();
   const auto failed = [&](const std::string& what) {
     const std::string why = errno_text();
@@ -96,7 +97,9 @@ std::string write_temporary(const std::string& path, std::string_view bytes, std
     ::unlink(tmp.c_str());
     return path + ": " + what + ": " + why;
   };
-  if (replaces && S_ISREG(target.st_mode) && ::fchmod(fd, target.st_mode & 07777) != 0) {
+  if (mode >= 0) {
+    if (::fchmod(fd, static_cast<mode_t>(mode)) != 0) return failed("cannot set the file's mode");
+  } else if (replaces && S_ISREG(target.st_mode) && ::fchmod(fd, target.st_mode & 07777) != 0) {
     return failed("cannot keep the mode of the file it replaces");
   }
   std::size_t done = 0;
@@ -218,7 +221,7 @@ std::string write_files_atomically(std::span<const OutputFile> files,
   };
   for (const OutputFile& f : files) {
     std::string tmp;
-    if (std::string e = write_temporary(f.path, f.bytes, tmp); !e.empty()) {
+    if (std::string e = write_temporary(f.path, f.bytes, tmp, f.mode); !e.empty()) {
       discard();
       return e;
     }

@@ -11,6 +11,7 @@
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/guide/mode.hpp"
 #include "pvg/image/model.hpp"
+#include "pvg/host/signing.hpp"
 
 namespace pvg::host {
 namespace {
@@ -103,12 +104,17 @@ std::string default_board_text(int dof) {
          " kbit/s, standard CiA 402 profile, telemetry " + std::to_string(c.telemetry_hz) + " Hz)";
 }
 
-ImageReport inspect_image(std::span<const std::uint8_t> bytes) {
+ImageReport inspect_image(std::span<const std::uint8_t> bytes, const image::ImagePolicy& policy) {
   ImageReport r;
   r.size_bytes = bytes.size();
+  r.keys_given = policy.keys != nullptr;
+  if (policy.keys != nullptr) r.keys = *policy.keys;
+  r.min_security_version = policy.min_security_version;
   auto model_storage = std::make_unique<image::ImageModel<DefaultLimits>>();
   image::ImageModel<DefaultLimits>& model = *model_storage;
-  r.verdict = image::load_image<DefaultLimits>(bytes, model);
+  r.verdict = image::load_image<DefaultLimits>(bytes, model, image::LengthRule::exact, policy);
+  r.signed_image = r.verdict.signed_image;
+  r.signature = r.verdict.signature;
   if (r.verdict.ok()) {
     const image::ImageError board = app::check_for_board(model, app::default_board<float, config::kMaxDof>(model.chain.dof));
     if (!board.ok()) {
@@ -178,6 +184,58 @@ std::string describe_image_error(const image::ImageError& e, std::span<const std
   return s;
 }
 
+namespace {
+
+// Whether the trust checks passed: the verdict is past them (ok, or a later reason).
+bool trust_passed(const ImageReport& r) {
+  const image::Reason reason = r.verdict.error.reason;
+  if (image::is_trust_reason(reason)) return false;
+  const int code = static_cast<int>(reason);
+  return r.ok() || code >= static_cast<int>(image::Reason::unknown_flags);  // framing (1..10) comes before trust
+}
+
+std::string signature_verdict(const ImageReport& r) {
+  const image::Reason reason = r.verdict.error.reason;
+  if (image::is_trust_reason(reason) && reason != image::Reason::security_version_too_low) {
+    return std::string("REFUSED: ") + image::to_string(reason) + " [" + image::name(reason) + "]";
+  }
+  if (!trust_passed(r)) return "not checked (the image failed an earlier check)";
+  if (!r.signed_image) {
+    return r.keys_given && r.keys.require_signature() ? "REFUSED" : "none needed (no key provisioned)";
+  }
+  if (r.keys_given && r.keys.require_signature()) return "valid, by a key the board trusts";
+  return std::string("valid (self-consistent: it verifies under the key it carries; ") +
+         (r.keys_given ? "the board has no key provisioned" : "no --keys given, so the signer is not checked") + ")";
+}
+
+}  // namespace
+
+std::string signature_text(const ImageReport& r) {
+  std::string out;
+  if (r.header_read) {
+    const bool v3 = r.header.format_version == image::kSignedFormatVersion;
+    out += "security version " + std::to_string(v3 ? r.header.security_version : 0u) +
+           (v3 ? "" : " (an unsigned image carries none)");
+    if (r.min_security_version != 0) out += ", board counter " + std::to_string(r.min_security_version);
+    if (r.verdict.error.reason == image::Reason::security_version_too_low) out += ": REFUSED (rollback)";
+    out += "\n";
+  }
+  if (r.signed_image) {
+    out += "signature: Ed25519, key id " + key_id_hex(r.signature.key_id) + ": " + signature_verdict(r) + "\n";
+  } else {
+    out += "signature: none (unsigned, format 2): " + signature_verdict(r) + "\n";
+  }
+  if (r.keys_given) {
+    out += "board keys: " + std::string(keys::to_string(r.keys.state));
+    if (r.keys.state == keys::KeyAreaState::provisioned) {
+      out += ", " + std::to_string(r.keys.key_count) + " key(s):";
+      for (std::size_t i = 0; i < r.keys.key_count; ++i) out += " " + key_id_hex(keys::key_id(r.keys.keys[i]));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 std::string report_text(const ImageReport& r, const std::string& source) {
   std::string out = source + ": " + std::to_string(r.size_bytes) + " bytes\n";
   const image::ImageError& e = r.verdict.error;
@@ -214,6 +272,7 @@ std::string report_text(const ImageReport& r, const std::string& source) {
   std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B  sha256 ", "trailer",
                 h.total_size >= 32 ? h.total_size - 32 : 0, 32u);
   out += buf + hex(r.stored_sha256) + "\n";
+  out += signature_text(r);
   if (r.chain_read) {
     double mass = 0;
     for (const auto& j : r.joints) mass += static_cast<double>(j.link_mass_kg);
@@ -301,7 +360,16 @@ std::string report_json(const ImageReport& r, const std::string& source) {
     }
     j["sections"] = sections;
     j["sha256"] = hex(r.stored_sha256);
+    j["security_version"] = h.format_version == image::kSignedFormatVersion ? h.security_version : 0u;
   }
+  j["signature"] = {{"signed", r.signed_image}, {"verdict", signature_verdict(r)}};
+  if (r.signed_image) j["signature"]["key_id"] = key_id_hex(r.signature.key_id);
+  if (r.keys_given) {
+    json ids = json::array();
+    for (std::size_t i = 0; i < r.keys.key_count; ++i) ids.push_back(key_id_hex(keys::key_id(r.keys.keys[i])));
+    j["board_keys"] = {{"state", keys::to_string(r.keys.state)}, {"key_ids", ids}};
+  }
+  if (r.min_security_version != 0) j["board_security_counter"] = r.min_security_version;
   if (r.chain_read) {
     json joints = json::array();
     for (const auto& jt : r.joints) {

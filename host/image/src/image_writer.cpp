@@ -176,6 +176,15 @@ std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackO
   if (in.sequence == kReservedSequence) {
     return "sequence 4294967295 (0xFFFFFFFF) is reserved: no image could ever replace it; use a smaller one";
   }
+  if (options.security_version != 0 && !options.signer) {
+    return "security version " + std::to_string(options.security_version) +
+           ": only a signed image carries one (--sign KEY); an unsigned image's is 0";
+  }
+  if (options.signer) {
+    in.signed_image = true;
+    in.security_version = options.security_version;
+    in.signer = options.signer->public_key;
+  }
   in.chain_head = image::chain_head_record(chain_f);
   in.joints = joints;
   in.params = image::params_record(convert_params<float>(options.params));
@@ -184,6 +193,12 @@ std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackO
   std::vector<std::uint8_t> bytes(image::encoded_size(in));
   if (const image::EncodeResult r = image::encode_image(in, bytes); r.status != image::EncodeStatus::ok) {
     return "the content cannot be encoded";
+  }
+  if (options.signer) {
+    std::array<std::uint8_t, 64> signature{};
+    const std::span<const std::uint8_t> message(bytes.data(), image::signed_bytes(bytes));
+    if (std::string e = sign_message(*options.signer, message, signature); !e.empty()) return e;
+    if (!image::sign_image(bytes, signature)) return "the signed image has no signature section";
   }
   // The firmware's own verdict, in float32, before anything leaves the host.
   const image::ImageCheck check = image::check_image<DefaultLimits>(bytes);

@@ -8,11 +8,22 @@
 // before the confirm passes the trial over and gives the previous image: that is how the
 // app reverts a refused or failing trial.
 //
+// Trust (BoardTrust, docs/image-format.md "Signed images", "Anti-rollback"): with the
+// board's key area every slot is judged under its keys (an unsigned, foreign-signed or
+// badly signed image is an invalid slot, image::Reason 93..96), and with its security
+// counter an image below the counter is one too (security_version_too_low). The counter
+// is raised to the running image's security version only once that image is permanent:
+// when its trial is confirmed (confirm mark first, then the raise, so a cut between them
+// never strands a trial whose fallback the counter already refuses), and at any boot of a
+// permanent image above the counter (finishing a raise a power cut interrupted, or the
+// first image of a factory-fresh board).
+//
 // On failure BootResult::code says why, for the log and the host:
 //   0x8000 | slot 0 state << 4 | slot 1 state   no slot holds a valid committed image
 //                                               (image::SlotState values; per-slot detail
-//                                               in last_boot())
+//                                               in last_boot(), e.g. the image reason)
 //   0x4000 | core Status                        the image loaded but the engine refused it
+//   0x2000 | security::CounterStatus            the security counter could not be read
 #pragma once
 
 #include <cstdint>
@@ -20,15 +31,34 @@
 #include "pvg/app/boot.hpp"
 #include "pvg/guide/engine.hpp"
 #include "pvg/image/slots.hpp"
+#include "pvg/keys/key_area.hpp"
+#include "pvg/security/monotonic_counter.hpp"
 
 namespace pvg::app {
+
+// The board's trust anchors; either may be absent (null): no key area, no counter.
+struct BoardTrust {
+  const keys::TrustedKeys* keys = nullptr;       // read from the board's key area at start
+  security::MonotonicCounter* counter = nullptr;  // mounted by every load()
+};
 
 template <typename S, typename L = DefaultLimits>
 class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
  public:
-  ImageBoot(hal::Flash& flash, image::SlotLayout layout) noexcept : slots_(flash, layout) {}
+  ImageBoot(hal::Flash& flash, image::SlotLayout layout, BoardTrust trust = {}) noexcept
+      : slots_(flash, layout), trust_(trust) {}
 
   BootResult load(GuideEngine<S, L>& engine) noexcept override {
+    std::uint32_t floor = 0;
+    if (trust_.counter != nullptr) {
+      counter_status_ = trust_.counter->mount();
+      if (counter_status_ != security::CounterStatus::ok) {  // fail closed: the floor is unknown
+        return {false, static_cast<std::uint16_t>(0x2000u | static_cast<unsigned>(counter_status_)),
+                "security counter unreadable"};
+      }
+      floor = trust_.counter->value();
+    }
+    slots_.set_policy({trust_.keys, floor});
     last_ = slots_.boot(model_);
     if (!last_.ok()) {
       const auto s0 = static_cast<unsigned>(last_.slots[0].state);
@@ -41,6 +71,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
       refused.trial = slots_.running_trial();
       return refused;
     }
+    if (!slots_.running_trial()) raise_counter();
     BootResult ok{true, 0, ""};
     ok.trial = slots_.running_trial();
     for (int j = 0; j < model_.joint_limits.dof && j < config::kMaxDof; ++j) {
@@ -56,16 +87,35 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
     return ok;
   }
 
-  bool confirm() noexcept override { return slots_.confirm().ok(); }
+  // The confirm mark, then the counter raise. A raise that fails (or is cut) leaves the
+  // image confirmed and the counter below it: the next boot raises it (see above), and
+  // counter_status() says what failed.
+  bool confirm() noexcept override {
+    if (!slots_.confirm().ok()) return false;
+    raise_counter();
+    return true;
+  }
+
+  // The running image's security version (0 for a version-2 image).
+  std::uint32_t security_version() const noexcept { return model_.header.security_version; }
+  security::CounterStatus counter_status() const noexcept { return counter_status_; }
 
   const image::BootResult& last_boot() const noexcept { return last_; }
   const image::ImageModel<L>& model() const noexcept { return model_; }
   image::ImageSlots<L>& slots() noexcept { return slots_; }
 
  private:
+  void raise_counter() noexcept {
+    if (trust_.counter != nullptr && security_version() > trust_.counter->value()) {
+      counter_status_ = trust_.counter->raise_to(security_version());
+    }
+  }
+
   image::ImageSlots<L> slots_;
+  BoardTrust trust_;
   image::ImageModel<L> model_{};
   image::BootResult last_{};
+  security::CounterStatus counter_status_ = security::CounterStatus::ok;
 };
 
 // Compiled once, in core/src/instances.

@@ -7,6 +7,9 @@
 #include <cstdint>
 #include <span>
 
+#include <algorithm>
+#include <array>
+
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/image/format.hpp"
 
@@ -18,6 +21,11 @@ struct GuideRecords {
 };
 
 struct ImageRecords {
+  // A signed (version-3) image: the signature section is laid out with `signer`'s key id
+  // and public key and a zero signature, for the signer to fill in (sign_image below).
+  bool signed_image = false;
+  std::uint32_t security_version = 0;  // signed images only (version 2 has none)
+  std::array<std::uint8_t, 32> signer{};  // the signer's Ed25519 public key
   std::uint32_t flags = 0;
   std::uint32_t sequence = 0;
   std::uint64_t created_unix_s = 0;
@@ -40,7 +48,8 @@ struct EncodeResult {
 };
 
 constexpr std::size_t encoded_size(const ImageRecords& in) noexcept {
-  std::size_t n = kHeaderBytes + chain_section_bytes(in.joints.size()) + kParamsBytes + kTrailerBytes;
+  std::size_t n = kHeaderBytes + chain_section_bytes(in.joints.size()) + kParamsBytes +
+                  tail_bytes(in.signed_image ? kSignedFormatVersion : kFormatVersion);
   for (const GuideRecords& g : in.guides) n += guide_record_bytes(g.gaussians.size());
   return n;
 }
@@ -66,6 +75,8 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
   if (out.size() < total) return {EncodeStatus::buffer_too_small, 0};
 
   Header h;
+  h.format_version = in.signed_image ? kSignedFormatVersion : kFormatVersion;
+  h.security_version = in.signed_image ? in.security_version : 0;
   h.header_size = static_cast<std::uint16_t>(kHeaderBytes);
   h.total_size = static_cast<std::uint32_t>(total);
   h.flags = in.flags;
@@ -82,7 +93,8 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
   h.sections[static_cast<std::size_t>(Section::params)] = {static_cast<std::uint32_t>(params_at),
                                                             static_cast<std::uint32_t>(kParamsBytes)};
   h.sections[static_cast<std::size_t>(Section::guides)] = {
-      static_cast<std::uint32_t>(guides_at), static_cast<std::uint32_t>(total - kTrailerBytes - guides_at)};
+      static_cast<std::uint32_t>(guides_at),
+      static_cast<std::uint32_t>(total - tail_bytes(h.format_version) - guides_at)};
 
   wire::Writer w(out.first(total));
   w(h);
@@ -97,9 +109,34 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
     w(head);
     for (const Gaussian& e : g.gaussians) w(e);
   }
+  if (in.signed_image) {
+    SignatureSection sig;
+    sig.public_key = in.signer;
+    const crypto::Sha256Digest id = crypto::sha256(in.signer);
+    std::copy_n(id.begin(), sig.key_id.size(), sig.key_id.begin());
+    w(sig);
+  }
   w(Trailer{});
   seal_image(out.first(total));
   return {EncodeStatus::ok, total};
+}
+
+// The bytes a signed image's signature covers: [0, the signature section) (0 for an
+// image that is not version 3 or too short to be one).
+inline std::size_t signed_bytes(std::span<const std::uint8_t> image) noexcept {
+  if (image.size() < kHeaderBytes + kSignatureBytes + kTrailerBytes) return 0;
+  if ((std::uint16_t{image[4]} | std::uint16_t(std::uint16_t{image[5]} << 8)) != kSignedFormatVersion) return 0;
+  return image.size() - kSignatureBytes - kTrailerBytes;
+}
+
+// Puts `signature` (Ed25519 over image[0, signed_bytes)) into a signed image's signature
+// section and seals it again. False when the image is not a signed one.
+inline bool sign_image(std::span<std::uint8_t> image, std::span<const std::uint8_t, 64> signature) noexcept {
+  const std::size_t at = signed_bytes(image);
+  if (at == 0) return false;
+  std::copy(signature.begin(), signature.end(), image.begin() + static_cast<std::ptrdiff_t>(at + wire::offset_of(&SignatureSection::signature)));
+  seal_image(image);
+  return true;
 }
 
 }  // namespace pvg::image

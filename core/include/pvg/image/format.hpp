@@ -2,11 +2,15 @@
 // (host/image) and the firmware validator (validate.hpp). Described byte by byte in
 // docs/image-format.md; the static_asserts at the end pin that description.
 //
+//   version 2 (unsigned):
 //   [Header 64 B][chain section][params section][guides section][Trailer 32 B]
+//   version 3 (signed):
+//   [Header 64 B][chain section][params section][guides section][Signature 108 B][Trailer 32 B]
 //
 // Little-endian, no padding, every record a multiple of 4 bytes so every float sits on
 // a 4-byte boundary. Stored values are IEEE 754 binary32 (the M4F runs float).
-// The trailer is the SHA-256 of every byte before it.
+// The trailer is the SHA-256 of every byte before it. A signed image's Ed25519 signature
+// covers every byte before the signature section (header and all sections).
 #pragma once
 
 #include <array>
@@ -22,6 +26,10 @@ inline constexpr std::uint32_t kMagic = 0x49475650u;  // the bytes "PVGI" read a
 // Version 2 added the joint limits and the joint's drive to the Joint record; version 1
 // images are refused (unsupported_version): repack them with this pvg.
 inline constexpr std::uint16_t kFormatVersion = 2;
+// Version 3 = version 2 + the signature section and the header's security version. Only
+// signed images carry it, so every image packed without a key stays a version-2 image,
+// byte for byte as before (docs/image-format.md, "Signed images").
+inline constexpr std::uint16_t kSignedFormatVersion = 3;
 inline constexpr std::size_t kNameBytes = 32;  // guide name field [bytes, UTF-8, zero padded]
 inline constexpr std::uint32_t kKnownFlags = 0;  // version 1 defines no flag; any set bit is refused
 
@@ -59,7 +67,11 @@ struct Header {
   std::uint32_t sequence = 0;      // larger = newer; boot runs the valid image with the largest
   std::uint64_t created_unix_s = 0;  // creation time [s since 1970-01-01 UTC]
   std::array<SectionEntry, kSectionCount> sections{};  // indexed by Section
-  std::array<std::uint8_t, 8> reserved{};              // zero
+  // Anti-rollback (version 3): the app refuses the image while the board's security
+  // counter is above it, and raises the counter to it when the image is confirmed. In a
+  // version-2 image these bytes are reserved and zero: its security version is 0.
+  std::uint32_t security_version = 0;
+  std::array<std::uint8_t, 4> reserved{};  // zero
   template <typename Io, typename Self>
   static constexpr void fields(Io& io, Self& r) {
     io(r.magic);
@@ -74,6 +86,7 @@ struct Header {
     io(r.sequence);
     io(r.created_unix_s);
     io(r.sections);
+    io(r.security_version);
     io(r.reserved);
   }
 };
@@ -205,6 +218,34 @@ struct Gaussian {
   }
 };
 
+// The signature section of a version-3 image, directly before the trailer.
+enum class SignatureAlgorithm : std::uint8_t {
+  ed25519 = 1,  // RFC 8032 Ed25519 (pure: the message is the signed bytes themselves)
+};
+inline constexpr std::size_t kKeyIdBytes = 8;
+
+struct SignatureSection {
+  using IsWireRecord = void;
+  std::uint8_t algorithm = static_cast<std::uint8_t>(SignatureAlgorithm::ed25519);
+  std::array<std::uint8_t, 3> reserved{};  // zero
+  // The first 8 bytes of SHA-256(public_key): names the signer in logs and tools.
+  std::array<std::uint8_t, kKeyIdBytes> key_id{};
+  // The signer's Ed25519 public key. A board with keys provisioned uses its own copy of
+  // the key and requires this one to equal it; without keys it only makes the signature
+  // checkable at all (self-consistent, not trusted).
+  std::array<std::uint8_t, 32> public_key{};
+  // Ed25519 over bytes [0, offset of this section): the header and every section.
+  std::array<std::uint8_t, 64> signature{};
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.algorithm);
+    io(r.reserved);
+    io(r.key_id);
+    io(r.public_key);
+    io(r.signature);
+  }
+};
+
 struct Trailer {
   using IsWireRecord = void;
   std::array<std::uint8_t, 32> sha256{};  // over bytes [0, total_size − 32)
@@ -222,7 +263,13 @@ inline constexpr std::size_t kParamsBytes = wire::size_of<Params>();
 inline constexpr std::size_t kGuideHeadBytes = wire::size_of<GuideHead>();
 inline constexpr std::size_t kGaussianBytes = wire::size_of<Gaussian>();
 inline constexpr std::size_t kTrailerBytes = wire::size_of<Trailer>();
+inline constexpr std::size_t kSignatureBytes = wire::size_of<SignatureSection>();
 inline constexpr std::size_t kMinImageBytes = kHeaderBytes + kTrailerBytes;
+
+// Bytes after the guides section: the trailer, and in a signed image the signature.
+constexpr std::size_t tail_bytes(std::uint16_t format_version) noexcept {
+  return kTrailerBytes + (format_version == kSignedFormatVersion ? kSignatureBytes : 0);
+}
 
 constexpr std::size_t chain_section_bytes(std::size_t dof) noexcept {
   return kChainHeadBytes + dof * kJointBytes;
@@ -231,11 +278,16 @@ constexpr std::size_t guide_record_bytes(std::size_t gaussians) noexcept {
   return kGuideHeadBytes + gaussians * kGaussianBytes;
 }
 
-// The largest image a firmware built with Limits L can accept.
+// The largest image of a format version a firmware built with Limits L can accept.
+template <typename L>
+constexpr std::size_t max_image_bytes(std::uint16_t format_version) noexcept {
+  return kHeaderBytes + chain_section_bytes(L::kMaxDof) + kParamsBytes +
+         static_cast<std::size_t>(L::kMaxGuides) * guide_record_bytes(L::kMaxGaussians) + tail_bytes(format_version);
+}
+// The largest image of any version (a signed one): what a reader must be ready for.
 template <typename L>
 constexpr std::size_t max_image_bytes() noexcept {
-  return kHeaderBytes + chain_section_bytes(L::kMaxDof) + kParamsBytes +
-         static_cast<std::size_t>(L::kMaxGuides) * guide_record_bytes(L::kMaxGaussians) + kTrailerBytes;
+  return max_image_bytes<L>(kSignedFormatVersion);
 }
 
 // ---- The layout, pinned (docs/image-format.md gives the same numbers) ----
@@ -247,7 +299,10 @@ static_assert(wire::offset_of(&Header::magic) == 0 && wire::offset_of(&Header::f
               wire::offset_of(&Header::guide_count) == 17 && wire::offset_of(&Header::max_gaussians) == 18 &&
               wire::offset_of(&Header::dof) == 19 && wire::offset_of(&Header::sequence) == 20 &&
               wire::offset_of(&Header::created_unix_s) == 24 && wire::offset_of(&Header::sections) == 32 &&
-              wire::offset_of(&Header::reserved) == 56);
+              wire::offset_of(&Header::security_version) == 56 && wire::offset_of(&Header::reserved) == 60);
+static_assert(kSignatureBytes == 108 && wire::offset_of(&SignatureSection::key_id) == 4 &&
+              wire::offset_of(&SignatureSection::public_key) == 12 &&
+              wire::offset_of(&SignatureSection::signature) == 44);
 static_assert(wire::offset_of(&SectionEntry::offset) == 0 && wire::offset_of(&SectionEntry::size) == 4 &&
               wire::size_of<SectionEntry>() == 8);
 static_assert(wire::offset_of(&ChainHead::dof) == 0 && wire::offset_of(&ChainHead::tool_point_m) == 4 &&
@@ -275,7 +330,8 @@ static_assert(kHeaderBytes % 4 == 0 && kChainHeadBytes % 4 == 0 && kJointBytes %
               kGuideHeadBytes % 4 == 0 && kGaussianBytes % 4 == 0 && kTrailerBytes % 4 == 0);
 // Counts are single bytes on the wire.
 static_assert(DefaultLimits::kMaxGuides <= 255 && DefaultLimits::kMaxGaussians <= 255 && DefaultLimits::kMaxDof <= 255);
-// The default limits give an image of 11060 bytes at most (8 guides × 16 Gaussians, 7 joints).
-static_assert(max_image_bytes<Limits<8, 16, 7>>() == 11060);
+// The default limits give an image of 11168 bytes at most (8 guides × 16 Gaussians, 7
+// joints, signed; 11060 unsigned).
+static_assert(max_image_bytes<Limits<8, 16, 7>>() == 11168 && max_image_bytes<Limits<8, 16, 7>>(kFormatVersion) == 11060);
 
 }  // namespace pvg::image

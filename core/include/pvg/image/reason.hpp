@@ -84,10 +84,19 @@ enum class Reason : std::uint8_t {
   board_loss_window = 91,          // the board's intermittent-loss window not 1 ≤ N < M ≤ 256 cycles
   // Params section, added later (50–59 are taken).
   bad_loss_window = 92,            // the image's intermittent-loss window: not both 0, nor 1 ≤ N < M
+  // Trust (image/trust.hpp: the board's key area and security counter), checked right
+  // after the hash, before any content is believed.
+  unsigned_image = 93,             // a version-2 (unsigned) image on a board with a key provisioned
+  bad_signature_section = 94,      // signature section: unknown algorithm, reserved bytes, or key id ≠ its key's
+  unknown_signing_key = 95,        // signed by a key the board's key area does not hold
+  bad_signature = 96,              // the Ed25519 signature does not verify over the signed bytes
+  security_version_too_low = 97,   // below the board's security counter: a rollback
 };
 
 // The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
 constexpr bool is_board_reason(Reason r) noexcept { return static_cast<int>(r) >= 80 && static_cast<int>(r) <= 91; }
+// The reasons the board's trust gives (image/trust.hpp: its key area and security counter).
+constexpr bool is_trust_reason(Reason r) noexcept { return static_cast<int>(r) >= 93 && static_cast<int>(r) <= 97; }
 
 inline constexpr std::array kAllReasons = {
     Reason::ok,
@@ -157,6 +166,11 @@ inline constexpr std::array kAllReasons = {
     Reason::board_e2e_mixed,
     Reason::board_loss_window,
     Reason::bad_loss_window,
+    Reason::unsigned_image,
+    Reason::bad_signature_section,
+    Reason::unknown_signing_key,
+    Reason::bad_signature,
+    Reason::security_version_too_low,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -229,6 +243,11 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::board_e2e_mixed: return "board_e2e_mixed";
     case Reason::board_loss_window: return "board_loss_window";
     case Reason::bad_loss_window: return "bad_loss_window";
+    case Reason::unsigned_image: return "unsigned_image";
+    case Reason::bad_signature_section: return "bad_signature_section";
+    case Reason::unknown_signing_key: return "unknown_signing_key";
+    case Reason::bad_signature: return "bad_signature";
+    case Reason::security_version_too_low: return "security_version_too_low";
   }
   return "unknown";
 }
@@ -304,6 +323,13 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::board_e2e_mixed: return "the image asks for the E2E header on some drives only, on a shared command frame";
     case Reason::board_loss_window: return "the board's intermittent-loss window is not 1 <= N < M <= 256 cycles";
     case Reason::bad_loss_window: return "the intermittent-loss window is neither 0 and 0 nor 1 <= N < M cycles";
+    case Reason::unsigned_image: return "the image is not signed, and the board has a signing key provisioned";
+    case Reason::bad_signature_section:
+      return "the signature section names an unknown algorithm, has reserved bytes set, or a key id not its key's";
+    case Reason::unknown_signing_key: return "the image is signed by a key the board does not trust";
+    case Reason::bad_signature: return "the image's Ed25519 signature does not verify: it was altered or forged";
+    case Reason::security_version_too_low:
+      return "the image's security version is below the board's security counter (rollback)";
   }
   return "unknown reason";
 }

@@ -282,6 +282,11 @@ class ImageSlots {
     return result;
   }
 
+  // What the board trusts (its key area and security counter, trust.hpp): every image
+  // boot, inspect and an update judge passes it. Default: no keys, counter 0.
+  void set_policy(const ImagePolicy& policy) noexcept { policy_ = policy; }
+  const ImagePolicy& policy() const noexcept { return policy_; }
+
   bool booted() const noexcept { return booted_; }
   int running_slot() const noexcept { return running_; }
   std::uint32_t running_sequence() const noexcept { return running_sequence_; }
@@ -374,7 +379,8 @@ class ImageSlots {
       staged_ = 0;
     }
 
-    const ImageCheck check = check_image<L>(FlashSource(flash_, slot_base(target_), expected_), LengthRule::exact);
+    const ImageCheck check =
+        check_image<L>(FlashSource(flash_, slot_base(target_), expected_), LengthRule::exact, policy_);
     if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, target_};
     if (running_ >= 0 && !(check.header.sequence > running_sequence_)) {
       return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, target_};
@@ -495,8 +501,8 @@ class ImageSlots {
     // reach up to the commit record; a trial's image ends below its marks.
     const std::uint32_t room = trial ? capacity_bytes() : slot_bytes() - kCommitRecordBytes;
     const FlashSource source(flash_, slot_base(slot), room);
-    const ImageCheck check = out != nullptr ? load_image<L>(source, *out, LengthRule::at_most)
-                                            : check_image<L>(source, LengthRule::at_most);
+    const ImageCheck check = out != nullptr ? load_image<L>(source, *out, LengthRule::at_most, policy_)
+                                            : check_image<L>(source, LengthRule::at_most, policy_);
     if (!check.ok()) {
       report.state = SlotState::invalid_image;
       report.image = check.error;
@@ -540,6 +546,7 @@ class ImageSlots {
 
   hal::Flash& flash_;
   SlotLayout layout_;
+  ImagePolicy policy_{};
   bool booted_ = false;
   int running_ = -1;
   std::uint32_t running_sequence_ = 0;

@@ -1,8 +1,13 @@
 // The firmware's image validator and loader. It trusts no field:
 //
-//  1. framing, in order: header present, magic, version, header size, total size
-//     (against the Limits' largest image and the bytes available), then the SHA-256
-//     trailer over everything before it. Nothing else is read before the hash matches;
+//  1. framing, in order: header present, magic, version (2 unsigned, 3 signed), header
+//     size, total size (against the Limits' largest image and the bytes available), then
+//     the SHA-256 trailer over everything before it. Nothing else is read before the
+//     hash matches;
+//  1b. trust (trust.hpp, the board's policy): a signed image's signature section and its
+//     Ed25519 signature over every byte before that section; an unsigned image where the
+//     board requires a signature; the security version against the board's counter.
+//     Nothing else is believed before the signature verifies;
 //  2. header content: flags, scalar format, reserved bytes, counts against the
 //     compile-time Limits, the section table (back to back, exact sizes);
 //  3. each section's values: finite, inside ImageRanges / ParamRanges, priors summing
@@ -19,6 +24,7 @@
 #include <cstdint>
 #include <span>
 
+#include "pvg/crypto/ed25519.hpp"
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/image/convert.hpp"
 #include "pvg/image/format.hpp"
@@ -26,6 +32,7 @@
 #include "pvg/image/ranges.hpp"
 #include "pvg/image/reason.hpp"
 #include "pvg/image/source.hpp"
+#include "pvg/image/trust.hpp"
 
 namespace pvg::image {
 
@@ -38,6 +45,9 @@ struct ImageCheck {
   Header header{};                  // as read; meaningful when header_read
   bool header_read = false;
   crypto::Sha256Digest digest{};    // SHA-256 computed over the image (set once it was hashed)
+  // A version-3 image: its signature section as read (meaningful once the hash matched).
+  bool signed_image = false;
+  SignatureSection signature{};
   bool ok() const noexcept { return error.ok(); }
 };
 
@@ -105,10 +115,11 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
 template <typename L, ByteSource Src>
 class Validator {
  public:
-  Validator(const Src& src, LengthRule rule, ImageModel<L>* out) noexcept : src_(src), rule_(rule), out_(out) {}
+  Validator(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept
+      : src_(src), rule_(rule), out_(out), policy_(policy) {}
 
   ImageCheck run() noexcept {
-    if (framing() && header_content() && chain() && params() && guides() && out_ != nullptr) {
+    if (framing() && trust() && header_content() && chain() && params() && guides() && out_ != nullptr) {
       out_->header = result_.header;
     }
     return result_;
@@ -139,13 +150,13 @@ class Validator {
     if (!read_record(0, h)) return false;
     result_.header_read = true;
     if (h.magic != kMagic) return fail(Reason::bad_magic, wire::offset_of(&Header::magic));
-    if (h.format_version != kFormatVersion) {
+    if (h.format_version != kFormatVersion && h.format_version != kSignedFormatVersion) {
       return fail(Reason::unsupported_version, wire::offset_of(&Header::format_version));
     }
     if (h.header_size != kHeaderBytes) return fail(Reason::bad_header_size, wire::offset_of(&Header::header_size));
     constexpr auto total_at = wire::offset_of(&Header::total_size);
-    if (h.total_size < kMinImageBytes) return fail(Reason::total_size_too_small, total_at);
-    if (h.total_size > max_image_bytes<L>()) return fail(Reason::image_too_large, total_at);
+    if (h.total_size < kHeaderBytes + tail_bytes(h.format_version)) return fail(Reason::total_size_too_small, total_at);
+    if (h.total_size > max_image_bytes<L>(h.format_version)) return fail(Reason::image_too_large, total_at);
     if (h.total_size > src_.size()) return fail(Reason::truncated, src_.size());
     if (rule_ == LengthRule::exact && h.total_size < src_.size()) {
       return fail(Reason::trailing_bytes, h.total_size);
@@ -168,6 +179,57 @@ class Validator {
     return true;
   }
 
+  // ---- 1b. trust: signature and security version ----
+  bool trust() noexcept {
+    const Header& h = result_.header;
+    constexpr auto version_at = wire::offset_of(&Header::format_version);
+    if (h.format_version != kSignedFormatVersion) {
+      if (policy_.require_signature()) return fail(Reason::unsigned_image, version_at);
+    } else if (!signature()) {
+      return false;
+    }
+    // A version-2 image's security version bytes are reserved: zero, checked with the header.
+    const std::uint32_t version = h.format_version == kSignedFormatVersion ? h.security_version : 0;
+    if (version < policy_.min_security_version) {
+      return fail(Reason::security_version_too_low, wire::offset_of(&Header::security_version));
+    }
+    return true;
+  }
+
+  bool signature() noexcept {
+    const Header& h = result_.header;
+    const std::uint32_t at = h.total_size - static_cast<std::uint32_t>(kTrailerBytes + kSignatureBytes);
+    SignatureSection& sig = result_.signature;
+    if (!read_record(at, sig)) return false;
+    result_.signed_image = true;
+    if (sig.algorithm != static_cast<std::uint8_t>(SignatureAlgorithm::ed25519)) {
+      return fail(Reason::bad_signature_section, at + wire::offset_of(&SignatureSection::algorithm));
+    }
+    if (!all_zero(sig.reserved)) return fail(Reason::reserved_not_zero, at + wire::offset_of(&SignatureSection::reserved));
+    if (keys::key_id(sig.public_key) != sig.key_id) {
+      return fail(Reason::bad_signature_section, at + wire::offset_of(&SignatureSection::key_id));
+    }
+    // The board's own copy of the key when it has keys; else the image's (self-consistency).
+    const keys::PublicKey* key = &sig.public_key;
+    if (policy_.require_signature()) {
+      key = policy_.keys->find(sig.public_key);
+      if (key == nullptr) return fail(Reason::unknown_signing_key, at + wire::offset_of(&SignatureSection::key_id));
+    }
+    const auto sig_at = at + wire::offset_of(&SignatureSection::signature);
+    crypto::Ed25519Verifier verifier;
+    if (verifier.start(*key, sig.signature) != crypto::Ed25519Status::ok) return fail(Reason::bad_signature, sig_at);
+    std::array<std::uint8_t, kHashChunkBytes> chunk{};
+    for (std::uint32_t done = 0; done < at;) {
+      const std::uint32_t n = std::min<std::uint32_t>(static_cast<std::uint32_t>(chunk.size()), at - done);
+      const std::span<std::uint8_t> part(chunk.data(), n);
+      if (!src_.read(done, part)) return fail(Reason::read_failed, done);
+      verifier.update(part);
+      done += n;
+    }
+    if (verifier.finish() != crypto::Ed25519Status::ok) return fail(Reason::bad_signature, sig_at);
+    return true;
+  }
+
   // ---- 2. header content and section table ----
   bool header_content() noexcept {
     const Header& h = result_.header;
@@ -176,6 +238,9 @@ class Validator {
       return fail(Reason::unsupported_scalar_format, wire::offset_of(&Header::scalar_format));
     }
     if (!all_zero(h.reserved)) return fail(Reason::reserved_not_zero, wire::offset_of(&Header::reserved));
+    if (h.format_version != kSignedFormatVersion && h.security_version != 0) {
+      return fail(Reason::reserved_not_zero, wire::offset_of(&Header::security_version));
+    }
     constexpr auto guides_at = wire::offset_of(&Header::guide_count);
     constexpr auto gaussians_at = wire::offset_of(&Header::max_gaussians);
     constexpr auto dof_at = wire::offset_of(&Header::dof);
@@ -198,7 +263,7 @@ class Validator {
     }
     const SectionEntry& g = h.sections[static_cast<std::size_t>(Section::guides)];
     if (g.offset != cursor) return fail(Reason::bad_section_layout, table_at + 2 * entry);
-    if (std::uint64_t{g.offset} + g.size != std::uint64_t{h.total_size} - kTrailerBytes) {
+    if (std::uint64_t{g.offset} + g.size != std::uint64_t{h.total_size} - tail_bytes(h.format_version)) {
       return fail(Reason::section_size_mismatch, table_at + 2 * entry + 4);
     }
     return true;
@@ -423,37 +488,42 @@ class Validator {
   const Src& src_;
   LengthRule rule_;
   ImageModel<L>* out_;
+  const ImagePolicy& policy_;
   ImageCheck result_{};
 };
 
 }  // namespace detail
 
-// Validates without loading anything.
+// Validates without loading anything, under the board's `policy` (default: a board
+// without keys or counter).
 template <typename L = DefaultLimits, ByteSource Src>
-ImageCheck check_image(const Src& src, LengthRule rule = LengthRule::exact) noexcept {
-  return detail::Validator<L, Src>(src, rule, nullptr).run();
+ImageCheck check_image(const Src& src, LengthRule rule = LengthRule::exact, const ImagePolicy& policy = {}) noexcept {
+  return detail::Validator<L, Src>(src, rule, nullptr, policy).run();
 }
 
 // Validates and loads into `out`. On failure `out` is partly overwritten: load into a
 // model that is not in use (slots.hpp does), or check_image() first.
 template <typename L = DefaultLimits, ByteSource Src>
-ImageCheck load_image(const Src& src, ImageModel<L>& out, LengthRule rule = LengthRule::exact) noexcept {
-  return detail::Validator<L, Src>(src, rule, &out).run();
+ImageCheck load_image(const Src& src, ImageModel<L>& out, LengthRule rule = LengthRule::exact,
+                      const ImagePolicy& policy = {}) noexcept {
+  return detail::Validator<L, Src>(src, rule, &out, policy).run();
 }
 
 template <typename L = DefaultLimits>
-ImageCheck check_image(std::span<const std::uint8_t> bytes, LengthRule rule = LengthRule::exact) noexcept {
-  return check_image<L>(SpanSource(bytes), rule);
+ImageCheck check_image(std::span<const std::uint8_t> bytes, LengthRule rule = LengthRule::exact,
+                       const ImagePolicy& policy = {}) noexcept {
+  return check_image<L>(SpanSource(bytes), rule, policy);
 }
 template <typename L = DefaultLimits>
-ImageCheck load_image(std::span<const std::uint8_t> bytes, ImageModel<L>& out,
-                      LengthRule rule = LengthRule::exact) noexcept {
-  return load_image<L>(SpanSource(bytes), out, rule);
+ImageCheck load_image(std::span<const std::uint8_t> bytes, ImageModel<L>& out, LengthRule rule = LengthRule::exact,
+                      const ImagePolicy& policy = {}) noexcept {
+  return load_image<L>(SpanSource(bytes), out, rule, policy);
 }
 
 // Compiled once, in core/src/instances/image.cpp.
-extern template ImageCheck check_image<DefaultLimits, SpanSource>(const SpanSource&, LengthRule) noexcept;
+extern template ImageCheck check_image<DefaultLimits, SpanSource>(const SpanSource&, LengthRule,
+                                                                  const ImagePolicy&) noexcept;
 extern template ImageCheck load_image<DefaultLimits, SpanSource>(const SpanSource&, ImageModel<DefaultLimits>&,
-                                                                 LengthRule) noexcept;
+                                                                 LengthRule, const ImagePolicy&) noexcept;
 
 }  // namespace pvg::image

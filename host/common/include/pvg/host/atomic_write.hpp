@@ -30,6 +30,7 @@ std::string write_file_atomically(const std::string& path, std::string_view byte
 struct OutputFile {
   std::string path;
   std::string_view bytes;
+  int mode = -1;  // the file's mode (e.g. 0600 for a private key); -1: the replaced file's, or the default
 };
 
 // All of `files` or none of them (see above). `at_step`, for tests, is called at each

@@ -38,10 +38,18 @@ struct ImageReport {
   std::vector<InspectedGuide> guides;
   std::array<std::uint8_t, 32> stored_sha256{};  // the trailer as found (when there is one)
   bool board_refused = false;  // the content is valid, the app's rules on the default board refuse it (verdict)
+  // Trust: the signature section as found (a version-3 image), and what it was judged by.
+  bool signed_image = false;
+  image::SignatureSection signature{};
+  bool keys_given = false;              // judged against a board's key area (`--keys`)
+  keys::TrustedKeys keys{};             // that key area
+  std::uint32_t min_security_version = 0;  // the board's security counter (`--security-counter`)
   bool ok() const noexcept { return verdict.ok(); }
 };
 
-ImageReport inspect_image(std::span<const std::uint8_t> bytes);
+// `policy`: the board's trust (its key area, its counter); default: none, so a signed image
+// is only checked to be self-consistent.
+ImageReport inspect_image(std::span<const std::uint8_t> bytes, const image::ImagePolicy& policy = {});
 
 // The app's rules (app/image_rules.hpp) on a valid image, for the default board
 // (app::default_board: `pvg app` with no options): ok, or the board_* reason.
@@ -52,6 +60,8 @@ std::string default_board_text(int dof);
 // "<reason text> [<name>, code N] at byte B (guide 1 'upper' id 2, Gaussian 3)".
 std::string describe_image_error(const image::ImageError& error, std::span<const std::uint8_t> bytes);
 
+// The security version and signature lines of report_text (the signer's key id, the verdict).
+std::string signature_text(const ImageReport& report);
 std::string report_text(const ImageReport& report, const std::string& source);
 std::string report_json(const ImageReport& report, const std::string& source);  // pretty-printed
 

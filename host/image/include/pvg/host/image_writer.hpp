@@ -18,6 +18,7 @@
 
 #include "pvg/guide/params.hpp"
 #include "pvg/host/guide_set.hpp"
+#include "pvg/host/signing.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "pvg/limits.hpp"
 #include "pvg/robot/chain.hpp"
@@ -57,6 +58,10 @@ struct PackOptions {
   // `pvg app` with no options), with the board_* reason. Off only to make such an image
   // on purpose (tests of the app's own refusal).
   bool board_check = true;
+  // Sign with this key (`--sign`): a version-3 image with its signature section; without
+  // one the image is version 2, byte for byte as before signatures existed.
+  std::optional<SigningKey> signer;
+  std::uint32_t security_version = 0;  // `--security-version`; needs a signer (version 2 has none)
 };
 
 using HostChain = ChainModel<double, config::kMaxDof>;
