@@ -19,7 +19,7 @@ std::vector<std::uint8_t> representative() {
 // while `available` bytes are there (exact length rule).
 Reason total_size_verdict(std::uint32_t total, std::size_t available) {
   if (total < image::kMinImageBytes) return Reason::total_size_too_small;
-  if (total > image::max_image_bytes<DefaultLimits>()) return Reason::image_too_large;
+  if (total > image::max_image_bytes<DefaultLimits>(image::kFormatVersion)) return Reason::image_too_large;
   if (total > available) return Reason::truncated;
   if (total < available) return Reason::trailing_bytes;
   return Reason::hash_mismatch;  // unreachable for a flipped bit: the value changed
@@ -27,7 +27,9 @@ Reason total_size_verdict(std::uint32_t total, std::size_t available) {
 
 Reason expected_for_flip(std::size_t byte, const std::vector<std::uint8_t>& flipped) {
   if (byte < 4) return Reason::bad_magic;
-  if (byte < 6) return Reason::unsupported_version;
+  // Version 2 → 3 (bit 0 of byte 4) is the signed format: read on, the hash refuses it.
+  if (byte < 6) return get_le<std::uint16_t>(flipped, 4) == image::kSignedFormatVersion ? Reason::hash_mismatch
+                                                                                        : Reason::unsupported_version;
   if (byte < 8) return Reason::bad_header_size;
   if (byte < 12) return total_size_verdict(get_le<std::uint32_t>(flipped, 8), flipped.size());
   return Reason::hash_mismatch;  // every other byte is only believed once the hash matches

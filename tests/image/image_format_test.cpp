@@ -150,7 +150,7 @@ TEST(ImageFormat, AnImageAtTheLimitsIsExactlyTheLargestAccepted) {
   using L = DefaultLimits;
   const std::vector<std::uint8_t> full =
       make_synthetic({.guides = L::kMaxGuides, .gaussians = L::kMaxGaussians, .dof = L::kMaxDof}).encode();
-  EXPECT_EQ(full.size(), image::max_image_bytes<L>());
+  EXPECT_EQ(full.size(), image::max_image_bytes<L>(image::kFormatVersion));  // signed: tests/trust
   EXPECT_EQ(reason_of(full), Reason::ok);
 }
 

@@ -270,8 +270,9 @@ TEST(ImageReasons, EveryReasonHasACase) {
   covered.insert(Reason::params_rejected_by_core);
   // The board's reasons come from the app's rules, not check_image: each has its case in
   // tests/app/image_rules_test.cpp.
+  // The trust reasons need a signed image and a board's keys: tests/trust/signed_image_test.cpp.
   for (const Reason r : image::kAllReasons) {
-    if (image::is_board_reason(r)) covered.insert(r);
+    if (image::is_board_reason(r) || image::is_trust_reason(r)) covered.insert(r);
   }
   for (const Reason r : image::kAllReasons) EXPECT_TRUE(covered.count(r)) << image::name(r) << " has no test case";
 }

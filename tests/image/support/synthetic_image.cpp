@@ -110,6 +110,9 @@ std::vector<std::uint8_t> SyntheticImage::encode() const {
   std::vector<image::GuideRecords> guides;
   for (std::size_t g = 0; g < heads.size(); ++g) guides.push_back({heads[g], gaussians[g]});
   image::ImageRecords in;
+  in.signed_image = signed_image;
+  in.security_version = security_version;
+  in.signer = signer;
   in.flags = flags;
   in.sequence = sequence;
   in.created_unix_s = created_unix_s;

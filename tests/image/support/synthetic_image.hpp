@@ -4,6 +4,7 @@
 // re-encode, getting a correctly hashed image that differs only there.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,6 +25,11 @@ struct SyntheticSpec {
 };
 
 struct SyntheticImage {
+  // Signed (format 3): the signature section laid out for `signer`, the signature zero
+  // (encode() gives an image still to be signed: image::sign_image).
+  bool signed_image = false;
+  std::uint32_t security_version = 0;
+  std::array<std::uint8_t, 32> signer{};
   std::uint32_t flags = 0;
   std::uint32_t sequence = 0;
   std::uint64_t created_unix_s = 0;
