@@ -105,10 +105,12 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>> {
   image::ImageSlots<L>& slots() noexcept { return slots_; }
 
  private:
+  // Raises the counter to the running image's version and makes it the floor of every
+  // judgement from now on (an update below it is refused before it is committed).
   void raise_counter() noexcept {
-    if (trust_.counter != nullptr && security_version() > trust_.counter->value()) {
-      counter_status_ = trust_.counter->raise_to(security_version());
-    }
+    if (trust_.counter == nullptr) return;
+    if (security_version() > trust_.counter->value()) counter_status_ = trust_.counter->raise_to(security_version());
+    slots_.set_policy({trust_.keys, trust_.counter->value()});
   }
 
   image::ImageSlots<L> slots_;
