@@ -57,6 +57,9 @@ void judge(std::span<const std::uint8_t> bytes, bool compare_with_check) {
   }
   if (!loaded.ok()) return;
   exercise_engine(model);
+  // A signed image's signature is not in the model (and a fuzzer cannot forge one), so the
+  // canonical re-encoding is an unsigned image's property.
+  if (loaded.signed_image) return;
   const std::vector<std::uint8_t> again = pvg::test::records_of(model).encode();
   require(again.size() == bytes.size() && std::equal(again.begin(), again.end(), bytes.begin()));
 }
