@@ -56,6 +56,7 @@ add_custom_command(OUTPUT ${PVG_PACKED_IMAGE}
   VERBATIM)
 add_custom_target(pvg_packed_image DEPENDS ${PVG_PACKED_IMAGE})
 set(PVG_FWDATA_TOOL_PATH ${_fwdata_tool})
+set(PVG_PACK_TOOL_PATH ${_pack_tool})
 set(PVG_HOST_TOOLS_TARGET ${_fwdata_tool_target})
 set(PVG_TEST_URDF ${_urdf})
 
@@ -65,3 +66,4 @@ add_subdirectory(timing)
 add_subdirectory(footprint)
 add_subdirectory(app)
 add_subdirectory(crypto)
+add_subdirectory(trust)
