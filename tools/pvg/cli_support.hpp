@@ -9,7 +9,8 @@
 //      unexpected error (printed; pvg never aborts);
 //   2  refused data: the input was read whole, and the check the command applies to it
 //      says no (`pvg inspect`: the firmware validator refuses the image; `pvg busload`:
-//      the configuration is over the bus-load limit).
+//      the configuration is over the bus-load limit; `pvg provision`: the key area is
+//      already provisioned with other keys, or damaged).
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -269,6 +269,12 @@ std::string report_text(const ImageReport& r, const std::string& source) {
     std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B\n", kSectionNames[i], h.sections[i].offset, h.sections[i].size);
     out += buf;
   }
+  if (h.format_version == image::kSignedFormatVersion && h.total_size >= image::tail_bytes(h.format_version)) {
+    std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B\n", "signature",
+                  h.total_size - static_cast<std::uint32_t>(image::tail_bytes(h.format_version)),
+                  static_cast<unsigned>(image::kSignatureBytes));
+    out += buf;
+  }
   std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B  sha256 ", "trailer",
                 h.total_size >= 32 ? h.total_size - 32 : 0, 32u);
   out += buf + hex(r.stored_sha256) + "\n";
