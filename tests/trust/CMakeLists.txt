@@ -13,7 +13,8 @@ if(TARGET pvg)
   foreach(_case keygen_modes_and_no_overwrite provision_written_once inspect_signed_against_the_board
                 inspect_refuses_unsigned inspect_refuses_foreign_signed inspect_refuses_bad_signature
                 inspect_refuses_rolled_back inspect_json_names_the_signer pack_security_version_needs_a_key
-                pack_failed_sign_keeps_the_old_image unsigned_pack_is_format_2 train_signs)
+                pack_failed_sign_keeps_the_old_image unsigned_pack_is_format_2 train_signs
+                sim_boots_signed_refuses_the_rest)
     add_test(NAME pvg_cli_trust_${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pvg_cli_trust.sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data ${_case})
     set_tests_properties(pvg_cli_trust_${_case} PROPERTIES TIMEOUT 60 LABELS cli)

@@ -132,6 +132,13 @@ PY
     expect 0 "security version 7.*signature: Ed25519, key id [0-9a-f]{16}: valid, by a key the board trusts" \
       bash -c "'$pvg' inspect t.img --keys board.keys | tr '\n' ' '"
     ;;
+  sim_boots_signed_refuses_the_rest)
+    setup
+    expect 0 "summary: 1 episodes, completed 1" "$pvg" sim --image a.img --keys board.keys --scenario task --episodes 1
+    expect 1 "boot failed.*\[unsigned_image, code 93\]" "$pvg" sim --image unsigned.img --keys board.keys --episodes 1
+    expect 1 "boot failed.*\[unknown_signing_key, code 95\]" "$pvg" sim --image b.img --keys board.keys --episodes 1
+    expect 0 "summary: 1 episodes" "$pvg" sim --image unsigned.img --scenario task --episodes 1  # a board without keys
+    ;;
   *) fail "unknown case" ;;
 esac
 echo "PASS [$case]"

@@ -19,6 +19,7 @@
 #include "pvg/image/format.hpp"
 #include "pvg/host/sim_scenario.hpp"
 #include "pvg/host/sim_session.hpp"
+#include "pvg/host/signing.hpp"
 #include "pvg/host/socketcan_session.hpp"
 
 namespace pvg::cli {
@@ -39,6 +40,7 @@ struct SimArgs {
   int rt_priority = 0;
   host::ScenarioOptions scenario;
   host::PersonParams person;
+  std::string keys_path;  // --keys BOARD
 };
 
 [[noreturn]] void fail(const std::string& message) { cli::fail("sim", message); }
@@ -48,12 +50,20 @@ void run(const SimArgs& a) {
   if (!a.csv_path.empty()) outputs.push_back({"--log", a.csv_path});
   if (!a.canlog_path.empty()) outputs.push_back({"--canlog", a.canlog_path});
   if (!a.ready_file.empty()) outputs.push_back({"--ready-file", a.ready_file});
-  check_outputs("sim", {{"--image", a.image_path}, {"--urdf", a.urdf_path}}, outputs);
+  std::vector<host::NamedFile> inputs = {{"--image", a.image_path}, {"--urdf", a.urdf_path}};
+  if (!a.keys_path.empty()) inputs.push_back({"--keys", a.keys_path});
+  check_outputs("sim", inputs, outputs);
   host::SimConfig config;
   config.urdf_path = a.urdf_path;
   std::string bytes, error;
   if (!host::read_file(a.image_path, bytes, error, image::max_image_bytes<DefaultLimits>())) fail(error);
   config.image.assign(bytes.begin(), bytes.end());
+  if (!a.keys_path.empty()) {
+    keys::TrustedKeys board_keys;
+    if (std::string e = host::read_key_area_file(a.keys_path, board_keys); !e.empty()) fail("--keys " + e);
+    if (!a.can.empty()) fail("--keys: the board's key area is the app's (pvg sim --can runs the world only)");
+    config.board_keys = board_keys;
+  }
   if (a.mode != "image") config.mode = host::parse_mode(a.mode);
   config.step_ns = a.step_us * 1000;
   config.cyclic = parse_cyclic_profile(a.profile);
@@ -193,6 +203,8 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--rt-priority", a.rt_priority, "--can: SCHED_FIFO priority (1..99; 0: normal scheduling)")
       ->transform(whole_number(0, 99))
       ->capture_default_str();
+  cmd->add_option("--keys", a.keys_path,
+                  "The board's key area (pvg provision): the app boots the image under it (lockstep only)");
   cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle (--can: per arm step)");
   cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");
   cmd->callback([] { run(a); });

@@ -61,7 +61,9 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     }
   }
 
-  app::ImageBoot<float> boot(flash, image::split_in_halves(kFlash));
+  // The factory installed it above; the board judges it under its own key area.
+  app::ImageBoot<float> boot(flash, image::split_in_halves(kFlash),
+                             {config.board_keys ? &*config.board_keys : nullptr, nullptr});
   AppRig<float>::Options options;
   options.rates = can::BitRates{};
   options.step_ns = config.step_ns;
@@ -125,6 +127,8 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
         break;
       }
     }
+    const image::SlotReport& slot = boot.last_boot().slots[0];
+    if (slot.state == image::SlotState::invalid_image) why += ": the image: " + describe_image_error(slot.image, config.image);
     throw std::runtime_error(std::string("the app did not reach running: ") + app::to_string(app.state()) + " / " +
                              app::to_string(app.fault_cause()) +
                              (app.boot_result().ok ? "" : std::string(" (") + app.boot_result().reason + ")") + why);

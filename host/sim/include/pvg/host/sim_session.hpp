@@ -14,6 +14,7 @@
 
 #include "pvg/can/profile.hpp"
 #include "pvg/guide/mode.hpp"
+#include "pvg/keys/key_area.hpp"
 #include "pvg/host/person.hpp"
 #include "pvg/host/sim_world.hpp"
 
@@ -34,6 +35,9 @@ struct SimConfig {
   std::vector<PersonTask> tasks = cupboard_person_tasks();
   double settle_s = 0.2;                  // running, before the person starts
   double boot_timeout_s = 1.0;
+  // The board's key area (`pvg sim --keys`, pvg provision): the app boots the image under
+  // it, so an unsigned, foreign-signed or badly signed image is refused; none: no keys.
+  std::optional<keys::TrustedKeys> board_keys;
 };
 
 struct EpisodeResult {
