@@ -15,8 +15,9 @@
 //     ≤ 1e6 (in float32), unique guide ids, clean names.
 //
 // The first failed check is returned with its reason and place. No heap, no exceptions;
-// the stack holds one record (≤ 100 bytes) and the hash state at a time; the work is
-// bounded by the Limits' largest image. See docs/image-format.md.
+// the stack holds one record (≤ 112 bytes) and the hash state at a time, and for a
+// signed image the Ed25519 verifier (≈ 5.6 KiB at its deepest, docs/timing.md); the
+// work is bounded by the Limits' largest image. See docs/image-format.md.
 #pragma once
 
 #include <algorithm>
