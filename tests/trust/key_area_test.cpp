@@ -72,6 +72,10 @@ TEST(KeyArea, RefusesWhatItCannotHold) {
   keys::TrustedKeys five = trusting({&a});
   five.key_count = 5;
   EXPECT_EQ(keys::provision_key_area(flash, kAt, five), KeyAreaStatus::bad_content);
+  EXPECT_EQ(keys::provision_key_area(flash, kAt, keys::TrustedKeys{}), KeyAreaStatus::bad_content) << "nothing";
+  keys::TrustedKeys blank;
+  ASSERT_EQ(keys::read_key_area(flash, kAt, blank), KeyAreaStatus::ok);
+  EXPECT_EQ(blank.state, KeyAreaState::blank) << "nothing was written";
   EXPECT_EQ(keys::provision_key_area(flash, 4, trusting({&a})), KeyAreaStatus::bad_address);
   EXPECT_EQ(keys::provision_key_area(flash, 2048 - 128, trusting({&a})), KeyAreaStatus::bad_address);
 }

@@ -268,6 +268,22 @@ TEST(SignedBoot, TheConfirmRaisesTheCounterAndTheOldImageIsRefusedAfter) {
   EXPECT_EQ(again.boot.last_boot().slots[0].image.reason, image::Reason::security_version_too_low);
 }
 
+// A counter that cannot be read: the floor is unknown, so nothing boots (fail closed).
+TEST(SignedBoot, AnUnreadableCounterFailsTheBoot) {
+  SimulatedNorFlash flash(kGeometry);
+  provision(flash, {kSeedA});
+  factory_install(flash, packed({}));
+  keys::TrustedKeys keys;
+  ASSERT_EQ(keys::read_key_area(flash, kKeyAreaAt, keys), keys::KeyAreaStatus::ok);
+  security::MonotonicCounter broken(flash, kCounterA, kCounterA);  // one sector twice: bad_layout
+  app::ImageBoot<float> boot(flash, kSlots, {&keys, &broken});
+  auto engine = std::make_unique<GuideEngine<float>>();
+  const app::BootResult r = boot.load(*engine);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.code, 0x2000u | static_cast<unsigned>(security::CounterStatus::bad_layout));
+  EXPECT_EQ(engine->guide_count(), 0);
+}
+
 // A trial that fails keeps the counter: the old image it reverts to still boots.
 TEST(SignedBoot, ARevertedTrialLeavesTheCounter) {
   SimulatedNorFlash flash(kGeometry);

@@ -84,6 +84,8 @@ KeyAreaStatus read_key_area(hal::Flash& flash, std::uint32_t address, TrustedKey
 
 KeyAreaStatus provision_key_area(hal::Flash& flash, std::uint32_t address, const TrustedKeys& content) noexcept {
   if (!area_fits(flash, address)) return KeyAreaStatus::bad_address;
+  // An empty record would close the area for good and trust nothing: never written.
+  if (content.key_count == 0 && !content.has_mac_key) return KeyAreaStatus::bad_content;
   std::array<std::uint8_t, kKeyAreaBytes> record{};
   if (const KeyAreaStatus s = encode_key_area(content, record); s != KeyAreaStatus::ok) return s;
   std::array<std::uint8_t, kKeyAreaBytes> now{};

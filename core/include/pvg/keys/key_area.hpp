@@ -119,7 +119,7 @@ struct TrustedKeys {
 enum class KeyAreaStatus : std::uint8_t {
   ok = 0,
   flash_error,          // the flash refused a read or a program
-  bad_content,          // provision(): more than 4 keys, or a key twice
+  bad_content,          // provision(): nothing to provision, more than 4 keys, or a key twice
   already_provisioned,  // provision(): the area holds another key area; written once
   corrupt,              // provision(): the area is neither erased nor a whole record
   verify_failed,        // provision(): the record did not read back as written
@@ -130,7 +130,7 @@ constexpr const char* to_string(KeyAreaStatus s) noexcept {
   switch (s) {
     case KeyAreaStatus::ok: return "ok";
     case KeyAreaStatus::flash_error: return "flash operation failed";
-    case KeyAreaStatus::bad_content: return "more than 4 keys, or the same key twice";
+    case KeyAreaStatus::bad_content: return "no key and no MAC key, more than 4 keys, or the same key twice";
     case KeyAreaStatus::already_provisioned: return "the key area is already provisioned with other keys (written once)";
     case KeyAreaStatus::corrupt: return "the key area holds a damaged record; it is never written again";
     case KeyAreaStatus::verify_failed: return "the key area did not read back as written";
