@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
-# The multi-process subcommands (`pvg app`, `pvg drives` on SocketCAN) compiled once, for
+# The multi-process subcommands (`pvg app`, `pvg drives`, `pvg upload` on SocketCAN) compiled once, for
 # the CLI and for the statically linked copy the SocketCAN VM runs (tests/vm).
-add_library(pvg_cli_can OBJECT pvg/cmd_app.cpp pvg/cmd_drives.cpp pvg/process.cpp pvg/cli_support.cpp)
+add_library(pvg_cli_can OBJECT pvg/cmd_app.cpp pvg/cmd_drives.cpp pvg/cmd_upload.cpp pvg/process.cpp pvg/cli_support.cpp)
 target_include_directories(pvg_cli_can PUBLIC pvg)
 target_link_libraries(pvg_cli_can PUBLIC CLI11::CLI11 pvg::host_drives pvg::host_eds pvg::host_common pvg::target_host
   PRIVATE pvg::warnings)
@@ -19,10 +19,11 @@ add_executable(pvg
   pvg/cmd_sim.cpp
   pvg/cmd_experiment.cpp
   pvg/cmd_keys.cpp
+  pvg/cmd_slots.cpp
 )
 target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)
-target_link_libraries(pvg PRIVATE pvg::host_sim)
+target_link_libraries(pvg PRIVATE pvg::host_sim pvg::stm32g4_logic pvg::target_host)
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 
 # pvg-fwdata: tick data (content, joint-state scripts, host-computed expected outputs)
