@@ -20,5 +20,6 @@ void add_upload_command(CLI::App& app);
 void add_slots_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
+void add_keys_commands(CLI::App& app);  // keygen, provision
 
 }  // namespace pvg::cli

@@ -54,5 +54,6 @@ add_custom_command(OUTPUT ${PVG_PACKED_IMAGE}
   VERBATIM)
 add_custom_target(pvg_packed_image DEPENDS ${PVG_PACKED_IMAGE})
 set(PVG_FWDATA_TOOL_PATH ${_fwdata_tool})
+set(PVG_PACK_TOOL_PATH ${_pack_tool})  # pvg pack/keygen (images/trust)
 set(PVG_HOST_TOOLS_TARGET ${_fwdata_tool_target})
 set(PVG_TEST_URDF ${_urdf})
