@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Is the engine's tick the same machine code on two Cortex-M images? Used to carry the QEMU
 # M4F board's instruction counts (mps2-an386, -icount) over to the NUCLEO-G474RE, whose
-# core (Cortex-M4F, FPv4-SP) and compiler flags are the same.
+# core (Cortex-M4F, FPv4-SP) and compiler flags are the same: CI compares the controller
+# app's images (pvg_app_test.elf on QEMU, pvg_g474_app.elf on the part). Compare images
+# whose translation units call the engine alike: GCC's inlining inside the tick depends on
+# what else in its file calls the same helpers (the timing image, which also swaps guides,
+# allocates registers differently from the app's).
 #
 #   tools/compare-tick.sh A.elf B.elf [FUNCTION]
 #

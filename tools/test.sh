@@ -61,8 +61,8 @@ bash tools/check_soft_float.sh build/cortex-m3
 section "stm32g474: the NUCLEO-G474RE images link, fit and pass the footprint check; the tick is the M4F board's"
 cmake --preset stm32g474 -DPVG_FWDATA_TOOL="$fwdata" -DPVG_PACK_TOOL="$pack" >/dev/null
 cmake --build --preset stm32g474 -j "$jobs"
-bash tools/compare-tick.sh build/cortex-m4f/targets/cortex-m/images/timing/pvg_timing.elf \
-  build/stm32g474/targets/stm32g4/images/pvg_g474_calibration.elf
+bash tools/compare-tick.sh build/cortex-m4f/targets/cortex-m/images/app/pvg_app_test.elf \
+  build/stm32g474/targets/stm32g4/images/pvg_g474_app.elf
 
 section "fuzz: every parser, libFuzzer + ASan + UBSan, 10 s per target (docs/fuzzing.md)"
 bash tools/fuzz.sh

@@ -15,8 +15,8 @@ namespace {
 using Engine = pvg::image_test::Engine;
 Engine g_engine;
 // Called through a pointer, so that the compiler keeps the tick as one out-of-line
-// function (no clone specialised for this call site): the machine code that runs here is
-// the function tools/compare-tick.sh compares with the QEMU M4F board's.
+// function (no clone specialised for this call site), as in the firmware and the QEMU
+// images (tools/compare-tick.sh compares the firmware's with the QEMU app image's).
 using TickFn = const Engine::Output& (Engine::*)(const Engine::JointVector&, const Engine::JointVector&) noexcept;
 TickFn volatile g_tick = &Engine::tick;
 }  // namespace
