@@ -29,8 +29,8 @@ ClockSource configure_clock_tree() noexcept {
   mmio(rcc::kCr) |= rcc::kHseOn;
   const bool hse = wait_set(rcc::kCr, rcc::kHseReady);
   if (!hse) mmio(rcc::kCr) &= ~rcc::kHseOn;
-  mmio(rcc::kPllcfgr) = hse ? rcc::pllcfgr_hse(6, 85, 2, 2)
-                            : (rcc::pllcfgr_hse(4, 85, 2, 2) & ~3u) | 2u;  // PLLSRC 2 = HSI16
+  mmio(rcc::kPllcfgr) = hse ? rcc::pllcfgr(rcc::PllSource::hse, 6, 85, 2, 2)      // 24 MHz / 6
+                            : rcc::pllcfgr(rcc::PllSource::hsi16, 4, 85, 2, 2);  // 16 MHz / 4
   mmio(rcc::kCr) |= rcc::kPllOn;
   if (!wait_set(rcc::kCr, rcc::kPllReady)) return ClockSource::not_locked;
 

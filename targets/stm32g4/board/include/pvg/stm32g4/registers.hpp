@@ -32,10 +32,13 @@ inline constexpr std::uint32_t kCsr = kBase + 0x94;
 inline constexpr std::uint32_t kHseOn = 1u << 16, kHseReady = 1u << 17, kPllOn = 1u << 24, kPllReady = 1u << 25;
 // CFGR: SW (1:0) and SWS (3:2): 3 = PLL; HPRE (7:4): 0 = /1, 8 = /2.
 inline constexpr std::uint32_t kSwPll = 3, kSwsPll = 3u << 2, kHpreDiv2 = 8u << 4, kHpreMask = 0xFu << 4;
-// PLLCFGR: PLLSRC (1:0) 3 = HSE, PLLM (7:4) = M − 1, PLLN (14:8), PLLQEN (20), PLLQ (22:21) = Q/2 − 1,
+// PLLCFGR: PLLSRC (1:0), PLLM (7:4) = M − 1, PLLN (14:8), PLLQEN (20), PLLQ (22:21) = Q/2 − 1,
 // PLLREN (24), PLLR (26:25) = R/2 − 1.
-constexpr std::uint32_t pllcfgr_hse(std::uint32_t m, std::uint32_t n, std::uint32_t q, std::uint32_t r) noexcept {
-  return 3u | ((m - 1) << 4) | (n << 8) | (1u << 20) | ((q / 2 - 1) << 21) | (1u << 24) | ((r / 2 - 1) << 25);
+enum class PllSource : std::uint32_t { hsi16 = 2, hse = 3 };
+constexpr std::uint32_t pllcfgr(PllSource source, std::uint32_t m, std::uint32_t n, std::uint32_t q,
+                                std::uint32_t r) noexcept {
+  return static_cast<std::uint32_t>(source) | ((m - 1) << 4) | (n << 8) | (1u << 20) | ((q / 2 - 1) << 21) |
+         (1u << 24) | ((r / 2 - 1) << 25);
 }
 // AHB2ENR / APB1ENR1 clock enables.
 inline constexpr std::uint32_t kGpioaEn = 1u << 0;
