@@ -20,10 +20,11 @@ add_executable(pvg
   pvg/cmd_experiment.cpp
   pvg/cmd_keys.cpp
   pvg/cmd_slots.cpp
+  pvg/cmd_record.cpp
 )
 target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)
-target_link_libraries(pvg PRIVATE pvg::host_sim pvg::stm32g4_logic pvg::target_host)
+target_link_libraries(pvg PRIVATE pvg::host_sim pvg::stm32g4_logic pvg::target_host pvg::host_canlog_protocol)
 target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 
 # pvg-fwdata: tick data (content, joint-state scripts, host-computed expected outputs)

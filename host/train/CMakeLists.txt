@@ -6,6 +6,7 @@ add_library(pvg_host_train STATIC
   src/csv_reader.cpp
   src/resample.cpp
   src/trim.cpp
+  src/demo_recorder.cpp
   src/dtw.cpp
   src/distance_matrix.cpp
   src/clustering.cpp

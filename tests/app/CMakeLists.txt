@@ -29,3 +29,6 @@ pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
 # torque continuous, trial confirm and revert, refusals, and no allocation over 2·10⁴ ticks.
 pvg_add_gtest(app_hot_swap_test HOT SOURCES hot_swap_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host pvg_test_allocation_counter)
+# Teaching telemetry: the tool frames at their rate equal to the engine's x_r, ẋ_r; the
+# escape event in soft mode after its hold, once; neither when off.
+pvg_add_gtest(app_teach_telemetry_test HOT SOURCES teach_telemetry_test.cpp LIBS pvg::host_app_rig pvg::host_model pvg::host_robot)

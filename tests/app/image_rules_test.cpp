@@ -69,6 +69,15 @@ std::vector<Case> cases() {
        }, C::e2e_mixed, R::board_e2e_mixed},
       {"loss_window_n_not_below_m", [](Board& b, app::ImageFacts&) { b.loss_window = {10, 10}; }, C::loss_window,
        R::board_loss_window},
+      {"escape_rearm_below_its_threshold", [](Board& b, app::ImageFacts&) {
+         b.escape.hold_ms = 300;
+         b.escape.weight = 0.3f;
+         b.escape.rearm_weight = 0.2f;
+       }, C::escape, R::board_escape},
+      {"tool_telemetry_above_tick_rate", [](Board& b, app::ImageFacts& f) {
+         f.tick_rate_hz = 250;
+         b.tool_telemetry_hz = 500;
+       }, C::telemetry_rate, R::board_telemetry_rate},
   };
 }
 

@@ -5,6 +5,7 @@ pvg_add_gtest(train_tests
     csv_reader_test.cpp
     dtw_test.cpp
     trim_test.cpp
+    demo_recorder_test.cpp
     clustering_test.cpp
     gmm_em_test.cpp
     trainer_test.cpp
@@ -35,3 +36,12 @@ endif()
 # The README's `pvg demo` table is what `pvg demo` prints (so the README cannot drift).
 add_test(NAME readme_pvg_demo_sample
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_sample_test.sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/README.md)
+
+# `pvg record` on a lockstep simulation's candump (tests/cli/pvg_record.sh): three escapes of
+# guide 1 give three demonstrations `pvg train` takes; a log without tool telemetry, and
+# motions without an escape, are refused with their reason. ~1 s each.
+foreach(_case IN ITEMS three_escapes_three_demonstrations no_tool_telemetry_is_named motion_without_escape_is_not_recorded)
+  add_test(NAME pvg_cli_record_${_case}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/pvg_record.sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data ${_case})
+  set_tests_properties(pvg_cli_record_${_case} PROPERTIES TIMEOUT 60 LABELS cli)
+endforeach()

@@ -45,6 +45,9 @@ struct AppArgs {
   std::vector<double> torque_limits_nm;
   std::uint64_t ticks = 0;  // 0: until a signal
   std::uint32_t telemetry_hz = 50;
+  std::uint32_t tool_telemetry_hz = 100;  // teaching: pvg record, pvg teach
+  std::uint32_t escape_ms = 300;
+  bool hot_swap = false;
   std::string ready_file;
   int rt_priority = 0;  // SCHED_FIFO priority; 0: the normal scheduler
   bool stop_on_fault = false;
@@ -125,6 +128,9 @@ App::Config make_config(const AppArgs& a, int dof) {
   c.cyclic = parse_cyclic_profile(a.profile);
   if (c.profile == can::BusProfile::classic) c.rates.data_bps = c.rates.nominal_bps;
   c.telemetry_hz = a.telemetry_hz;
+  c.tool_telemetry_hz = a.tool_telemetry_hz;
+  c.escape.hold_ms = a.escape_ms;
+  c.hot_swap = a.hot_swap;
   if (!a.torque_limits_nm.empty() && static_cast<int>(a.torque_limits_nm.size()) != dof) {
     fail("--torque-limits has " + std::to_string(a.torque_limits_nm.size()) + " values; the image's robot has " +
          std::to_string(dof) + " joints");
@@ -281,6 +287,17 @@ void add_app_command(CLI::App& cli) {
   cmd->add_option("--telemetry", a.telemetry_hz, "Host-link telemetry rate [Hz]")
       ->transform(whole_number(0, 100000))
       ->capture_default_str();
+  cmd->add_option("--tool-telemetry", a.tool_telemetry_hz,
+                  "Tool position and velocity frames for teaching (pvg record, pvg teach) [Hz]; 0: off")
+      ->transform(whole_number(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--escape-ms", a.escape_ms,
+                  "Escape event after every weight stayed below 0.05 this long in soft mode [ms]; 0: off")
+      ->transform(whole_number(0, 60000))
+      ->capture_default_str();
+  cmd->add_flag("--hot-swap", a.hot_swap,
+                "An uploaded image with the running robot and parameters replaces the guides between two ticks "
+                "(otherwise it runs from the next boot)");
   cmd->add_option("--rt-priority", a.rt_priority, "Run with SCHED_FIFO at this priority (1..99; 0: normal scheduling)")
       ->transform(whole_number(0, 99))
       ->capture_default_str();

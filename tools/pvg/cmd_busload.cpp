@@ -29,6 +29,8 @@ void add_busload_command(CLI::App& app) {
   cmd->add_option("--data", cfg.rates.data_bps, "CAN FD data-phase bit rate [bit/s]")
       ->transform(whole_number(10'000, 12'000'000));
   cmd->add_option("--telemetry", cfg.telemetry_hz, "Host-link telemetry rate [Hz]")->transform(whole_number(0, 100000));
+  cmd->add_option("--tool-telemetry", cfg.tool_telemetry_hz, "Tool position + velocity frames (teaching) [Hz]; 0: off")
+      ->transform(whole_number(0, 100000));
   cmd->add_option("--guides", cfg.guides, "Guides reported in telemetry")->transform(whole_number(0, 255));
   cmd->add_option("--heartbeat", cfg.heartbeat_ms, "Drive heartbeat period [ms]")->transform(whole_number(1, 65535));
   cmd->callback([] {

@@ -38,6 +38,8 @@ struct SimArgs {
   double app_timeout_s = 10;
   std::string ready_file;
   int rt_priority = 0;
+  std::uint32_t tool_telemetry_hz = 0;  // lockstep app: teaching telemetry (AppConfig)
+  std::uint32_t escape_ms = 0;
   host::ScenarioOptions scenario;
   host::PersonParams person;
   std::string keys_path;  // --keys BOARD
@@ -69,6 +71,11 @@ void run(const SimArgs& a) {
   config.cyclic = parse_cyclic_profile(a.profile);
   if (config.cyclic == can::CyclicProfile::standard) config.drive_eds = a.eds;
   config.person = a.person;
+  config.tool_telemetry_hz = a.tool_telemetry_hz;
+  config.escape_hold_ms = a.escape_ms;
+  if (!a.can.empty() && (a.tool_telemetry_hz != 0 || a.escape_ms != 0)) {
+    fail("--tool-telemetry and --escape-ms set up the lockstep app; with --can they are pvg app's options");
+  }
   std::vector<host::EpisodeSpec> episodes;
   try {
     episodes = host::scenario_episodes(a.scenario, static_cast<int>(config.tasks.size()));
@@ -205,6 +212,13 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--keys", a.keys_path,
                   "The board's key area (pvg provision): the app boots the image under it (lockstep only)");
+  cmd->add_option("--tool-telemetry", a.tool_telemetry_hz,
+                  "Lockstep: the app's tool telemetry for teaching (pvg record --candump) [Hz]; 0: off")
+      ->transform(whole_number(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--escape-ms", a.escape_ms, "Lockstep: the app's escape event after this long with every weight low [ms]; 0: off")
+      ->transform(whole_number(0, 60000))
+      ->capture_default_str();
   cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle (--can: per arm step)");
   cmd->add_option("--canlog", a.canlog_path, "Every CAN frame, candump -L format");
   cmd->callback([] { run(a); });

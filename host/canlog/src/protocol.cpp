@@ -120,6 +120,8 @@ std::optional<Kind> classify(const hal::CanFrame& f, const ProtocolOptions& o) {
       {can::id::kHostStatus, can::kHostStatusBytes, "HOST_STATUS"},
       {can::id::kHostForce, can::kHostForceBytes, "HOST_FORCE"},
       {can::id::kHostGuide, can::kHostGuideBytes, "HOST_GUIDE"},
+      {can::id::kHostToolPosition, can::kHostToolPositionBytes, "HOST_TOOL_POSITION"},
+      {can::id::kHostToolVelocity, can::kHostToolVelocityBytes, "HOST_TOOL_VELOCITY"},
       {can::id::kHostCounter, can::kHostCounterBytes, "HOST_COUNTER"},
       {can::id::kHostEvent, can::kHostEventBytes, "HOST_EVENT"},
   };

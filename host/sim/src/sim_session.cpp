@@ -87,7 +87,10 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
     options.drives.product_code = spec.product_code;
     options.drives.revision = spec.revision;
   }
-  AppRig<float> rig(plant, boot, app_config<float>(robot, options.profile, options.rates, config.cyclic), options);
+  auto board = app_config<float>(robot, options.profile, options.rates, config.cyclic);
+  board.tool_telemetry_hz = config.tool_telemetry_hz;
+  board.escape.hold_ms = config.escape_hold_ms;
+  AppRig<float> rig(plant, boot, board, options);
   AppRig<float>::App& app = rig.app();
 
   std::uint64_t can_frames = 0;

@@ -86,5 +86,14 @@ template <typename S>
 std::uint16_t to_ten_thousandths(S fraction) noexcept {
   return static_cast<std::uint16_t>(round_scaled(fraction, 10'000, 1, 0, 65535));
 }
+// Tool telemetry units: position [0.1 mm], velocity [1 mm/s] (saturated).
+template <typename S>
+std::int16_t to_tenth_millimetre(S position_m) noexcept {
+  return static_cast<std::int16_t>(round_scaled(position_m, 10'000, 1, -32767, 32767));
+}
+template <typename S>
+std::int16_t to_millimetre_per_s(S velocity_mps) noexcept {
+  return static_cast<std::int16_t>(round_scaled(velocity_mps, 1'000, 1, -32767, 32767));
+}
 
 }  // namespace pvg::app

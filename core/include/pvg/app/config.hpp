@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "pvg/can/busload.hpp"
+#include "pvg/app/escape_watch.hpp"
 #include "pvg/app/loss_window.hpp"
 #include "pvg/can/cia402.hpp"
 #include "pvg/math/scalar.hpp"
@@ -56,6 +57,13 @@ struct AppConfig {
   bool shared_command = true;
   can::BitRates rates{};
   std::uint32_t telemetry_hz = 50;  // status, force and guide frames
+  // Teaching on the robot (`pvg record`, `pvg teach`): the tool position and velocity
+  // frames at this rate [Hz] (0: not sent; 100 gives the bundled demonstrations' rate),
+  // and the escape event (escape_watch.hpp; hold_ms 0: not reported). Both are off by
+  // default, so an arm that is not taught has the bus schedule it always had; `pvg app`
+  // turns them on.
+  std::uint32_t tool_telemetry_hz = 0;
+  EscapeConfig<S> escape{};
 
   // A cycle is processed as soon as every drive's feedback is in, or at this deadline
   // after SYNC with what is there.
@@ -125,10 +133,11 @@ enum class ConfigCheck : std::uint8_t {
   bad_bus,              // bit rates zero, FD data rate below nominal
   deadline,             // the feedback deadline is earlier than the worst-case feedback time
   fault_timing,         // hold/ramp/latch not increasing, or the ramp longer than the latch
-  telemetry_rate,       // telemetry rate zero or above the tick rate
+  telemetry_rate,       // telemetry rate zero or above the tick rate, or the tool rate above it
   tick_rate,            // the SYNC period is not a whole number of microseconds
   e2e_mixed,            // a shared command frame, but only some drives use the E2E header
   loss_window,          // the intermittent-loss window not 1 ≤ N < M ≤ 256 cycles
+  escape,               // escape thresholds not 0 < weight < rearm_weight ≤ 1
 };
 
 constexpr const char* to_string(ConfigCheck c) noexcept {
@@ -143,10 +152,11 @@ constexpr const char* to_string(ConfigCheck c) noexcept {
     case ConfigCheck::bad_bus: return "bus bit rates invalid";
     case ConfigCheck::deadline: return "feedback deadline shorter than the worst-case feedback time";
     case ConfigCheck::fault_timing: return "hold, ramp and latch times inconsistent";
-    case ConfigCheck::telemetry_rate: return "telemetry rate zero or above the tick rate";
+    case ConfigCheck::telemetry_rate: return "telemetry rate zero or above the tick rate, or tool telemetry above it";
     case ConfigCheck::tick_rate: return "tick period is not a whole number of microseconds";
     case ConfigCheck::e2e_mixed: return "a shared command frame needs the E2E header on every drive or on none";
     case ConfigCheck::loss_window: return "intermittent-loss window must have 1 <= N < M <= 256 cycles";
+    case ConfigCheck::escape: return "escape event needs 0 < weight < rearm weight <= 1";
   }
   return "?";
 }
@@ -163,6 +173,7 @@ constexpr can::BusLoadConfig bus_load_config(const AppConfig<S, MaxDof>& c, std:
   for (int j = 0; j < c.drives && j < MaxDof; ++j) b.e2e = b.e2e || c.joints[static_cast<std::size_t>(j)].e2e;
   b.rates = c.rates;
   b.telemetry_hz = c.telemetry_hz;
+  b.tool_telemetry_hz = c.tool_telemetry_hz;
   b.guides = guides;
   b.heartbeat_ms = c.drive_heartbeat_ms == 0 ? 1000 : c.drive_heartbeat_ms;
   return b;
@@ -184,7 +195,10 @@ ConfigCheck check_app_config(const AppConfig<S, MaxDof>& c, int chain_dof, std::
     }
   }
   if (tick_rate_hz == 0 || 1'000'000u % tick_rate_hz != 0) return ConfigCheck::tick_rate;
-  if (c.telemetry_hz == 0 || c.telemetry_hz > tick_rate_hz) return ConfigCheck::telemetry_rate;
+  if (c.telemetry_hz == 0 || c.telemetry_hz > tick_rate_hz || c.tool_telemetry_hz > tick_rate_hz) {
+    return ConfigCheck::telemetry_rate;
+  }
+  if (!is_valid(c.escape)) return ConfigCheck::escape;
   const can::BusLoad load = can::compute_bus_load(bus_load_config(c, tick_rate_hz, guides));
   switch (can::check_bus_load(load)) {
     case can::BusLoadCheck::ok: break;
@@ -211,6 +225,8 @@ struct CycleTiming {
   std::uint32_t period_us = 1000;    // SYNC period
   std::uint32_t deadline_us = 800;   // feedback deadline after SYNC
   std::uint32_t telemetry_every = 0; // cycles between telemetry frames
+  std::uint32_t tool_every = 0;      // cycles between tool frames (0: none)
+  std::uint32_t escape_cycles = 0;   // ticks every weight must stay low (0: no escape events)
 };
 
 template <typename S, int MaxDof>
@@ -219,6 +235,10 @@ constexpr CycleTiming cycle_timing(const AppConfig<S, MaxDof>& c, std::uint32_t 
   t.period_us = 1'000'000u / tick_rate_hz;
   t.deadline_us = static_cast<std::uint32_t>(std::uint64_t{t.period_us} * c.feedback_deadline_permille / 1000u);
   t.telemetry_every = tick_rate_hz / c.telemetry_hz;
+  t.tool_every = c.tool_telemetry_hz == 0 ? 0 : tick_rate_hz / c.tool_telemetry_hz;
+  // At least one tick when on (a hold shorter than the period is one tick).
+  const std::uint64_t escape_cycles = (std::uint64_t{c.escape.hold_ms} * tick_rate_hz + 999u) / 1000u;
+  t.escape_cycles = static_cast<std::uint32_t>(escape_cycles > 0xFFFFFFFFu ? 0xFFFFFFFFu : escape_cycles);
   return t;
 }
 

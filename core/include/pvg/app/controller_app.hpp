@@ -49,6 +49,7 @@
 #include "pvg/app/guide_swap.hpp"
 #include "pvg/app/host_link_server.hpp"
 #include "pvg/app/image_rules.hpp"
+#include "pvg/app/escape_watch.hpp"
 #include "pvg/app/task_events.hpp"
 #include "pvg/app/update_session.hpp"
 #include "pvg/fixed/engine.hpp"
@@ -219,6 +220,7 @@ class ControllerApp {
         return SwapCheck::guide_refused;
       }
       tasks_.arm_all();  // guide indices may have moved
+      escape_.reset();
       return SwapCheck::ok;
     }
   }
@@ -274,6 +276,8 @@ class ControllerApp {
     }
     const CycleTiming t = cycle_timing(config_, rate);
     telemetry_every_ = t.telemetry_every;
+    tool_every_ = t.tool_every;
+    escape_.configure(t.escape_cycles, config_.escape.weight, config_.escape.rearm_weight);
     timing_ = fault_timing(config_.hold_cycles, config_.ramp_done_us, config_.latch_us, t.period_us);
     loss_.configure(effective_loss_window(config_.loss_window, timing_.latch_cycle));
     stage_.configure(config_.joints, envelope_);
@@ -380,6 +384,9 @@ class ControllerApp {
     hal_.watchdog.kick();
     confirm_trial_if_due();
     if (telemetry_every_ != 0 && report_.index % telemetry_every_ == 0) send_telemetry();
+    if (tool_every_ != 0 && report_.index % tool_every_ == 0 && status_.state() == AppState::running) {
+      send_tool_telemetry();
+    }
   }
 
   void run_cycle(hal::Micros now) noexcept {
@@ -409,6 +416,9 @@ class ControllerApp {
         counters_.count(Counter::task_complete);
         host_.send_event({can::HostEvent::task_complete, static_cast<std::uint8_t>(n), to_ten_thousandths(s)});
       }
+    }
+    if (escape_.escaped(engine_.mode(), out.weight.data(), engine_.guide_count())) {
+      host_.send_event({can::HostEvent::escape, can::kNoGuide, 0});
     }
   }
 
@@ -455,6 +465,15 @@ class ControllerApp {
     }
   }
 
+  // The tool point and its velocity (teaching): the last tick's, so only while running.
+  void send_tool_telemetry() noexcept {
+    const typename Engine::Output& out = engine_.last_output();
+    host_.send_tool_position({{to_tenth_millimetre(out.tool_position_m(0)), to_tenth_millimetre(out.tool_position_m(1)),
+                               to_tenth_millimetre(out.tool_position_m(2))}});
+    host_.send_tool_velocity({{to_millimetre_per_s(out.tool_velocity_mps(0)), to_millimetre_per_s(out.tool_velocity_mps(1)),
+                               to_millimetre_per_s(out.tool_velocity_mps(2))}});
+  }
+
   AppHal hal_;
   Config board_config_;  // as constructed; config_ = it + what the image says
   Config config_;
@@ -471,6 +490,8 @@ class ControllerApp {
   BootResult boot_result_{};
   ConfigCheck config_check_ = ConfigCheck::ok;
   std::uint32_t telemetry_every_ = 0;
+  std::uint32_t tool_every_ = 0;
+  EscapeWatch<S> escape_{};
   FaultTiming timing_{};
   LossWindow loss_{};
   GuideMode pending_mode_ = GuideMode::hard;

@@ -69,6 +69,12 @@ class HostLinkServer {
   void send_status(const can::HostStatus& s) noexcept { port_->send(can::encode_host_status(profile_, tx_counter_++, s)); }
   void send_force(const can::HostForce& f) noexcept { port_->send(can::encode_host_force(profile_, tx_counter_++, f)); }
   void send_guide(const can::HostGuide& g) noexcept { port_->send(can::encode_host_guide(profile_, tx_counter_++, g)); }
+  void send_tool_position(const can::HostToolPosition& m) noexcept {
+    port_->send(can::encode_host_tool_position(profile_, tx_counter_++, m));
+  }
+  void send_tool_velocity(const can::HostToolVelocity& m) noexcept {
+    port_->send(can::encode_host_tool_velocity(profile_, tx_counter_++, m));
+  }
   void send_event(const can::HostEventMessage& e) noexcept {
     port_->send(can::encode_host_event(profile_, tx_counter_++, e));
   }

@@ -104,6 +104,7 @@ constexpr image::Reason to_image_reason(ConfigCheck c) noexcept {
     case ConfigCheck::tick_rate: return image::Reason::board_tick_rate;
     case ConfigCheck::e2e_mixed: return image::Reason::board_e2e_mixed;
     case ConfigCheck::loss_window: return image::Reason::board_loss_window;
+    case ConfigCheck::escape: return image::Reason::board_escape;
   }
   return image::Reason::board_bad_bus;
 }

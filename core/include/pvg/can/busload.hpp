@@ -28,6 +28,7 @@ struct BusLoadConfig {
   BitRates rates{};
   std::uint32_t telemetry_hz = 50;        // status + force + one frame per guide
   int guides = 8;                         // guides reported in telemetry
+  std::uint32_t tool_telemetry_hz = 0;    // tool position + velocity (teaching); 0: off
   std::uint32_t heartbeat_ms = 100;       // each drive's heartbeat period
   std::uint32_t acyclic_frames_per_s = 20;  // reserve: EMCY, host commands, acks, counters (8-byte classic)
   CyclicProfile cyclic = CyclicProfile::pvg_e2e;
@@ -45,7 +46,7 @@ struct BusLoadItem {
 };
 
 struct BusLoad {
-  std::array<BusLoadItem, 8> items{};
+  std::array<BusLoadItem, 10> items{};
   int count = 0;
   std::uint64_t busy_ns_per_s = 0;     // total
   std::uint32_t load_ppm = 0;          // busy fraction [ppm]
@@ -123,6 +124,10 @@ constexpr BusLoad compute_bus_load(const BusLoadConfig& c) noexcept {
   add("telemetry status+force", pvg_frame(p, id::kHostStatus, kHostStatusBytes), 0, std::uint64_t{c.telemetry_hz} * 2, 1);
   add("telemetry guides", pvg_frame(p, id::kHostGuide, kHostGuideBytes), 0,
       std::uint64_t{c.telemetry_hz} * static_cast<std::uint32_t>(c.guides), 1);
+  if (c.tool_telemetry_hz != 0) {
+    add("telemetry tool pos+vel", pvg_frame(p, id::kHostToolPosition, kHostToolPositionBytes), 0,
+        std::uint64_t{c.tool_telemetry_hz} * 2, 1);
+  }
   add("heartbeats", classic_frame(id::heartbeat(1), 1), 0, std::uint64_t{drives} * 1000u, c.heartbeat_ms);
   add("acyclic reserve", classic_frame(id::emcy(1), 8), 0, c.acyclic_frames_per_s, 1);
 

@@ -8,10 +8,13 @@
 //   0x690 status   app→host  HostStatus
 //   0x691 force    app→host  HostForce
 //   0x692 guide    app→host  HostGuide
+//   0x693 tool     app→host  HostToolPosition
+//   0x694 tool v   app→host  HostToolVelocity
 //   0x696 counter  app→host  HostCounterValue
 //   0x697 event    app→host  HostEventMessage
 // Status, force and one guide frame per loaded guide are the telemetry, sent at a
-// decimated rate; counters on request; events and acks as they happen. Byte offsets:
+// decimated rate; the tool frames at their own rate when the app is set up for teaching
+// (AppConfig::tool_telemetry_hz); counters on request; events and acks as they happen. Byte offsets:
 // the records; docs/can-protocol.md's frame table is generated from them.
 #pragma once
 
@@ -38,6 +41,8 @@ inline constexpr std::uint8_t kHostAckBytes = kPvgPayloadBytes<HostAckBody>;
 inline constexpr std::uint8_t kHostStatusBytes = kPvgPayloadBytes<HostStatus>;
 inline constexpr std::uint8_t kHostForceBytes = kPvgPayloadBytes<HostForce>;
 inline constexpr std::uint8_t kHostGuideBytes = kPvgPayloadBytes<HostGuide>;
+inline constexpr std::uint8_t kHostToolPositionBytes = kPvgPayloadBytes<HostToolPosition>;
+inline constexpr std::uint8_t kHostToolVelocityBytes = kPvgPayloadBytes<HostToolVelocity>;
 inline constexpr std::uint8_t kHostCounterBytes = kPvgPayloadBytes<HostCounterValue>;
 inline constexpr std::uint8_t kHostEventBytes = kPvgPayloadBytes<HostEventMessage>;
 
@@ -85,6 +90,14 @@ inline hal::CanFrame encode_host_guide(BusProfile p, std::uint8_t counter, const
   return encode_pvg(p, id::kHostGuide, counter, g);
 }
 
+inline hal::CanFrame encode_host_tool_position(BusProfile p, std::uint8_t counter, const HostToolPosition& m) noexcept {
+  return encode_pvg(p, id::kHostToolPosition, counter, m);
+}
+
+inline hal::CanFrame encode_host_tool_velocity(BusProfile p, std::uint8_t counter, const HostToolVelocity& m) noexcept {
+  return encode_pvg(p, id::kHostToolVelocity, counter, m);
+}
+
 inline hal::CanFrame encode_host_counter(BusProfile p, std::uint8_t counter, const HostCounterValue& v) noexcept {
   return encode_pvg(p, id::kHostCounter, counter, v);
 }
@@ -111,6 +124,14 @@ inline HostDecode decode_host_force(const hal::CanFrame& f, BusProfile p, HostFo
 
 inline HostDecode decode_host_guide(const hal::CanFrame& f, BusProfile p, HostGuide& g) noexcept {
   return decode_host_body(f, p, id::kHostGuide, g);
+}
+
+inline HostDecode decode_host_tool_position(const hal::CanFrame& f, BusProfile p, HostToolPosition& m) noexcept {
+  return decode_host_body(f, p, id::kHostToolPosition, m);
+}
+
+inline HostDecode decode_host_tool_velocity(const hal::CanFrame& f, BusProfile p, HostToolVelocity& m) noexcept {
+  return decode_host_body(f, p, id::kHostToolVelocity, m);
 }
 
 inline HostDecode decode_host_counter(const hal::CanFrame& f, BusProfile p, HostCounterValue& v) noexcept {

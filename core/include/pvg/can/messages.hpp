@@ -57,6 +57,8 @@ inline constexpr auto kHostAck = wire::signals_of<E2eHeader, HostAckBody>();
 inline constexpr auto kHostStatus = wire::signals_of<E2eHeader, HostStatus>();
 inline constexpr auto kHostForce = wire::signals_of<E2eHeader, HostForce>();
 inline constexpr auto kHostGuide = wire::signals_of<E2eHeader, HostGuide>();
+inline constexpr auto kHostToolPosition = wire::signals_of<E2eHeader, HostToolPosition>();
+inline constexpr auto kHostToolVelocity = wire::signals_of<E2eHeader, HostToolVelocity>();
 inline constexpr auto kHostCounter = wire::signals_of<E2eHeader, HostCounterValue>();
 inline constexpr auto kHostEvent = wire::signals_of<E2eHeader, HostEventMessage>();
 // Standard profile, without the E2E header (standard_pdo.hpp).
@@ -103,10 +105,16 @@ inline constexpr MessageSpec kMessages[] = {
      count_of(sig::kHostForce), "Telemetry: resultant guide force"},
     {"HOST_GUIDE", id::kHostGuide, false, kHostGuideBytes, FrameFormat::pvg, "APP", sig::kHostGuide.data(),
      count_of(sig::kHostGuide), "Telemetry: one frame per guide, phase and weight"},
+    {"HOST_TOOL_POSITION", id::kHostToolPosition, false, kHostToolPositionBytes, FrameFormat::pvg, "APP",
+     sig::kHostToolPosition.data(), count_of(sig::kHostToolPosition),
+     "Tool telemetry (teaching): the tool point in the base frame, at the tool telemetry rate"},
+    {"HOST_TOOL_VELOCITY", id::kHostToolVelocity, false, kHostToolVelocityBytes, FrameFormat::pvg, "APP",
+     sig::kHostToolVelocity.data(), count_of(sig::kHostToolVelocity),
+     "Tool telemetry (teaching): the tool point's velocity, with each tool position frame"},
     {"HOST_COUNTER", id::kHostCounter, false, kHostCounterBytes, FrameFormat::pvg, "APP", sig::kHostCounter.data(),
      count_of(sig::kHostCounter), "A fault counter, on request"},
     {"HOST_EVENT", id::kHostEvent, false, kHostEventBytes, FrameFormat::pvg, "APP", sig::kHostEvent.data(),
-     count_of(sig::kHostEvent), "Event: 1 task complete (a guide's phase passed 0.9)"},
+     count_of(sig::kHostEvent), "Event: 1 task complete (a guide's phase passed 0.9), 2 escape (soft mode, every weight low)"},
     {"HOST_ACK", id::kHostAck, false, kHostAckBytes, FrameFormat::pvg, "APP", sig::kHostAck.data(),
      count_of(sig::kHostAck), "Answer to a host command: 0 accepted, 1 unknown command, 2 bad argument, 3 not now"},
     {"SDO_REQUEST", id::kSdoRequestBase, true, kRecordBytes<SdoPayload>, FrameFormat::classic, "APP",

@@ -266,7 +266,12 @@ enum class HostResult : std::uint8_t {
   not_now = 3,  // not possible in the app's present state
 };
 
-enum class HostEvent : std::uint8_t { task_complete = 1 };
+enum class HostEvent : std::uint8_t {
+  task_complete = 1,  // guide: the one whose phase passed the threshold; phase: its phase
+  escape = 2,         // soft mode, every weight below the escape threshold for the hold time
+                      // (escape_watch.hpp); guide: kNoGuide, phase: 0
+};
+inline constexpr std::uint8_t kNoGuide = 0xFF;
 
 struct HostCommandBody {
   using IsWireRecord = void;
@@ -338,6 +343,33 @@ struct HostGuide {
   }
 };
 
+// Tool telemetry, for teaching on the robot (`pvg record`): the tool point x_r and its
+// velocity in the robot's base frame, two frames so that each fits classic CAN.
+inline constexpr double kToolPositionUnitM = 1e-4;   // [0.1 mm]: ±3.2767 m
+inline constexpr double kToolVelocityUnitMps = 1e-3; // [1 mm/s]: ±32.767 m/s
+
+struct HostToolPosition {
+  using IsWireRecord = void;
+  std::array<std::int16_t, 3> position_decimm{};  // x_r [0.1 mm]
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.position_decimm[0], {"ToolX", kToolPositionUnitM, "m"});
+    io(r.position_decimm[1], {"ToolY", kToolPositionUnitM, "m"});
+    io(r.position_decimm[2], {"ToolZ", kToolPositionUnitM, "m"});
+  }
+};
+
+struct HostToolVelocity {
+  using IsWireRecord = void;
+  std::array<std::int16_t, 3> velocity_mmps{};  // ẋ_r [1 mm/s]
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.velocity_mmps[0], {"ToolVelocityX", kToolVelocityUnitMps, "m/s"});
+    io(r.velocity_mmps[1], {"ToolVelocityY", kToolVelocityUnitMps, "m/s"});
+    io(r.velocity_mmps[2], {"ToolVelocityZ", kToolVelocityUnitMps, "m/s"});
+  }
+};
+
 struct HostCounterValue {
   using IsWireRecord = void;
   std::uint8_t kind = 0;  // app::Counter
@@ -392,7 +424,8 @@ static_assert(wire::size_of<StandardFeedback>() == 12 && wire::size_of<FeedbackV
 static_assert(wire::size_of<HostCommandBody>() == 2 && wire::size_of<HostAckBody>() == 3 &&
               wire::size_of<HostStatus>() == 6 && wire::size_of<HostForce>() == 6 &&
               wire::size_of<HostGuide>() == 5 && wire::size_of<HostCounterValue>() == 5 &&
-              wire::size_of<HostEventMessage>() == 4);
+              wire::size_of<HostEventMessage>() == 4 && wire::size_of<HostToolPosition>() == 6 &&
+              wire::size_of<HostToolVelocity>() == 6);
 
 // Payload length of a pvg frame with this body [bytes].
 template <wire::Record Body>

@@ -91,10 +91,14 @@ enum class Reason : std::uint8_t {
   unknown_signing_key = 95,        // signed by a key the board's key area does not hold
   bad_signature = 96,              // the Ed25519 signature does not verify over the signed bytes
   security_version_too_low = 97,   // below the board's security counter: a rollback
+  // The board's rules, added later.
+  board_escape = 98,               // the board's escape thresholds not 0 < weight < rearm weight <= 1
 };
 
 // The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
-constexpr bool is_board_reason(Reason r) noexcept { return static_cast<int>(r) >= 80 && static_cast<int>(r) <= 91; }
+constexpr bool is_board_reason(Reason r) noexcept {
+  return (static_cast<int>(r) >= 80 && static_cast<int>(r) <= 91) || r == Reason::board_escape;
+}
 // The reasons the board's trust gives (image/trust.hpp: its key area and security counter).
 constexpr bool is_trust_reason(Reason r) noexcept { return static_cast<int>(r) >= 93 && static_cast<int>(r) <= 97; }
 
@@ -171,6 +175,7 @@ inline constexpr std::array kAllReasons = {
     Reason::unknown_signing_key,
     Reason::bad_signature,
     Reason::security_version_too_low,
+    Reason::board_escape,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -248,6 +253,7 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::unknown_signing_key: return "unknown_signing_key";
     case Reason::bad_signature: return "bad_signature";
     case Reason::security_version_too_low: return "security_version_too_low";
+    case Reason::board_escape: return "board_escape";
   }
   return "unknown";
 }
@@ -330,6 +336,7 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::bad_signature: return "the image's Ed25519 signature does not verify: it was altered or forged";
     case Reason::security_version_too_low:
       return "the image's security version is below the board's security counter (rollback)";
+    case Reason::board_escape: return "the board's escape thresholds are not 0 < weight < rearm weight <= 1";
   }
   return "unknown reason";
 }

@@ -38,6 +38,10 @@ struct SimConfig {
   // The board's key area (`pvg sim --keys`, pvg provision): the app boots the image under
   // it, so an unsigned, foreign-signed or badly signed image is refused; none: no keys.
   std::optional<keys::TrustedKeys> board_keys;
+  // Teaching (app/config.hpp): the app's tool telemetry [Hz] and escape events [ms]; 0: off,
+  // so the lockstep logs stay as they were unless asked.
+  std::uint32_t tool_telemetry_hz = 0;
+  std::uint32_t escape_hold_ms = 0;
 };
 
 struct EpisodeResult {
