@@ -21,6 +21,7 @@ add_executable(pvg
   pvg/cmd_keys.cpp
   pvg/cmd_slots.cpp
   pvg/cmd_record.cpp
+  pvg/cmd_teach.cpp
 )
 target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)

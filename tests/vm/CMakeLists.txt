@@ -130,3 +130,29 @@ pvg_add_vm_group(sim
   TIMEOUT 150)
 pvg_add_vm_check(sim episodes FILES sim.out
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_output.sh)
+
+# ---- Teaching a guide on the robot (teach.vm.sh): the sim, the app with only guide 1 in
+# soft mode and `pvg teach` as three processes; three escapes recorded, trained, uploaded
+# and hot swapped in while the loop runs, then used (issue 18 item 6, Fig. 9).
+set(vm_teach_guides ${CMAKE_CURRENT_BINARY_DIR}/teach_guides.json)
+set(vm_teach_image ${CMAKE_CURRENT_BINARY_DIR}/teach.pvgimg)
+add_custom_command(OUTPUT ${vm_teach_guides}
+  COMMAND /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d['guides']=d['guides'][:1]; json.dump(d,open(sys.argv[2],'w'))"
+          ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${vm_teach_guides}
+  DEPENDS ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json
+  COMMENT "Guide 1 alone, for the VM teach test" VERBATIM)
+add_custom_command(OUTPUT ${vm_teach_image}
+  COMMAND pvg pack --guides ${vm_teach_guides} -o ${vm_teach_image} --sequence 1 --created 1700000000 --mode soft
+  DEPENDS pvg ${vm_teach_guides} ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  COMMENT "Packing the VM teach test's image" VERBATIM)
+add_custom_target(vm_teach_data ALL DEPENDS ${vm_teach_guides} ${vm_teach_image})
+pvg_add_vm_group(teach
+  ICOUNT_SHIFT 0
+  SCRIPT teach.vm.sh
+  IFACES vcan0
+  DYNAMIC_PROGRAMS pvg
+  DATA ${vm_teach_image} ${vm_teach_guides} ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
+  STEPS teach.run
+  TIMEOUT 400)
+pvg_add_vm_check(teach report FILES teach.out app.out
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_teach_output.sh)

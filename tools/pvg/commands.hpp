@@ -18,6 +18,7 @@ void add_app_command(CLI::App& app);
 void add_drives_command(CLI::App& app);
 void add_upload_command(CLI::App& app);
 void add_record_command(CLI::App& app);
+void add_teach_command(CLI::App& app);
 void add_slots_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     pvg::cli::add_drives_command(app);
     pvg::cli::add_upload_command(app);
     pvg::cli::add_record_command(app);
+    pvg::cli::add_teach_command(app);
     pvg::cli::add_slots_command(app);
     pvg::cli::add_sim_command(app);
     pvg::cli::add_experiment_command(app);

@@ -31,11 +31,7 @@ void DemoRecorder::add_sample(double t_s, const Eigen::Vector3d& position_m) {
   if (!t_.empty()) {
     const double dt = t_s - t_.back();
     if (dt > options_.max_gap_s || (position_m - p_.back()).norm() > options_.max_speed_mps * dt + options_.still_radius_m) {
-      if (started_ && moved_) {
-        notes_.push_back("the stream jumped at t = " + seconds(t_s) + " s: the motion before it ends there");
-        close_candidate(t_.size() - 1);
-      }
-      restart();
+      add_gap(t_s);
     }
   }
   ++samples_;
@@ -69,6 +65,14 @@ void DemoRecorder::add_sample(double t_s, const Eigen::Vector3d& position_m) {
   anchor_ = 0;
   moved_ = false;
   escaped_ = false;
+}
+
+void DemoRecorder::add_gap(double t_s) {
+  if (started_ && moved_ && !done()) {
+    notes_.push_back("the stream jumped at t = " + seconds(t_s) + " s: the motion before it ends there");
+    close_candidate(t_.size() - 1);
+  }
+  restart();
 }
 
 void DemoRecorder::finish() {

@@ -45,6 +45,9 @@ class DemoRecorder {
   void add_sample(double t_s, const Eigen::Vector3d& position_m);
   // The app reported an escape at time t [s].
   void add_escape(double t_s);
+  // The stream stopped at time t [s] and may resume later (the caller saw no sample for
+  // a while): a jump, as above.
+  void add_gap(double t_s);
   // The stream ended: a candidate still in motion is not a whole demonstration and is
   // dropped (with a note); one that has come to rest is judged.
   void finish();
