@@ -6,6 +6,7 @@
 
 #include <array>
 
+#include "pvg/math/angle.hpp"
 #include "pvg/math/linalg.hpp"
 
 namespace pvg {
@@ -39,11 +40,13 @@ struct ChainPose {
   Vec3<S> tool_position{Vec3<S>::Zero()};  // x_r [m]
 };
 
-// R = I + sinθ [k]× + (1 − cosθ) [k]×² for a unit axis k (Rodrigues).
+// R = I + sinθ [k]× + (1 − cosθ) [k]×² for a unit axis k (Rodrigues). θ beyond ±π is
+// reduced first (math/angle.hpp), so no input makes sin/cos slow.
 template <typename S>
 Mat3<S> axis_rotation(const Vec3<S>& k, S angle_rad) noexcept {
-  const S c = math::cos(angle_rad);
-  const S s = math::sin(angle_rad);
+  const S theta = math::reduce_angle(angle_rad);
+  const S c = math::cos(theta);
+  const S s = math::sin(theta);
   Mat3<S> kx;
   kx << S(0), -k.z(), k.y(), k.z(), S(0), -k.x(), -k.y(), k.x(), S(0);
   return Mat3<S>::Identity() + s * kx + (S(1) - c) * (kx * kx);

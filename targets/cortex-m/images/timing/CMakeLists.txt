@@ -36,7 +36,7 @@ endif()
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
   set(_worst_default 31500)          # worst_soft measured 30421 (GuideEngine<float>, VFP, -O3)
-  set(_absurd_default 55500)         # worst_soft_absurd_angles measured 53319
+  set(_absurd_default 31500)         # worst_soft_absurd_angles measured 30 7xx since math/angle.hpp (53 319 before): the same budget
   set(_ticks 10000)
 else()
   set(_worst_default 140000)         # worst_hard measured 134368 (GuideEngine<fixed::Scalar>, -O3)

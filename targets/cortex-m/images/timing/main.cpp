@@ -162,10 +162,10 @@ void run_census(const fwdata::Scenario& sc, int ticks, image_test::Checks& check
     checks.check(fewest_calls == calls, "every tick calls expf for every Gaussian and guide");
     checks.check(most_fast <= static_cast<std::uint32_t>(softmaxes), "expf's fast paths only for the softmax maxima");
     // 7 joints: sin and cos each; joint 2's range stays below 3π/4, the others do not.
-    const bool absurd = std::strstr(sc.name, "absurd") != nullptr;
-    const std::uint32_t slow_trig = absurd ? total.trig_huge : total.trig_medium;
-    checks.check(slow_trig >= 12u * static_cast<std::uint32_t>(ticks),
-                 absurd ? "every sinf/cosf through Payne-Hanek" : "sinf/cosf through Cody-Waite for 6 of 7 joints");
+    // Absurd angles (1000 turns) are reduced first (math/angle.hpp): Cody-Waite as in range.
+    checks.check(total.trig_medium >= 12u * static_cast<std::uint32_t>(ticks),
+                 "sinf/cosf through Cody-Waite for 6 of 7 joints");
+    checks.check(total.trig_huge == 0, "no sinf/cosf through Payne-Hanek, whatever the angles");
   }
 }
 #endif
