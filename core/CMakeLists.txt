@@ -23,6 +23,7 @@ add_library(pvg_core STATIC
   src/can/sdo_client.cpp
   src/instances/image.cpp
   src/app/app_status.cpp
+  src/app/command_auth.cpp
   src/app/drive_bus.cpp
   src/app/drive_setup.cpp
   src/app/fault_reaction.cpp

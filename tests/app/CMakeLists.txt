@@ -29,3 +29,7 @@ pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
 # torque continuous, trial confirm and revert, refusals, and no allocation over 2·10⁴ ticks.
 pvg_add_gtest(app_hot_swap_test HOT SOURCES hot_swap_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host pvg_test_allocation_counter)
+# Authenticated host commands (app/command_auth.hpp): unauthenticated, replayed, stale and
+# wrongly-MACed commands and upload requests refused, counted, never acted on.
+pvg_add_gtest(app_command_auth_test HOT SOURCES command_auth_test.cpp
+  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)

@@ -43,6 +43,16 @@ HostAction plan(const can::HostCommand& c, const HostView& app) noexcept {
         a.result = can::HostResult::bad_argument;
       }
       break;
+    case can::HostCommandKind::read_freshness:
+      if (!app.authenticated) {
+        a.result = can::HostResult::unknown_command;  // as before MAC keys existed
+      } else if (c.argument < can::kSecuredLinkCount) {
+        a.kind = HostAction::Kind::send_freshness;
+        a.counter = c.argument;
+      } else {
+        a.result = can::HostResult::bad_argument;
+      }
+      break;
     default: a.result = can::HostResult::unknown_command; break;
   }
   return a;
@@ -64,11 +74,20 @@ can::HostStatus host_status(const AppStatus& status, GuideMode mode, int guides,
 }
 
 HostLinkServer::Accept HostLinkServer::accept(const hal::CanFrame& f, can::HostCommand& c) noexcept {
+  if (auth_ != nullptr && f.id == can::id::kHostCommand && !f.extended &&
+      can::has_pvg_format(f, profile_, can::kSecuredHostCommandBytes)) {
+    return accept_secured(f, c);
+  }
   switch (can::decode_host_command(f, profile_, c)) {
     case can::HostDecode::ok: break;
     case can::HostDecode::wrong_crc:
     case can::HostDecode::wrong_format: counters_->count(Counter::host_command_rejected); return Accept::refused;
     case can::HostDecode::not_mine: return Accept::not_mine;
+  }
+  if (auth_ != nullptr && can::needs_mac(c.kind)) {
+    auth_->refuse_unauthenticated();  // counted by reason; never acted on
+    counters_->count(Counter::host_command_rejected);
+    return Accept::refused;
   }
   if (have_sequence_ && c.sequence == last_sequence_) {
     counters_->count(Counter::host_command_rejected);  // a repetition: already acted on
@@ -77,6 +96,24 @@ HostLinkServer::Accept HostLinkServer::accept(const hal::CanFrame& f, can::HostC
   have_sequence_ = true;
   last_sequence_ = c.sequence;
   return Accept::fresh;
+}
+
+// The authenticated form: its freshness and MAC replace the sequence rule.
+HostLinkServer::Accept HostLinkServer::accept_secured(const hal::CanFrame& f, can::HostCommand& c) noexcept {
+  std::uint8_t low = 0;
+  can::SecuredHostCommandBody body;
+  if (can::decode_secured_host_command(f, profile_, low, body) != can::HostDecode::ok ||
+      auth_->check_host_command(low, body) != can::SecOcVerdict::ok) {
+    counters_->count(Counter::host_command_rejected);
+    return Accept::refused;
+  }
+  c = {low, body.kind, body.argument};
+  return Accept::fresh;
+}
+
+void HostLinkServer::send_freshness(can::SecuredLink link) noexcept {
+  PVG_DCHECK(auth_ != nullptr);
+  port_->send(can::encode_host_freshness(profile_, tx_counter_++, {link, auth_->last_accepted(link)}));
 }
 
 void HostLinkServer::answer(const can::HostCommand& c, can::HostResult r) noexcept {

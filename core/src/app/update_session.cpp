@@ -84,9 +84,20 @@ void UpdateSession::poll(hal::Micros now, BusPort& port) noexcept {
 
 void UpdateSession::on_request(hal::Micros now) noexcept {
   request_held_ = true;
+  std::span<const std::uint8_t> m = link_.message();
+  auto kind = static_cast<UpdateKind>(m[0]);
+  if (auth_ != nullptr) {  // only authentic, fresh requests change anything (not even the idle timer)
+    const bool secured = (m[0] & can::kSecuredKind) != 0;
+    kind = static_cast<UpdateKind>(m[0] & ~can::kSecuredKind);
+    can::SecOcVerdict v = can::SecOcVerdict::ok;
+    if (secured) {
+      v = auth_->check_update_request(m, m);
+    } else if (can::needs_mac(kind)) {
+      v = auth_->refuse_unauthenticated();
+    }
+    if (v != can::SecOcVerdict::ok) return reply(kind, UpdateCode::not_authentic, static_cast<std::uint8_t>(v));
+  }
   last_request_us_ = now;
-  const std::span<const std::uint8_t> m = link_.message();
-  const auto kind = static_cast<UpdateKind>(m[0]);
   const bool open = state_ != UpdateState::idle;
   switch (kind) {
     case UpdateKind::begin:

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "pvg/app/command_auth.hpp"
 #include "pvg/can/ids.hpp"
+#include "pvg/can/secured_messages.hpp"
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/hal/flash.hpp"
 #include "pvg/image/format.hpp"
@@ -41,6 +43,8 @@ std::string describe_reply(const can::UpdateReply& r) {
   std::string s = std::string(kind_name(r.kind)) + ": " + can::to_string(code) + " (result " + std::to_string(r.result);
   if (code == can::UpdateCode::invalid_image) {
     s += ", image reason " + std::to_string(r.detail) + ": " + image::to_string(static_cast<image::Reason>(r.detail));
+  } else if (code == can::UpdateCode::not_authentic) {
+    s += ", " + std::string(can::to_string(static_cast<can::SecOcVerdict>(r.detail)));
   } else if (code == can::UpdateCode::flash_error) {
     s += ", flash: " + std::string(hal::to_string(static_cast<hal::FlashStatus>(r.detail)));
   }
@@ -53,7 +57,25 @@ ImageUploader::ImageUploader(hal::Can& port, const UploadOptions& options)
       options_.piece_bytes % can::kUpdateDataAlignBytes != 0) {
     throw std::invalid_argument("upload piece size must be a multiple of 64 bytes up to 1024");
   }
+  if (options_.mac_key) options_.piece_bytes = std::min(options_.piece_bytes, can::kUpdateMaxSecuredDataBytes);
   message_.resize(can::kUpdateMaxRequestBytes);
+}
+
+void ImageUploader::send_freshness_read() {
+  const can::HostCommand c{options_.host_sequence++, can::HostCommandKind::read_freshness,
+                           static_cast<std::uint8_t>(can::SecuredLink::update)};
+  (void)port_->send(can::encode_host_command(options_.profile, c));  // lost: sent again in 100 ms
+  sync_sent_us_ = now_us_;
+}
+
+void ImageUploader::on_host_frame(const hal::CanFrame& f) {
+  can::HostFreshness v;
+  if (phase_ != Phase::sync || can::decode_host_freshness(f, options_.profile, v) != can::HostDecode::ok ||
+      v.link != can::SecuredLink::update) {
+    return;
+  }
+  freshness_ = v.last_accepted + 1;
+  send_begin();
 }
 
 void ImageUploader::start(std::span<const std::uint8_t> image) {
@@ -68,13 +90,23 @@ void ImageUploader::start(std::span<const std::uint8_t> image) {
   crypto::Sha256 sha;
   sha.update(image_);
   b.sha256 = sha.finish();
+  begin_ = b;
   standalone_ = false;
   acked_ = 0;
   next_offset_ = 0;
   error_.clear();
-  phase_ = Phase::begin;
-  send_message(can::UpdateKind::begin, can::encode_update_begin(b, message_));
   stamp_at_poll_ = true;  // called between polls: its time is the next poll's, not the last one's
+  if (options_.mac_key) {
+    phase_ = Phase::sync;
+    sync_started_us_ = now_us_;
+    return send_freshness_read();
+  }
+  send_begin();
+}
+
+void ImageUploader::send_begin() {
+  phase_ = Phase::begin;
+  send_message(can::UpdateKind::begin, can::encode_update_begin(begin_, message_));
 }
 
 void ImageUploader::send_request(can::UpdateKind kind) {
@@ -87,6 +119,18 @@ void ImageUploader::send_request(can::UpdateKind kind) {
 
 void ImageUploader::send_message(can::UpdateKind kind, std::size_t length) {
   if (length == 0) return fail("request did not encode");
+  if (options_.mac_key && can::needs_mac(kind)) {  // kind | secured bit, then [freshness][MAC]
+    message_[0] = static_cast<std::uint8_t>(message_[0] | can::kSecuredKind);
+    can::SecuredTrailer t;
+    t.freshness = freshness_++;
+    t.mac = app::secoc_mac(*options_.mac_key, can::id::kIsoTpHostToApp,
+                           std::span<const std::uint8_t>(message_.data(), length), t.freshness);
+    if (length + can::kSecuredTrailerBytes > message_.size() ||
+        !wire::encode(t, std::span<std::uint8_t>(message_).subspan(length, can::kSecuredTrailerBytes))) {
+      return fail("authenticated request did not encode");
+    }
+    length += can::kSecuredTrailerBytes;
+  }
   if (link_.start_send(std::span<const std::uint8_t>(message_.data(), length)) != can::IsoTpStartError::ok) {
     return fail("the ISO-TP link refused the request");
   }
@@ -144,10 +188,24 @@ void ImageUploader::poll(std::uint64_t now_us) {
   now_us_ = now_us;
   if (stamp_at_poll_) {
     sent_at_us_ = now_us;
+    sync_started_us_ = now_us;
     stamp_at_poll_ = false;
   }
   hal::CanFrame f;
-  while (port_->receive(f)) link_.on_frame(f);
+  while (port_->receive(f)) {
+    if (f.id == can::id::kHostFreshness) {
+      on_host_frame(f);
+    } else {
+      link_.on_frame(f);
+    }
+  }
+  if (phase_ == Phase::sync) {
+    if (now_us - sync_started_us_ > options_.reply_timeout_us) {
+      return fail("no answer from the app to read_freshness within " + std::to_string(options_.reply_timeout_us / 1000) +
+                  " ms (is a MAC key provisioned on the board?)");
+    }
+    if (now_us - sync_sent_us_ > 100'000) send_freshness_read();
+  }
   if (link_.rx_state() == can::IsoTpRxState::complete) {
     can::UpdateReply r;
     const bool decoded = can::decode_update_reply(link_.message(), r);

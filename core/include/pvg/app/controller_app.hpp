@@ -42,6 +42,7 @@
 #include "pvg/app/boot.hpp"
 #include "pvg/app/bus_port.hpp"
 #include "pvg/app/bus_units.hpp"
+#include "pvg/app/command_auth.hpp"
 #include "pvg/app/command_stage.hpp"
 #include "pvg/app/config.hpp"
 #include "pvg/app/drive_bus.hpp"
@@ -116,6 +117,7 @@ class ControllerApp {
   // (counted as unknown frames), as before.
   void attach_update(UpdateSession& session) noexcept {
     update_ = &session;
+    if (auth_ != nullptr) session.attach_auth(*auth_);
     session.set_board_rule(
         [](const void* self, const ImageFacts& facts) noexcept {
           return to_image_reason(check_image_on_board(static_cast<const ControllerApp*>(self)->board_config_, facts));
@@ -123,6 +125,16 @@ class ControllerApp {
         this);
   }
   const UpdateSession* update() const noexcept { return update_; }
+
+  // Authenticated commands (command_auth.hpp), for a board whose key area holds a MAC key:
+  // from now on set_mode, enable, disable and every update command but status are acted
+  // on only when `auth` finds their MAC and freshness right. Without it, as before.
+  void attach_command_auth(CommandAuth& auth) noexcept {
+    auth_ = &auth;
+    auth.count_into(counters_);
+    host_.attach_auth(auth);
+    if (update_ != nullptr) update_->attach_auth(auth);
+  }
 
   AppState state() const noexcept { return status_.state(); }
   FaultCause fault_cause() const noexcept { return status_.fault(); }
@@ -342,7 +354,8 @@ class ControllerApp {
   }
 
   void on_host_command(const can::HostCommand& c, hal::Micros now) noexcept {
-    const HostAction a = plan(c, {status_.state(), bus_.cyclic_running(), clears_on_enable(status_.fault(), port_.bus_off())});
+    const HostAction a = plan(c, {status_.state(), bus_.cyclic_running(), clears_on_enable(status_.fault(), port_.bus_off()),
+                                  auth_ != nullptr});
     switch (a.kind) {
       case HostAction::Kind::set_mode: pending_mode_ = a.mode; break;
       case HostAction::Kind::enable:
@@ -355,6 +368,7 @@ class ControllerApp {
       case HostAction::Kind::disable: status_.set(AppState::disabled, now); break;
       case HostAction::Kind::send_counter: host_.send_counter(a.counter); break;
       case HostAction::Kind::dump_counters: host_.start_counter_dump(); break;
+      case HostAction::Kind::send_freshness: host_.send_freshness(static_cast<can::SecuredLink>(a.counter)); break;
       case HostAction::Kind::none: break;
     }
     host_.answer(c, a.result);
@@ -485,6 +499,7 @@ class ControllerApp {
   FaultCause reverted_fault_ = FaultCause::none;
   // Image update over the bus.
   UpdateSession* update_ = nullptr;
+  CommandAuth* auth_ = nullptr;  // a MAC key is provisioned
   bool cycle_ran_ = false;  // this poll processed a control cycle
   std::uint32_t swaps_ = 0;
   SwapCheck last_swap_ = SwapCheck::ok;

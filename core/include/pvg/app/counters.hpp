@@ -43,6 +43,10 @@ enum class Counter : std::uint8_t {
   joint_limit_ticks,        // joint-ticks inside a position limit's band or past it (joint_envelope.hpp)
   duplicate_feedback,       // a drive's feedback for a cycle received twice with different values
   foreign_frame,            // frames on identifiers only the app sends
+  command_unauthenticated,  // with a MAC key: a command that needs a MAC came without one (command_auth.hpp)
+  command_replayed,         // with a MAC key: a copy of the last accepted command
+  command_stale,            // with a MAC key: a correct MAC on an old freshness value, or another boot's
+  command_bad_mac,          // with a MAC key: a MAC that is not the key's
   count_                    // number of counters (not a counter)
 };
 
@@ -79,6 +83,10 @@ constexpr const char* to_string(Counter c) noexcept {
     case Counter::joint_limit_ticks: return "joint_limit_ticks";
     case Counter::duplicate_feedback: return "duplicate_feedback";
     case Counter::foreign_frame: return "foreign_frame";
+    case Counter::command_unauthenticated: return "command_unauthenticated";
+    case Counter::command_replayed: return "command_replayed";
+    case Counter::command_stale: return "command_stale";
+    case Counter::command_bad_mac: return "command_bad_mac";
     case Counter::count_: break;
   }
   return "?";

@@ -2,7 +2,10 @@
 // telemetry, events and counters out.
 //
 //   accept()   decodes a host command, refusing a corrupt one and a repetition of the
-//              last sequence number (both counted as host_command_rejected, never acked)
+//              last sequence number (both counted as host_command_rejected, never acked);
+//              with a MAC key (attach_auth), a command that changes the arm only in its
+//              authenticated form (command_auth.hpp), refusals counted by reason and never
+//              acked or acted on
 //   plan()     what a fresh command asks of the app in its present state (a pure
 //              function: the app carries the action out)
 //   answer()   the ack, after the command was acted on
@@ -14,6 +17,7 @@
 
 #include "pvg/app/app_status.hpp"
 #include "pvg/app/bus_port.hpp"
+#include "pvg/app/command_auth.hpp"
 #include "pvg/app/counters.hpp"
 #include "pvg/app/drive_bus.hpp"
 #include "pvg/can/host_link.hpp"
@@ -29,6 +33,7 @@ struct HostAction {
     enable,         // clear the latched fault, bring the drives to Operation Enabled
     disable,        // drives to Switched On
     send_counter,   // one counter frame (`counter`) before the ack
+    send_freshness, // with a MAC key: the last accepted freshness of link `counter` before the ack
     dump_counters,  // every counter, two frames per poll
   };
   Kind kind = Kind::none;
@@ -42,6 +47,7 @@ struct HostView {
   AppState state = AppState::booting;
   bool cyclic_running = false;   // SYNC is running (the drives were configured)
   bool fault_recoverable = false;  // the latched fault may be cleared by enable
+  bool authenticated = false;      // a MAC key is provisioned (read_freshness exists)
 };
 
 HostAction plan(const can::HostCommand& command, const HostView& app) noexcept;
@@ -59,6 +65,9 @@ class HostLinkServer {
   // A frame from the bus: `fresh` (and the command) for a new host command.
   Accept accept(const hal::CanFrame& f, can::HostCommand& command) noexcept;
   void answer(const can::HostCommand& command, can::HostResult result) noexcept;
+  // From now on commands that change the arm must be authenticated by `auth`.
+  void attach_auth(CommandAuth& auth) noexcept { auth_ = &auth; }
+  void send_freshness(can::SecuredLink link) noexcept;
 
   void send_counter(std::uint8_t kind) noexcept;
   void start_counter_dump() noexcept { dump_next_ = 0; }
@@ -75,10 +84,12 @@ class HostLinkServer {
 
  private:
   void send_counter_pair() noexcept;
+  Accept accept_secured(const hal::CanFrame& f, can::HostCommand& c) noexcept;
 
   BusPort* port_;
   Counters* counters_;
   can::BusProfile profile_;
+  CommandAuth* auth_ = nullptr;
   bool have_sequence_ = false;
   std::uint8_t last_sequence_ = 0;
   std::uint8_t tx_counter_ = 0;

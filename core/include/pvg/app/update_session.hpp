@@ -30,6 +30,7 @@
 #include <span>
 
 #include "pvg/app/bus_port.hpp"
+#include "pvg/app/command_auth.hpp"
 #include "pvg/app/image_rules.hpp"
 #include "pvg/can/isotp.hpp"
 #include "pvg/can/profile.hpp"
@@ -91,6 +92,10 @@ class UpdateSession {
     board_context_ = context;
   }
 
+  // With a MAC key: begin, data, commit and abort are acted on only when authentic and
+  // fresh (command_auth.hpp); any other is answered not_authentic and changes nothing.
+  void attach_auth(CommandAuth& auth) noexcept { auth_ = &auth; }
+
   // A frame from the bus: true when it was the update link's (0x6A0), taken.
   bool on_frame(const hal::CanFrame& f) noexcept;
   // The session's work for this poll, within the budget; frames out through `port`.
@@ -151,6 +156,7 @@ class UpdateSession {
   std::array<std::uint8_t, can::kUpdateDataAlignBytes> tail_{};  // the last partial unit, padded
   std::array<std::uint8_t, image::kCommitRecordBytes> record_{};
   image::ImageModel<DefaultLimits> scratch_{};  // commit: the uploaded image's model, for the board rules
+  CommandAuth* auth_ = nullptr;
   BoardRule board_rule_ = nullptr;
   const void* board_context_ = nullptr;
   bool sealed_ = false;  // commit: hash and validator passed, record_ built

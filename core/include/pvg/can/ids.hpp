@@ -30,6 +30,7 @@ inline constexpr std::uint32_t kHostGuide = 0x692;      // app → host, telemet
 inline constexpr std::uint32_t kHostCounter = 0x696;    // app → host, on request
 inline constexpr std::uint32_t kHostEvent = 0x697;      // app → host, on event
 inline constexpr std::uint32_t kHostAck = 0x698;        // app → host, per command
+inline constexpr std::uint32_t kHostFreshness = 0x699;  // app → host, on request (secured_messages.hpp)
 // ISO-TP (isotp.hpp) between host and app: data of one direction and the other's flow
 // control share an id; the lowest priority of pvg's frames (docs/can-protocol.md, "Transport").
 inline constexpr std::uint32_t kIsoTpHostToApp = 0x6A0;  // host → app: data, FC for the app's data

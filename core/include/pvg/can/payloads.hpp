@@ -257,6 +257,7 @@ enum class HostCommandKind : std::uint8_t {
   enable = 2,        // clear a latched fault and bring the drives to Operation Enabled
   disable = 3,       // drives to Switched On: no torque
   read_counter = 4,  // argument: counter kind, or 0xFF for all of them
+  read_freshness = 5,  // argument: SecuredLink; with a MAC key only (secured_messages.hpp)
 };
 
 enum class HostResult : std::uint8_t {

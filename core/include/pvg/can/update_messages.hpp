@@ -49,6 +49,7 @@ enum class UpdateCode : std::uint8_t {
   commit_failed = 15,      // commit: the commit record did not read back as written; the session ends
   timed_out = 16,          // status: the last session ended because no request came for idle_timeout_us
   unavailable = 17,        // begin: no image runs (nothing booted), or the slot layout does not fit the flash
+  not_authentic = 18,      // with a MAC key: the request was not acted on (detail: SecOcVerdict, secured_messages.hpp)
 };
 
 constexpr const char* to_string(UpdateCode c) noexcept {
@@ -71,6 +72,7 @@ constexpr const char* to_string(UpdateCode c) noexcept {
     case UpdateCode::commit_failed: return "the commit record did not read back";
     case UpdateCode::timed_out: return "the session timed out";
     case UpdateCode::unavailable: return "no running image or no usable slot layout";
+    case UpdateCode::not_authentic: return "refused: not an authentic, fresh request (MAC key provisioned)";
   }
   return "unknown update result";
 }

@@ -15,6 +15,7 @@
 #include "pvg/can/profile.hpp"
 #include "pvg/can/update_messages.hpp"
 #include "pvg/hal/can.hpp"
+#include "pvg/keys/key_area.hpp"
 
 namespace pvg::host {
 
@@ -23,11 +24,17 @@ struct UploadOptions {
   std::size_t piece_bytes = can::kUpdateMaxDataBytes;  // image bytes per data request (a multiple of 64)
   std::uint64_t reply_timeout_us = 10'000'000;         // per request: erase, program or validate, and the bus
   std::uint32_t min_cf_gap_us = 0;                     // the uploader's own floor between its frames [µs]
+  // The board's MAC key (authenticated commands, pvg/app/command_auth.hpp): with it, the
+  // uploader first reads the app's update freshness (host command read_freshness, plain,
+  // with E2E sequence `host_sequence`, again every 100 ms until answered), then sends every
+  // request but status authenticated, in pieces of at most kUpdateMaxSecuredDataBytes.
+  std::optional<keys::MacKey> mac_key;
+  std::uint8_t host_sequence = 0xA5;
 };
 
 class ImageUploader {
  public:
-  enum class Phase : std::uint8_t { idle, begin, data, commit, done, failed };
+  enum class Phase : std::uint8_t { idle, sync, begin, data, commit, done, failed };
 
   ImageUploader(hal::Can& port, const UploadOptions& options);
 
@@ -57,6 +64,9 @@ class ImageUploader {
 
  private:
   void send_next();
+  void send_begin();
+  void send_freshness_read();
+  void on_host_frame(const hal::CanFrame& f);
   void send_message(can::UpdateKind kind, std::size_t length);
   void on_reply(const can::UpdateReply& r);
   void fail(const std::string& why);
@@ -80,6 +90,10 @@ class ImageUploader {
   std::optional<can::UpdateReply> last_reply_;
   std::string error_;
   std::optional<hal::CanFrame> held_;
+  can::UpdateBegin begin_{};
+  std::uint32_t freshness_ = 0;  // the next freshness value to send (authenticated)
+  std::uint64_t sync_sent_us_ = 0;
+  std::uint64_t sync_started_us_ = 0;
 };
 
 // A reply's meaning in words: "invalid_image: the app's validator refused the image (reason 23: ...)".
