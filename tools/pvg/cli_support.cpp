@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "pvg/host/atomic_write.hpp"
+#include "pvg/host/read_file.hpp"
 #include "pvg/image/format.hpp"
 
 namespace pvg::cli {
@@ -138,6 +139,17 @@ std::vector<std::string> per_joint_files(std::string_view command, std::string_v
     out[static_cast<std::size_t>(joint - 1)] = v.substr(eq + 1);
   }
   return out;
+}
+
+std::string read_mac_key(const std::string& path, keys::MacKey& out) {
+  std::string bytes, error;
+  if (!host::read_file(path, bytes, error, keys::kMacKeyBytes + 1)) return error;
+  if (bytes.size() != keys::kMacKeyBytes) {
+    return path + ": " + std::to_string(bytes.size()) + " bytes; a MAC key is exactly " +
+           std::to_string(keys::kMacKeyBytes) + " (pvg keygen --mac, or head -c 32 /dev/urandom)";
+  }
+  std::copy(bytes.begin(), bytes.end(), out.begin());
+  return "";
 }
 
 }  // namespace pvg::cli

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pvg/can/profile.hpp"
+#include "pvg/keys/key_area.hpp"
 #include "pvg/host/file_identity.hpp"
 
 namespace pvg::cli {
@@ -62,6 +63,10 @@ inline can::CyclicProfile parse_cyclic_profile(const std::string& s) {
 // main() of a pvg program whose subcommands are registered on `app`: parses, runs the
 // command, and maps every outcome to the exit codes above. An unknown subcommand is named;
 // no exception leaves it (the last resort prints it, exit 1).
+// The host-command MAC key file (pvg keygen --mac): exactly its 32 raw bytes. "" or what
+// is wrong with it, naming the file.
+std::string read_mac_key(const std::string& path, keys::MacKey& out);
+
 int run_main(CLI::App& app, int argc, char** argv) noexcept;
 
 }  // namespace pvg::cli

@@ -3,6 +3,7 @@
 //
 //   pvg keygen -o KEY                      KEY: Ed25519 private key, PEM, mode 0600;
 //                                          KEY.pub: its public key, PEM (SubjectPublicKeyInfo)
+//   pvg keygen --mac -o FILE               FILE: a host-command MAC key, 32 random bytes, mode 0600
 //   pvg provision -o BOARD --key KEY.pub   the board's key area (256 bytes), written once:
 //                 [--key ...] [--mac-key F]  up to 4 keys; F: the 32-byte host-command MAC key
 //
@@ -49,6 +50,18 @@ void keygen(const std::string& out) {
               host::key_id_hex(keys::key_id(key)).c_str());
 }
 
+void mac_keygen(const std::string& out) {
+  check_outputs("keygen", {}, {{"-o", out}});
+  if (exists(out)) fail("keygen", out + ": exists; pvg keygen never replaces a key (remove it first)");
+  keys::MacKey key{};
+  if (std::string e = host::generate_mac_key(key); !e.empty()) fail("keygen", e);
+  const host::OutputFile files[] = {{out, std::string(key.begin(), key.end()), 0600}};
+  if (std::string e = host::write_files_atomically(files); !e.empty()) fail("keygen", e);
+  std::printf("wrote %s (host-command MAC key, 32 bytes, mode 0600): give it to pvg provision --mac-key and to the "
+              "tools that command the board (--mac-key)\n",
+              out.c_str());
+}
+
 struct ProvisionArgs {
   std::string output;
   std::vector<std::string> keys;
@@ -73,14 +86,8 @@ void provision(const ProvisionArgs& a) {
     }
   }
   if (!a.mac_key.empty()) {
-    std::string bytes, error;
-    if (!host::read_file(a.mac_key, bytes, error, keys::kMacKeyBytes + 1)) fail("provision", "--mac-key " + error);
-    if (bytes.size() != keys::kMacKeyBytes) {
-      fail("provision", "--mac-key " + a.mac_key + ": " + std::to_string(bytes.size()) + " bytes; the MAC key is exactly " +
-                            std::to_string(keys::kMacKeyBytes) + " (e.g. head -c 32 /dev/urandom)");
-    }
+    if (std::string e = read_mac_key(a.mac_key, content.mac_key); !e.empty()) fail("provision", "--mac-key " + e);
     content.has_mac_key = true;
-    std::copy(bytes.begin(), bytes.end(), content.mac_key.begin());
   }
   if (content.key_count == 0 && !content.has_mac_key) fail("provision", "nothing to provision: give --key or --mac-key");
 
@@ -125,15 +132,17 @@ void provision(const ProvisionArgs& a) {
 void add_keys_commands(CLI::App& app) {
   auto* gen = app.add_subcommand("keygen", "Make an Ed25519 image-signing key: KEY (private, mode 0600) and KEY.pub");
   static std::string key_path;
+  static bool mac = false;
   gen->add_option("-o,--output", key_path, "Private key file to write; the public key goes to it + .pub")->required();
-  gen->callback([] { keygen(key_path); });
+  gen->add_flag("--mac", mac, "Write a host-command MAC key instead (32 random bytes, mode 0600)");
+  gen->callback([] { mac ? mac_keygen(key_path) : keygen(key_path); });
 
   auto* prov = app.add_subcommand(
       "provision", "Write a board's key area once: the public keys it trusts to sign images, the host-command MAC key");
   static ProvisionArgs a;
   prov->add_option("-o,--output", a.output, "The board's key area file (256 bytes; written once)")->required();
   prov->add_option("--key", a.keys, "A trusted public key (pvg keygen's KEY.pub), up to 4; repeatable");
-  prov->add_option("--mac-key", a.mac_key, "The host-command MAC key: a file of exactly 32 bytes");
+  prov->add_option("--mac-key", a.mac_key, "The host-command MAC key: a file of exactly 32 bytes (pvg keygen --mac)");
   prov->callback([] { provision(a); });
 }
 

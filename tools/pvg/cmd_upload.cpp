@@ -30,6 +30,7 @@ struct UploadArgs {
   std::string bus = "fd";
   double timeout_s = 10;
   bool quiet = false;
+  std::string mac_key;
 };
 
 void draw_progress(std::size_t done, std::size_t total) {
@@ -53,6 +54,14 @@ int run(const UploadArgs& a) {
   host::UploadOptions o;
   o.profile = fd ? can::BusProfile::fd : can::BusProfile::classic;
   o.reply_timeout_us = static_cast<std::uint64_t>(a.timeout_s * 1e6);
+  if (!a.mac_key.empty()) {
+    keys::MacKey key{};
+    if (std::string e = read_mac_key(a.mac_key, key); !e.empty()) cli::fail(kCommand, "--mac-key " + e);
+    o.mac_key = key;
+    timespec ts{};  // the freshness read's E2E sequence: unlikely to repeat the last host's
+    ::clock_gettime(CLOCK_REALTIME, &ts);
+    o.host_sequence = static_cast<std::uint8_t>(ts.tv_nsec >> 12);
+  }
   host::ImageUploader up(socket, o);
   stop_on_signals();
   up.start({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
@@ -93,6 +102,9 @@ void add_upload_command(CLI::App& cli) {
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();
   cmd->add_flag("--quiet", a.quiet, "No progress bar");
+  cmd->add_option("--mac-key", a.mac_key,
+                  "The board's host-command MAC key (pvg keygen --mac): authenticate every request")
+      ->check(CLI::ExistingFile);
   cmd->callback([] {
     const int rc = run(a);
     if (rc != 0) throw CLI::RuntimeError(rc);

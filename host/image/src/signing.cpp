@@ -4,7 +4,9 @@
 #include <openssl/err.h>
 #include <openssl/evp.h>
 #include <openssl/pem.h>
+#include <openssl/rand.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -145,6 +147,11 @@ std::string read_key_area_file(const std::string& path, keys::TrustedKeys& out) 
   out = keys::decode_key_area(std::span<const std::uint8_t, keys::kKeyAreaBytes>(
       reinterpret_cast<const std::uint8_t*>(bytes.data()), keys::kKeyAreaBytes));
   return {};
+}
+
+std::string generate_mac_key(keys::MacKey& out) {
+  if (RAND_bytes(out.data(), static_cast<int>(out.size())) != 1) return "cannot make a MAC key: " + openssl_error();
+  return "";
 }
 
 }  // namespace pvg::host

@@ -14,8 +14,8 @@
 // full value.
 //
 // Cost: one HMAC-SHA-256 of 8 bytes (4 SHA-256 compressions) per host command; a
-// refused one at most two. An update request: one HMAC of its bytes (≤ 1 037 bytes:
-// 20 compressions). No heap, no exceptions, no blocking.
+// refused one at most two. An update request: one HMAC of its bytes (≤ 965 authentic
+// bytes: 19 compressions). No heap, no exceptions, no blocking.
 #pragma once
 
 #include <array>

@@ -36,6 +36,10 @@ std::string sign_message(const SigningKey& key, std::span<const std::uint8_t> me
 // "1a2b3c4d5e6f7081": the key id (keys::key_id) in hex.
 std::string key_id_hex(const keys::KeyId& id);
 
+// A host-command MAC key (pvg/app/command_auth.hpp): 32 bytes from OpenSSL's random
+// generator. The file holds exactly them (read by cli_support.hpp's read_mac_key).
+std::string generate_mac_key(keys::MacKey& out);
+
 // A key area file: exactly kKeyAreaBytes; its state may be blank, provisioned or corrupt.
 std::string read_key_area_file(const std::string& path, keys::TrustedKeys& out);
 
