@@ -10,7 +10,7 @@ pvg_add_gtest(app_signed_boot_test HOT SOURCES signed_boot_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host OpenSSL::Crypto)
 # The commands end to end (keygen, provision, pack/train --sign, inspect --keys), one test a case.
 if(TARGET pvg)
-  foreach(_case keygen_modes_and_no_overwrite provision_written_once inspect_signed_against_the_board
+  foreach(_case keygen_modes_and_no_overwrite mac_keygen_and_provision provision_written_once inspect_signed_against_the_board
                 inspect_refuses_unsigned inspect_refuses_foreign_signed inspect_refuses_bad_signature
                 inspect_refuses_rolled_back inspect_json_names_the_signer pack_security_version_needs_a_key
                 pack_failed_sign_keeps_the_old_image unsigned_pack_is_format_2 train_signs

@@ -46,6 +46,19 @@ case $case in
       openssl pkey -pubin -in k.pub -noout 2>/dev/null || fail "openssl cannot read k.pub"
     fi
     ;;
+  mac_keygen_and_provision)
+    expect 0 "wrote m.key \(host-command MAC key, 32 bytes, mode 0600\)" "$pvg" keygen --mac -o m.key
+    [[ $(stat -c %a m.key) == 600 && $(stat -c %s m.key) == 32 ]] || fail "MAC key mode/size $(stat -c '%a %s' m.key)"
+    cp m.key m.copy
+    expect 1 "m.key: exists; pvg keygen never replaces a key" "$pvg" keygen --mac -o m.key
+    cmp -s m.key m.copy || fail "the MAC key was replaced"
+    "$pvg" keygen --mac -o n.key >/dev/null || fail keygen
+    cmp -s m.key n.key && fail "two MAC keys are the same"
+    expect 0 "wrote board.keys: key area with 0 key\(s\) and the host-command MAC key" "$pvg" provision -o board.keys --mac-key m.key
+    # The key sits at offset 136 of the area (docs/image-format.md, "The board's key area").
+    cmp -s <(dd if=board.keys bs=1 skip=136 count=32 2>/dev/null) m.key || fail "the MAC key is not at offset 136"
+    expect 2 "refused: the key area is already provisioned" "$pvg" provision -o board.keys --mac-key n.key
+    ;;
   provision_written_once)
     "$pvg" keygen -o a.key >/dev/null && "$pvg" keygen -o b.key >/dev/null || fail keygen
     expect 0 "wrote board.keys: key area with 1 key\(s\)" "$pvg" provision -o board.keys --key a.key.pub

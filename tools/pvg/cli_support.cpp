@@ -145,7 +145,7 @@ std::string read_mac_key(const std::string& path, keys::MacKey& out) {
   std::string bytes, error;
   if (!host::read_file(path, bytes, error, keys::kMacKeyBytes + 1)) return error;
   if (bytes.size() != keys::kMacKeyBytes) {
-    return path + ": " + std::to_string(bytes.size()) + " bytes; a MAC key is exactly " +
+    return path + ": " + std::to_string(bytes.size()) + " bytes; the MAC key is exactly " +
            std::to_string(keys::kMacKeyBytes) + " (pvg keygen --mac, or head -c 32 /dev/urandom)";
   }
   std::copy(bytes.begin(), bytes.end(), out.begin());
