@@ -12,6 +12,8 @@
 #include "pvg/app/command_auth.hpp"
 #include "pvg/can/emcy.hpp"
 #include "pvg/can/secured_messages.hpp"
+#include "pvg/security/monotonic_counter.hpp"
+#include "pvg/target_host/simulated_nor_flash.hpp"
 #include "update_board.hpp"
 
 namespace pvg::test {
@@ -205,6 +207,86 @@ TEST(CommandAuth, WithoutAKeyEverythingIsAsBefore) {
   EXPECT_EQ(r.c(Counter::command_unauthenticated), 0u);
 }
 
+// An update request as the host sends it (kind | secured bit, then freshness and MAC).
+std::vector<std::uint8_t> secured_request(can::UpdateKind kind, std::uint32_t fv) {
+  std::vector<std::uint8_t> m{static_cast<std::uint8_t>(static_cast<std::uint8_t>(kind) | can::kSecuredKind)};
+  can::SecuredTrailer t{fv, app::secoc_mac(kKey, can::id::kIsoTpHostToApp, m, fv)};
+  m.resize(1 + can::kSecuredTrailerBytes);
+  EXPECT_TRUE(wire::encode(t, std::span<std::uint8_t>(m).subspan(1)));
+  return m;
+}
+
+// The resynchronisation rule across a reboot: each boot raises the boot counter in flash
+// and takes the new value as its epoch, so what was recorded before is refused after.
+TEST(CommandAuth, EveryBootHasANewEpochAndTheLastBootsFramesAreRefused) {
+  const hal::FlashGeometry g{.sector_size_bytes = 256, .sector_count = 2, .program_unit_bytes = 8};
+  target_host::SimulatedNorFlash flash(g);
+  std::vector<hal::CanFrame> recorded_commands;
+  std::vector<std::vector<std::uint8_t>> recorded_requests;
+  std::uint32_t boot1_last = 0;
+  {
+    security::MonotonicCounter boots(flash, 0, 1);
+    std::uint16_t epoch = 0;
+    ASSERT_EQ(app::next_boot_epoch(boots, epoch), app::EpochStatus::ok);
+    EXPECT_EQ(epoch, 1u) << "a blank counter: the first boot is epoch 1";
+    app::CommandAuth auth(kKey, epoch);
+    const std::uint32_t base = std::uint32_t{epoch} << 16;
+    const hal::CanFrame f = secured(can::BusProfile::fd, HostCommandKind::enable, 0, base + 1);
+    std::uint8_t low = 0;
+    can::SecuredHostCommandBody body;
+    ASSERT_EQ(can::decode_secured_host_command(f, can::BusProfile::fd, low, body), can::HostDecode::ok);
+    EXPECT_EQ(auth.check_host_command(low, body), can::SecOcVerdict::ok);
+    recorded_commands.push_back(f);
+    const std::vector<std::uint8_t> abort = secured_request(can::UpdateKind::abort, base + 1);
+    std::span<const std::uint8_t> request;
+    EXPECT_EQ(auth.check_update_request(abort, request), can::SecOcVerdict::ok);
+    EXPECT_EQ(request.size(), 1u);
+    recorded_requests.push_back(abort);
+    boot1_last = auth.last_accepted(SecuredLink::update);
+  }
+  // The reboot.
+  security::MonotonicCounter boots(flash, 0, 1);
+  std::uint16_t epoch = 0;
+  ASSERT_EQ(app::next_boot_epoch(boots, epoch), app::EpochStatus::ok);
+  EXPECT_EQ(epoch, 2u);
+  app::Counters counters;
+  app::CommandAuth auth(kKey, epoch);
+  auth.count_into(counters);
+  EXPECT_GT(auth.last_accepted(SecuredLink::update), boot1_last) << "the floor is above every value of boot 1";
+  std::uint8_t low = 0;
+  can::SecuredHostCommandBody body;
+  ASSERT_EQ(can::decode_secured_host_command(recorded_commands[0], can::BusProfile::fd, low, body), can::HostDecode::ok);
+  EXPECT_NE(auth.check_host_command(low, body), can::SecOcVerdict::ok);
+  std::span<const std::uint8_t> request;
+  EXPECT_EQ(auth.check_update_request(recorded_requests[0], request), can::SecOcVerdict::stale)
+      << "the full freshness value names the old epoch";
+  EXPECT_EQ(counters[Counter::command_stale], 1u);
+  EXPECT_EQ(counters[Counter::command_bad_mac], 1u) << "the host command's low byte rebuilds to a value of epoch 2";
+  // The host resynchronises: last accepted + 1.
+  EXPECT_EQ(auth.check_update_request(secured_request(can::UpdateKind::abort, auth.last_accepted(SecuredLink::update) + 1),
+                                      request),
+            can::SecOcVerdict::ok);
+}
+
+TEST(CommandAuth, WithoutAProvablyNewEpochNothingIsFresh) {
+  // The counter at its last epoch: exhausted.
+  const hal::FlashGeometry g{.sector_size_bytes = 256, .sector_count = 2, .program_unit_bytes = 8};
+  target_host::SimulatedNorFlash flash(g);
+  security::MonotonicCounter boots(flash, 0, 1);
+  ASSERT_EQ(boots.mount(), security::CounterStatus::ok);
+  ASSERT_EQ(boots.raise_to(0xFFFF), security::CounterStatus::ok);
+  std::uint16_t epoch = 0;
+  EXPECT_EQ(app::next_boot_epoch(boots, epoch), app::EpochStatus::exhausted);
+  security::MonotonicCounter same_sectors(flash, 0, 0);
+  EXPECT_EQ(app::next_boot_epoch(same_sectors, epoch), app::EpochStatus::counter_error);
+  // Fail closed: an authentic, otherwise fresh request is refused.
+  app::CommandAuth auth(kKey, 0xFFFF);
+  auth.refuse_all();
+  std::span<const std::uint8_t> request;
+  EXPECT_EQ(auth.check_update_request(secured_request(can::UpdateKind::abort, 0xFFFF0001u), request),
+            can::SecOcVerdict::stale);
+}
+
 // The upload's requests, on the update board (A/B slots, update session).
 struct AuthUpload : ::testing::Test {
   std::unique_ptr<target_host::SimulatedNorFlash> flash = std::make_unique<target_host::SimulatedNorFlash>(kGeometry);
@@ -254,11 +336,7 @@ TEST_F(AuthUpload, AnAuthenticatedUploadCommitsAndAPlainOneIsRefusedUntouched) {
   EXPECT_EQ(auth.last_accepted(SecuredLink::update), (std::uint32_t{kEpoch} << 16) + requests);
   EXPECT_EQ(b.app.counter(Counter::feedback_missing), 0u);
   // A replay of the whole upload's last request (commit) changes nothing: refused as replayed.
-  std::vector<std::uint8_t> commit{static_cast<std::uint8_t>(static_cast<std::uint8_t>(can::UpdateKind::commit) | can::kSecuredKind)};
-  can::SecuredTrailer t{auth.last_accepted(SecuredLink::update), {}};
-  t.mac = app::secoc_mac(kKey, can::id::kIsoTpHostToApp, commit, t.freshness);
-  commit.resize(1 + can::kSecuredTrailerBytes);
-  ASSERT_TRUE(wire::encode(t, std::span<std::uint8_t>(commit).subspan(1)));
+  const std::vector<std::uint8_t> commit = secured_request(can::UpdateKind::commit, auth.last_accepted(SecuredLink::update));
   std::span<const std::uint8_t> request;
   EXPECT_EQ(auth.check_update_request(commit, request), can::SecOcVerdict::replayed);
   EXPECT_EQ(counter(Counter::command_replayed), 1u);

@@ -35,6 +35,15 @@ can::SecOcMac secoc_mac(const keys::MacKey& key, std::uint32_t can_id, std::span
   return secoc_mac(keyed, can_id, authentic, freshness);
 }
 
+EpochStatus next_boot_epoch(security::MonotonicCounter& boots, std::uint16_t& epoch) noexcept {
+  if (boots.mount() != security::CounterStatus::ok) return EpochStatus::counter_error;
+  if (boots.value() >= 0xFFFFu) return EpochStatus::exhausted;
+  const std::uint32_t next = boots.value() + 1;
+  if (boots.raise_to(next) != security::CounterStatus::ok || boots.value() != next) return EpochStatus::counter_error;
+  epoch = static_cast<std::uint16_t>(next);
+  return EpochStatus::ok;
+}
+
 CommandAuth::CommandAuth(const keys::MacKey& key, std::uint16_t boot_epoch) noexcept : keyed_(key) {
   for (FreshnessCounter& c : links_) c.start(boot_epoch);
 }

@@ -26,6 +26,7 @@
 #include "pvg/can/secured_messages.hpp"
 #include "pvg/crypto/hmac_sha256.hpp"
 #include "pvg/keys/key_area.hpp"
+#include "pvg/security/monotonic_counter.hpp"
 
 namespace pvg::app {
 
@@ -54,13 +55,39 @@ class FreshnessCounter {
     return v;
   }
   // Strictly above the last accepted, and of this boot's epoch.
-  bool fresh(std::uint32_t v) const noexcept { return v > last_ && (v >> kEpochShift) == epoch_; }
+  bool fresh(std::uint32_t v) const noexcept { return open_ && v > last_ && (v >> kEpochShift) == epoch_; }
+  void close() noexcept { open_ = false; }
   void accept(std::uint32_t v) noexcept { last_ = v; }
 
  private:
   std::uint16_t epoch_ = 0;
   std::uint32_t last_ = 0;
+  bool open_ = true;
 };
+
+// The boot epoch from the board's boot counter (a security::MonotonicCounter on two flash
+// sectors of its own, power-cut safe, never lower): mounted and raised by one at every
+// boot, so no two boots share an epoch, and the new value is the epoch. A board calls it
+// once at start, before the first poll (the raise is one program, plus an erase every
+// slots_per_sector() boots). When it fails the board cannot prove its epoch new, and
+// attaches CommandAuth with `refuse_all()` (fail closed: every command that needs a MAC is
+// refused as stale) rather than none.
+enum class EpochStatus : std::uint8_t {
+  ok = 0,
+  counter_error,  // the boot counter did not mount or raise (flash error, bad layout)
+  exhausted,      // 65 535 boots used: the 16-bit epoch would wrap (a new MAC key is needed)
+};
+
+constexpr const char* to_string(EpochStatus s) noexcept {
+  switch (s) {
+    case EpochStatus::ok: return "ok";
+    case EpochStatus::counter_error: return "the boot counter could not be read or raised";
+    case EpochStatus::exhausted: return "the boot counter reached 65 535: authenticated commands need a new MAC key";
+  }
+  return "unknown epoch status";
+}
+
+EpochStatus next_boot_epoch(security::MonotonicCounter& boots, std::uint16_t& epoch) noexcept;
 
 class CommandAuth {
  public:
@@ -82,6 +109,11 @@ class CommandAuth {
   can::SecOcVerdict refuse_unauthenticated() noexcept { return count(can::SecOcVerdict::unauthenticated); }
 
   std::uint32_t last_accepted(can::SecuredLink link) const noexcept { return counter(link).last(); }
+  // Fail closed (no epoch that is provably new, see next_boot_epoch): from now on no
+  // freshness value is fresh.
+  void refuse_all() noexcept {
+    for (FreshnessCounter& c : links_) c.close();
+  }
 
  private:
   can::SecOcVerdict count(can::SecOcVerdict v) noexcept;
