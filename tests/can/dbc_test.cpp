@@ -9,6 +9,7 @@
 #include "pvg/can/emcy.hpp"
 #include "pvg/can/nmt.hpp"
 #include "pvg/can/sdo.hpp"
+#include "pvg/can/secured_messages.hpp"
 #include "pvg/can/sync.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/dbc.hpp"
@@ -139,6 +140,34 @@ TEST(ProtocolTable, TheDocsFrameTableIsTheGeneratedOne) {
       << "regenerate the table in docs/can-protocol.md with: pvg dbc --markdown";
   EXPECT_EQ(doc_section(doc, "standard-frame-table"), make_frame_table(7, can::CyclicProfile::standard))
       << "regenerate the standard table in docs/can-protocol.md with: pvg dbc --profile standard --markdown";
+}
+
+TEST(ProtocolTable, TheDocsSecuredFrameTableIsTheGeneratedOne) {
+  std::string doc, err;
+  ASSERT_TRUE(read_file(std::string(PVG_DATA_DIR) + "/../../docs/can-protocol.md", doc, err)) << err;
+  EXPECT_EQ(doc_section(doc, "secured-frame-table"), make_secured_frame_table())
+      << "regenerate the table in docs/can-protocol.md with: pvg dbc --markdown --authenticated";
+}
+
+// The authenticated DBC: HOST_COMMAND as the encoder writes it, HOST_FRESHNESS added, the
+// rest as the plain DBC.
+TEST(ProtocolTable, TheAuthenticatedDbcDescribesTheSecuredFrames) {
+  for (const can::BusProfile p : {can::BusProfile::fd, can::BusProfile::classic}) {
+    const std::string dbc = make_dbc(p, 7, can::CyclicProfile::pvg_e2e, true);
+    const hal::CanFrame cmd = can::encode_secured_host_command(p, 0x12, {can::HostCommandKind::enable, 0, {1, 2, 3, 4}});
+    const hal::CanFrame fresh = can::encode_host_freshness(p, 0, {can::SecuredLink::update, 0x00070001u});
+    EXPECT_NE(dbc.find("BO_ 1664 HOST_COMMAND: " + std::to_string(cmd.length) + " HOST"), std::string::npos);
+    EXPECT_NE(dbc.find("BO_ 1689 HOST_FRESHNESS: " + std::to_string(fresh.length) + " APP"), std::string::npos);
+    EXPECT_NE(dbc.find("SG_ Mac : 32|32@1+"), std::string::npos) << "the MAC at bytes 4-7";
+    EXPECT_EQ(dbc.find("SG_ Sequence : 8|8"), std::string::npos) << "the plain command's row is replaced";
+    int node = 0;
+    const can::MessageSpec* m = find_message(can::id::kHostCommand, p, 7, node);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(can::message_length(*m, p, 7), can::kHostCommandBytes) << "the plain table is unchanged";
+    EXPECT_EQ(make_dbc(p, 7), make_dbc(p, 7, can::CyclicProfile::pvg_e2e, false));
+    const std::string plain = make_dbc(p, 7);
+    EXPECT_EQ(plain.find("HOST_FRESHNESS"), std::string::npos);
+  }
 }
 
 TEST(ProtocolTable, TheFrameTableNamesEveryMessageAndItsLayout) {

@@ -17,18 +17,23 @@ void add_dbc_command(CLI::App& app) {
   static std::string out;
   static bool markdown = false;
   static std::string profile = "pvg-e2e";
+  static bool authenticated = false;
   cmd->add_option("--joints", drives, "Drives on the bus")->transform(whole_number(1, 15));
   cmd->add_flag("--markdown", markdown, "The frame table of docs/can-protocol.md instead (both profiles)");
   cmd->add_option("--bus", bus, "Bus profile")->check(CLI::IsMember({"fd", "classic"}));
   cmd->add_option("--profile", profile, std::string(kProfileHelp) + "; standard: its default drive set-up, no E2E header")
       ->check(CLI::IsMember({"standard", "pvg-e2e"}))
       ->capture_default_str();
+  cmd->add_flag("--authenticated", authenticated,
+                "For a board with a MAC key: the authenticated host command and the freshness answer "
+                "(with --markdown: their table in docs/can-protocol.md)");
   cmd->add_option("-o,--output", out, "Output file (default: standard output)");
   cmd->callback([] {
     const can::CyclicProfile cyclic = parse_cyclic_profile(profile);
     const std::string text =
-        markdown ? host::make_frame_table(drives, cyclic)
-                 : host::make_dbc(bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic, drives, cyclic);
+        markdown ? (authenticated ? host::make_secured_frame_table() : host::make_frame_table(drives, cyclic))
+                 : host::make_dbc(bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic, drives, cyclic,
+                                  authenticated);
     if (out.empty()) {
       std::fwrite(text.data(), 1, text.size(), stdout);
       return;

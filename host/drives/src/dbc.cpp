@@ -3,6 +3,9 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "pvg/can/secured_message_table.hpp"
 
 namespace pvg::host {
 namespace {
@@ -66,11 +69,12 @@ const ValueTable kValues[] = {
     {"HOST_STATUS", "State", app_state_values()},
     {"HOST_STATUS", "Mode", "0 \"zero\" 1 \"soft\" 2 \"hard\""},
     {"HOST_EVENT", "Event", "1 \"task_complete\""},
+    {"HOST_FRESHNESS", "Link", "0 \"host_command\" 1 \"update\""},
 };
 
 }  // namespace
 
-std::string make_dbc(can::BusProfile profile, int drives, can::CyclicProfile cyclic) {
+std::string make_dbc(can::BusProfile profile, int drives, can::CyclicProfile cyclic, bool authenticated) {
   std::ostringstream o;
   o << "VERSION \"pvg CAN protocol, ";
   if (cyclic == can::CyclicProfile::standard) o << "standard CiA 402 PDOs, ";
@@ -79,8 +83,14 @@ std::string make_dbc(can::BusProfile profile, int drives, can::CyclicProfile cyc
   for (int n = 1; n <= drives; ++n) o << " DRIVE_" << n;
   o << "\n\n";
   std::ostringstream comments, attributes, values;
+  std::vector<const can::MessageSpec*> rows;
   for (const can::MessageSpec& row : can::kMessages) {
     const can::MessageSpec& m = can::in_profile(row, cyclic);
+    rows.push_back(authenticated ? &can::in_authenticated(m) : &m);
+  }
+  if (authenticated) rows.push_back(&can::kSecuredMessages[1]);  // HOST_FRESHNESS
+  for (const can::MessageSpec* mp : rows) {
+    const can::MessageSpec& m = *mp;
     const std::uint8_t len = can::message_length(m, profile, drives, cyclic);
     if (len == 0) continue;
     for (int node = m.per_node ? 1 : 0; node <= (m.per_node ? drives : 0); ++node) {
@@ -164,18 +174,33 @@ std::string layout(const can::MessageSpec& m) {
 
 }  // namespace
 
-std::string make_frame_table(int drives, can::CyclicProfile cyclic) {
-  std::ostringstream o;
+namespace {
+
+void table_head(std::ostringstream& o) {
   o << "| id | frame | sender | bytes, fd profile | bytes, classic profile | payload: byte(s) field [scale unit] |\n";
   o << "|---|---|---|---|---|---|\n";
-  for (const can::MessageSpec& row : can::kMessages) {
-    const can::MessageSpec& m = can::in_profile(row, cyclic);
-    const std::string sender = std::string(m.sender) == "DRIVE" ? "drive n" : (std::string(m.sender) == "APP" ? "app" : "host");
-    o << "| " << hex_id(m.id) << (m.per_node ? "+n" : "") << " | " << m.name << " | " << sender << " | "
-      << bytes_on(m, can::BusProfile::fd, drives, cyclic) << " | " << bytes_on(m, can::BusProfile::classic, drives, cyclic)
-      << " | "
-      << layout(m) << " |\n";
-  }
+}
+
+void frame_row(std::ostringstream& o, const can::MessageSpec& m, int drives, can::CyclicProfile cyclic) {
+  const std::string sender = std::string(m.sender) == "DRIVE" ? "drive n" : (std::string(m.sender) == "APP" ? "app" : "host");
+  o << "| " << hex_id(m.id) << (m.per_node ? "+n" : "") << " | " << m.name << " | " << sender << " | "
+    << bytes_on(m, can::BusProfile::fd, drives, cyclic) << " | " << bytes_on(m, can::BusProfile::classic, drives, cyclic)
+    << " | " << layout(m) << " |\n";
+}
+
+}  // namespace
+
+std::string make_frame_table(int drives, can::CyclicProfile cyclic) {
+  std::ostringstream o;
+  table_head(o);
+  for (const can::MessageSpec& row : can::kMessages) frame_row(o, can::in_profile(row, cyclic), drives, cyclic);
+  return o.str();
+}
+
+std::string make_secured_frame_table() {
+  std::ostringstream o;
+  table_head(o);
+  for (const can::MessageSpec& m : can::kSecuredMessages) frame_row(o, m, 1, can::CyclicProfile::pvg_e2e);
   return o.str();
 }
 

@@ -61,6 +61,20 @@ constexpr const char* to_string(SecOcVerdict v) noexcept {
 // An update request's kind byte with this bit set carries the trailer (kind | kSecuredKind).
 inline constexpr std::uint8_t kSecuredKind = 0x80;
 
+// The E2E header of an authenticated host command: its counter byte is the freshness
+// value's low 8 bits (the same two bytes as E2eSequenceHeader, named for what they hold).
+struct E2eFreshnessHeader {
+  using IsWireRecord = void;
+  std::uint8_t crc = 0;
+  std::uint8_t freshness_low = 0;
+  template <typename Io, typename Self>
+  static constexpr void fields(Io& io, Self& r) {
+    io(r.crc, {"CRC"});
+    io(r.freshness_low, {"FreshnessLow"});
+  }
+};
+static_assert(wire::size_of<E2eFreshnessHeader>() == kE2eHeaderBytes);
+
 // The body of an authenticated host command, after E2eSequenceHeader (whose sequence is
 // the low byte of the freshness value).
 struct SecuredHostCommandBody {

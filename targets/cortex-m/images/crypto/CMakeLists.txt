@@ -17,3 +17,5 @@ pvg_add_qemu_test(crypto.verify_4k IMAGE pvg_crypto ICOUNT 6 ARGS "verify_4k 3 $
   LABELS timing)
 pvg_add_qemu_test(crypto.sha512_4k IMAGE pvg_crypto ICOUNT 6 ARGS "sha512_4k 3 ${_sha_budget}" TIMEOUT 60 LABELS timing)
 pvg_add_qemu_test(crypto.parts IMAGE pvg_crypto ICOUNT 6 ARGS "parts" TIMEOUT 60 LABELS timing)
+# Authenticated commands (app/command_auth.hpp): the checks' instructions (docs/timing.md).
+pvg_add_qemu_test(crypto.secoc IMAGE pvg_crypto ICOUNT 6 ARGS "secoc" TIMEOUT 60 LABELS timing)

@@ -9,6 +9,9 @@
 //   verify_4k   ed25519_verify of the 4 KiB message (key decoding, SHA-512, [S]B − [k]A)
 //   sha512_4k   the SHA-512 of the 4 KiB message alone
 //   parts       one of each step of a verification, and the field operations (no budget)
+//   secoc       authenticated commands (app/command_auth.hpp): one host command's check
+//               accepted, one refused (bad MAC: the most work, two HMACs), and one update
+//               data request of 960 image bytes accepted (no budget)
 // COUNT regions are timed (the same work each time: the counts must agree), BUDGET
 // instructions (0: none) bounds the largest. Prints "N passed, N failed" and exits with
 // the failed count. The same arguments work with tick-mix.sh (the insn_mix plugin's
@@ -25,6 +28,7 @@
 #include "pvg/crypto/detail/scalar25519.hpp"
 #include "pvg/crypto/ed25519.hpp"
 #include "pvg/crypto/sha512.hpp"
+#include "pvg/app/command_auth.hpp"
 #include "tick_counter.hpp"
 
 namespace {
@@ -140,6 +144,42 @@ bool time_parts(const image_test::TickCounter& counter) noexcept {
   return decoded && r_matches;
 }
 
+// The checks of app/command_auth.hpp on this board, one region each.
+bool time_secoc(const image_test::TickCounter& counter) noexcept {
+  auto& c = cortexm::console();
+  const keys::MacKey key = {0x10, 0x32, 0x54, 0x76, 0x98, 0xba, 0xdc, 0xfe, 0x01, 0x23, 0x45, 0x67, 0x89, 0xab, 0xcd, 0xef,
+                            0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88, 0x99, 0xaa, 0xbb, 0xcc, 0xdd, 0xee, 0xff, 0x00};
+  app::CommandAuth auth(key, 7);
+  const std::uint32_t fv = (7u << 16) + 1;
+  can::SecuredHostCommandBody body{can::HostCommandKind::enable, 0, {}};
+  const std::array<std::uint8_t, 2> authentic{static_cast<std::uint8_t>(body.kind), body.argument};
+  body.mac = app::secoc_mac(key, can::id::kHostCommand, authentic, fv);
+  std::uint32_t begin = counter.begin();
+  const can::SecOcVerdict accepted = auth.check_host_command(static_cast<std::uint8_t>(fv), body);
+  const std::uint32_t ok_count = counter.instructions_since(begin);
+  body.mac[0] ^= 1;
+  begin = counter.begin();
+  const can::SecOcVerdict refused = auth.check_host_command(static_cast<std::uint8_t>(fv + 1), body);
+  const std::uint32_t bad_count = counter.instructions_since(begin);
+  // A data request: header, 960 image bytes, trailer (as pvg upload --mac-key sends it).
+  static std::array<std::uint8_t, can::kUpdateDataHeaderBytes + can::kUpdateMaxSecuredDataBytes + can::kSecuredTrailerBytes>
+      request{};
+  const std::size_t data_bytes = can::encode_update_data(0, std::span<const std::uint8_t>(g_message).first(960), request);
+  request[0] = static_cast<std::uint8_t>(request[0] | can::kSecuredKind);
+  can::SecuredTrailer t{fv, app::secoc_mac(key, can::id::kIsoTpHostToApp,
+                                           std::span<const std::uint8_t>(request).first(data_bytes), fv)};
+  (void)wire::encode(t, std::span<std::uint8_t>(request).subspan(data_bytes));
+  std::span<const std::uint8_t> inner;
+  begin = counter.begin();
+  const can::SecOcVerdict data = auth.check_update_request(request, inner);
+  const std::uint32_t data_count = counter.instructions_since(begin);
+  c.text("secoc host command accepted: ").udec(ok_count).text(" instructions").endl();
+  c.text("secoc host command refused (bad MAC, two HMACs): ").udec(bad_count).text(" instructions").endl();
+  c.text("secoc update data request (960 image bytes) accepted: ").udec(data_count).text(" instructions").endl();
+  return accepted == can::SecOcVerdict::ok && refused == can::SecOcVerdict::bad_mac && data == can::SecOcVerdict::ok &&
+         inner.size() == data_bytes;
+}
+
 }  // namespace
 
 int main() {
@@ -154,6 +194,13 @@ int main() {
     image_test::TickCounter counter;
     counter.start();
     checks.check(time_parts(counter), "the parts compute the signature's R");
+    return checks.summary();
+  }
+  if (std::strcmp(args.scenario, "secoc") == 0) {
+    fill_message();
+    image_test::TickCounter counter;
+    counter.start();
+    checks.check(time_secoc(counter), "an authentic command and request verify, a wrong MAC is refused");
     return checks.summary();
   }
   if (!sha_only && std::strcmp(args.scenario, "verify_4k") != 0) {
