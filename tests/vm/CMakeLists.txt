@@ -105,15 +105,24 @@ add_custom_command(OUTPUT ${vm_upload_image}
           --sequence 2 --created 1700000000 --tick-rate 1000 --mode soft
   DEPENDS pvg ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
   COMMENT "Packing the VM upload test's newer image" VERBATIM)
-add_custom_target(vm_upload_data ALL DEPENDS ${vm_upload_image})
+# A MAC key and a key area holding it (authenticated commands: upload.authenticated).
+set(vm_mac_key ${CMAKE_CURRENT_BINARY_DIR}/upload.mac)
+set(vm_key_area ${CMAKE_CURRENT_BINARY_DIR}/upload.keys)
+add_custom_command(OUTPUT ${vm_mac_key} ${vm_key_area}
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${vm_mac_key} ${vm_key_area}
+  COMMAND pvg keygen --mac -o ${vm_mac_key}
+  COMMAND pvg provision -o ${vm_key_area} --mac-key ${vm_mac_key}
+  DEPENDS pvg
+  COMMENT "Making the VM upload test's MAC key and key area" VERBATIM)
+add_custom_target(vm_upload_data ALL DEPENDS ${vm_upload_image} ${vm_mac_key} ${vm_key_area})
 pvg_add_vm_group(upload
   ICOUNT_SHIFT 1
   SCRIPT upload.vm.sh
   IFACES vcan0
   PROGRAMS vm_pvg
-  DATA ${vm_image} ${vm_upload_image}
-  STEPS upload.run
-  TIMEOUT 150)
+  DATA ${vm_image} ${vm_upload_image} ${vm_mac_key} ${vm_key_area}
+  STEPS upload.run upload.authenticated
+  TIMEOUT 210)
 
 # ---- The paper's setup over vcan0 (sim.vm.sh): `pvg sim --can` (MuJoCo arm, drives,
 # person) and `pvg app --can` as separate processes — the CLI users run, linked

@@ -8,6 +8,11 @@
 // `pvg upload` sends it a new image into the inactive slot of that flash (in memory: a
 // new process boots the --image again).
 //
+// Authenticated commands (docs/can-protocol.md, "Authenticated commands"): with --keys, a
+// key area file (pvg provision) that holds a MAC key, and --boot-counter, a file that is
+// the board's boot counter in flash (two 256-byte sectors, created erased), the app takes
+// host and update commands that change the arm only authenticated, each run a new epoch.
+//
 // Pacing: the loop sleeps in ppoll() on the socket until a frame arrives or the app's
 // next deadline. It learns those from what the app sends: a SYNC at t means the
 // feedback deadline at t + deadline and the next SYNC at t + period.
@@ -30,6 +35,10 @@
 #include "pvg/app/update_session.hpp"
 #include "pvg/can/sync.hpp"
 #include "pvg/host/atomic_write.hpp"
+#include "pvg/host/read_file.hpp"
+#include "pvg/keys/key_area.hpp"
+#include "pvg/security/monotonic_counter.hpp"
+#include "pvg/target_host/file_flash.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
 #include "pvg/target_host/socketcan.hpp"
 #include "pvg/target_host/system.hpp"
@@ -48,6 +57,8 @@ struct AppArgs {
   std::string ready_file;
   int rt_priority = 0;  // SCHED_FIFO priority; 0: the normal scheduler
   bool stop_on_fault = false;
+  std::string keys_path;     // the board's key area file (pvg provision)
+  std::string boot_counter;  // the boot counter's flash file (authenticated commands)
 };
 
 
@@ -101,7 +112,49 @@ struct Board {
   target_host::StderrLog log;
   std::unique_ptr<App> app;
   std::unique_ptr<app::UpdateSession> update;  // uploads over the bus (pvg upload)
+  std::unique_ptr<target_host::FileFlash> boot_flash;  // the boot counter's sectors
+  std::unique_ptr<app::CommandAuth> auth;              // with a MAC key
 };
+
+// The key area's MAC key, if any, as the board would take it: a corrupt area fails
+// closed (every authenticated command refused); one without a MAC key changes nothing.
+void attach_command_auth(Board& b, const AppArgs& a) {
+  if (a.keys_path.empty()) {
+    if (!a.boot_counter.empty()) fail("--boot-counter needs --keys (a key area with a MAC key)");
+    return;
+  }
+  std::string bytes, error;
+  if (!host::read_file(a.keys_path, bytes, error, keys::kKeyAreaBytes + 1)) fail("--keys " + error);
+  if (bytes.size() != keys::kKeyAreaBytes) {
+    fail("--keys " + a.keys_path + ": " + std::to_string(bytes.size()) + " bytes, not a key area file (" +
+         std::to_string(keys::kKeyAreaBytes) + " bytes, pvg provision)");
+  }
+  const keys::TrustedKeys k =
+      keys::decode_key_area(std::span<const std::uint8_t, keys::kKeyAreaBytes>(
+          reinterpret_cast<const std::uint8_t*>(bytes.data()), keys::kKeyAreaBytes));
+  if (k.state == keys::KeyAreaState::provisioned && !k.has_mac_key) {
+    std::printf("pvg app: %s holds no MAC key: host commands are not authenticated\n", a.keys_path.c_str());
+    return;
+  }
+  if (a.boot_counter.empty()) fail("--keys with a MAC key needs --boot-counter FILE (the boot epoch, kept across runs)");
+  const hal::FlashGeometry g{.sector_size_bytes = 256, .sector_count = 2, .program_unit_bytes = 8};
+  b.boot_flash = target_host::FileFlash::open(a.boot_counter, g, error);
+  if (!b.boot_flash) fail("--boot-counter " + error);
+  security::MonotonicCounter boots(*b.boot_flash, 0, 1);
+  std::uint16_t epoch = 0;
+  const app::EpochStatus e = app::next_boot_epoch(boots, epoch);
+  b.auth = std::make_unique<app::CommandAuth>(k.mac_key, epoch);
+  if (k.state != keys::KeyAreaState::provisioned || e != app::EpochStatus::ok) {
+    b.auth->refuse_all();  // fail closed
+    std::fprintf(stderr, "pvg app: %s: every authenticated command is refused\n",
+                 k.state != keys::KeyAreaState::provisioned ? (a.keys_path + ": " + keys::to_string(k.state)).c_str()
+                                                            : app::to_string(e));
+  } else {
+    std::printf("pvg app: authenticated commands (MAC key of %s), boot epoch %u\n", a.keys_path.c_str(),
+                static_cast<unsigned>(epoch));
+  }
+  b.app->attach_command_auth(*b.auth);
+}
 
 void install_image(Board& b, const std::string& bytes, const std::string& path) {
   image::ImageSlots<> installer(b.flash, image::split_in_halves(b.flash.geometry()));
@@ -208,6 +261,7 @@ int run(const AppArgs& a) {
   uc.profile = fd ? can::BusProfile::fd : can::BusProfile::classic;
   b.update = std::make_unique<app::UpdateSession>(b.flash, b.boot, uc);
   b.app->attach_update(*b.update);
+  attach_command_auth(b, a);
   b.flash.set_timing(target_host::kMcuFlashTiming);  // uploads meet an MCU's erase and program times
 
   if (std::string e = set_rt_priority(a.rt_priority); !e.empty()) fail(e);
@@ -285,6 +339,10 @@ void add_app_command(CLI::App& cli) {
       ->transform(whole_number(0, 99))
       ->capture_default_str();
   cmd->add_option("--ready-file", a.ready_file, "Written once the app is running (for scripts)");
+  cmd->add_option("--keys", a.keys_path, "The board's key area (pvg provision): with a MAC key, commands must be authenticated")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--boot-counter", a.boot_counter,
+                  "The board's boot counter file (created if missing), raised every run: the freshness epoch");
   cmd->add_flag("--stop-on-fault", a.stop_on_fault,
                 "Exit (code 1) when a fault latches, instead of waiting for the host's enable");
   cmd->callback([] {
