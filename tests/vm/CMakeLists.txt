@@ -134,8 +134,8 @@ pvg_add_vm_group(sim
   SCRIPT sim.vm.sh
   IFACES vcan0
   DYNAMIC_PROGRAMS pvg
-  DATA ${vm_image} ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf
-  STEPS sim.run
-  TIMEOUT 150)
+  DATA ${vm_image} ${PROJECT_SOURCE_DIR}/host/data/robots/panda_like.urdf ${vm_mac_key} ${vm_key_area}
+  STEPS sim.run sim.authenticated
+  TIMEOUT 240)
 pvg_add_vm_check(sim episodes FILES sim.out
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_output.sh)

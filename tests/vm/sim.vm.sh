@@ -40,3 +40,35 @@ sim_run() {
 }
 
 pvg_step sim.run -t 90 sim_run
+
+# The same sequence with authenticated commands (docs/can-protocol.md, "Authenticated
+# commands"): the app holds a key area with a MAC key, the sim signs enable, disable and
+# set mode with it; one episode.
+sim_authenticated() {
+  rm -f /tmp/sim-ready /tmp/boots
+  /pvg/bin/pvg sim --can vcan0 --image "$IMAGE" --urdf "$URDF" --mode hard --scenario sequence --episodes 1 \
+    --seed 1 --mac-key /pvg/data/upload.mac --rt-priority 20 --ready-file /tmp/sim-ready >/tmp/sim.out 2>&1 &
+  sim=$!
+  if ! pvg_wait_for_file /tmp/sim-ready 20; then
+    echo "pvg sim never became ready:"; kill "$sim"; wait; cat /tmp/sim.out; return 1
+  fi
+  /pvg/bin/pvg app --can vcan0 --image "$IMAGE" --torque-limits "$LIMITS" --keys /pvg/data/upload.keys \
+    --boot-counter /tmp/boots --rt-priority 10 >/tmp/app.out 2>&1 &
+  app=$!
+  wait "$sim"
+  sim_rc=$?
+  kill -TERM "$app"
+  wait "$app"
+  app_rc=$?
+  cat /tmp/sim.out /tmp/app.out
+  echo "pvg sim exit $sim_rc, pvg app exit $app_rc"
+  grep -q "boot epoch 1" /tmp/app.out || { echo "the app did not take authenticated commands"; return 1; }
+  for c in command_unauthenticated command_replayed command_stale command_bad_mac fault_latched; do
+    grep -qE " $c=0( |$)" /tmp/app.out || { echo "the app counted $(grep -o "$c=[0-9]*" /tmp/app.out)"; return 1; }
+  done
+  # The sim's exit 0 says every disable, enable and set mode was acknowledged (a refused
+  # one gets no ack and fails it after three tries).
+  [ "$sim_rc" = 0 ] && [ "$app_rc" = 0 ]
+}
+
+pvg_step sim.authenticated -t 60 sim_authenticated

@@ -41,6 +41,7 @@ struct SimArgs {
   host::ScenarioOptions scenario;
   host::PersonParams person;
   std::string keys_path;  // --keys BOARD
+  std::string mac_key;    // --can: the board's host-command MAC key
 };
 
 [[noreturn]] void fail(const std::string& message) { cli::fail("sim", message); }
@@ -80,6 +81,7 @@ void run(const SimArgs& a) {
     fail(a.image_path + ": not a valid image: " + host::describe_image_error(rep.verdict.error, config.image));
   }
   std::unique_ptr<host::SocketCanSession> bus;
+  if (!a.mac_key.empty() && a.can.empty()) fail("--mac-key: for --can (the app in this process takes plain commands)");
   if (!a.can.empty()) {
     if (!a.canlog_path.empty()) fail("--canlog records the simulated bus; on " + a.can + " record it with candump -L");
     host::SocketCanSessionConfig sc;
@@ -87,6 +89,11 @@ void run(const SimArgs& a) {
     sc.fd = a.bus == "fd";
     sc.cyclic = config.cyclic;
     sc.stop_requested = [] { return stop_requested(); };
+    if (!a.mac_key.empty()) {
+      keys::MacKey key{};
+      if (std::string e = read_mac_key(a.mac_key, key); !e.empty()) fail("--mac-key " + e);
+      sc.mac_key = key;
+    }
     try {
       bus = std::make_unique<host::SocketCanSession>(config, sc);
     } catch (const std::runtime_error& e) {
@@ -203,6 +210,9 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--rt-priority", a.rt_priority, "--can: SCHED_FIFO priority (1..99; 0: normal scheduling)")
       ->transform(whole_number(0, 99))
       ->capture_default_str();
+  cmd->add_option("--mac-key", a.mac_key,
+                  "--can: the board's host-command MAC key (pvg keygen --mac): enable, disable and set mode authenticated")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--keys", a.keys_path,
                   "The board's key area (pvg provision): the app boots the image under it (lockstep only)");
   cmd->add_option("--log", a.csv_path, "CSV log, one row per control cycle (--can: per arm step)");

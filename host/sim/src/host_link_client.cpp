@@ -1,7 +1,11 @@
 #include "pvg/host/host_link_client.hpp"
 
+#include <array>
 #include <ctime>
 #include <vector>
+
+#include "pvg/app/command_auth.hpp"
+#include "pvg/can/secured_messages.hpp"
 
 namespace pvg::host {
 
@@ -10,7 +14,7 @@ std::string HostLinkClient::open(const std::string& iface, can::BusProfile profi
   if (std::string e = socket_.open(iface, profile == can::BusProfile::fd); !e.empty()) return e;
   std::vector<can_filter> filters;
   for (const canid_t id : {can::id::kHostStatus, can::id::kHostForce, can::id::kHostGuide, can::id::kHostCounter,
-                           can::id::kHostEvent, can::id::kHostAck}) {
+                           can::id::kHostEvent, can::id::kHostAck, can::id::kHostFreshness}) {
     filters.push_back(target_host::exact_standard_id(id));
   }
   if (std::string e = socket_.set_receive_filters(filters); !e.empty()) return e;
@@ -23,9 +27,20 @@ std::string HostLinkClient::open(const std::string& iface, can::BusProfile profi
 }
 
 bool HostLinkClient::send(can::HostCommandKind kind, std::uint8_t argument) {
-  ++sequence_;
   last_ack_.reset();
+  if (mac_key_ && can::needs_mac(kind) && next_freshness_) {
+    const std::uint32_t fv = (*next_freshness_)++;
+    sequence_ = static_cast<std::uint8_t>(fv);  // the ack names the freshness value's low byte
+    const std::array<std::uint8_t, 2> authentic{static_cast<std::uint8_t>(kind), argument};
+    const can::SecuredHostCommandBody body{kind, argument, app::secoc_mac(*mac_key_, can::id::kHostCommand, authentic, fv)};
+    return socket_.send(can::encode_secured_host_command(profile_, sequence_, body)) == hal::SendResult::ok;
+  }
+  ++sequence_;
   return socket_.send(can::encode_host_command(profile_, {sequence_, kind, argument})) == hal::SendResult::ok;
+}
+
+bool HostLinkClient::request_freshness() {
+  return send(can::HostCommandKind::read_freshness, static_cast<std::uint8_t>(can::SecuredLink::host_command));
 }
 
 void HostLinkClient::poll() {
@@ -71,6 +86,13 @@ void HostLinkClient::handle(const hal::CanFrame& f) {
       can::HostCommand c;
       can::HostResult r{};
       if ((d = can::decode_host_ack(f, profile_, c, r)) == HostDecode::ok && c.sequence == sequence_) last_ack_ = r;
+      break;
+    }
+    case can::id::kHostFreshness: {
+      can::HostFreshness v;
+      if ((d = can::decode_host_freshness(f, profile_, v)) == HostDecode::ok && v.link == can::SecuredLink::host_command) {
+        next_freshness_ = v.last_accepted + 1;
+      }
       break;
     }
     case can::id::kHostCounter: {

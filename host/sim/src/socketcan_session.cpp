@@ -121,6 +121,16 @@ struct SocketCanSession::World {
 
   // Sends a host command until the app acknowledges it (three tries); returns its answer.
   can::HostResult command(can::HostCommandKind kind, std::uint8_t argument, const char* what) {
+    if (link.authenticated() && !link.freshness_known()) {  // once: the app's last accepted freshness
+      for (int attempt = 0; attempt < 3 && !link.freshness_known(); ++attempt) {
+        if (!link.request_freshness()) fail("the host link could not send read freshness");
+        (void)run_until([&] { return link.freshness_known(); }, can.command_timeout_s);
+      }
+      if (!link.freshness_known()) {
+        fail(std::string("the app did not answer read freshness (three tries; is its key area's MAC key the one given? ") +
+             describe_app() + ")");
+      }
+    }
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (!link.send(kind, argument)) fail(std::string("the host link could not send ") + what);
       if (run_until([&] { return link.last_ack().has_value(); }, can.command_timeout_s)) return *link.last_ack();
@@ -161,6 +171,7 @@ SocketCanSession::SocketCanSession(const SimConfig& config, const SocketCanSessi
   w.drives = SocketDrives::open(dc, *w.plant, err);
   if (!w.drives) fail(err);
   if (std::string e = w.link.open(can.iface, dc.profile); !e.empty()) fail(e);
+  if (can.mac_key) w.link.set_mac_key(*can.mac_key);
   w.plant_time_s = w.now_s();  // the arm's time starts with the drives' (loading took a while)
   w.advance();                 // the drives start their boot-up timers now
 }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "pvg/can/host_link.hpp"
+#include "pvg/keys/key_area.hpp"
 #include "pvg/limits.hpp"
 #include "pvg/target_host/socketcan.hpp"
 
@@ -33,8 +34,17 @@ class HostLinkClient {
   void poll();
 
   // Sends a command with the next sequence number; its ack arrives later (last_ack).
-  // Returns false if the socket refused the frame.
+  // With a MAC key, set mode, enable and disable go authenticated under the next
+  // freshness value (request_freshness() first: freshness_known()). Returns false if the
+  // socket refused the frame.
   bool send(can::HostCommandKind kind, std::uint8_t argument);
+
+  // Authenticated commands (docs/can-protocol.md, "Authenticated commands"): the board's key.
+  void set_mac_key(const keys::MacKey& key) { mac_key_ = key; }
+  bool authenticated() const { return mac_key_.has_value(); }
+  // Asks the app for its last accepted host-command freshness (read_freshness, plain).
+  bool request_freshness();
+  bool freshness_known() const { return next_freshness_.has_value(); }
   // The app's answer to the last command sent, once it has arrived.
   std::optional<can::HostResult> last_ack() const { return last_ack_; }
 
@@ -49,6 +59,8 @@ class HostLinkClient {
   std::uint8_t sequence_ = 0;
   std::optional<can::HostResult> last_ack_;
   HostTelemetry telemetry_;
+  std::optional<keys::MacKey> mac_key_;
+  std::optional<std::uint32_t> next_freshness_;  // from the app's 0x699 answer
 };
 
 }  // namespace pvg::host

@@ -17,7 +17,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include "pvg/keys/key_area.hpp"
 
 #include "pvg/host/sim_session.hpp"
 
@@ -30,6 +33,7 @@ struct SocketCanSessionConfig {
   double command_timeout_s = 0.5;             // for each host-link ack (three tries)
   double state_timeout_s = 5.0;               // for the app to reach a state it was asked for
   std::function<bool()> stop_requested;       // checked every wake; a stop ends the run
+  std::optional<keys::MacKey> mac_key;        // the board's MAC key: commands go authenticated
 };
 
 class SocketCanSession {
