@@ -30,6 +30,11 @@ bool is_fd_length(unsigned length) noexcept {
 
 std::string format_frame(const Frame& frame) {
   std::string out;
+  append_frame(out, frame);
+  return out;
+}
+
+void append_frame(std::string& out, const Frame& frame) {
   if (frame.error) {
     append_hex(out, frame.id | kErrorFlag, 8);
   } else {
@@ -51,7 +56,6 @@ std::string format_frame(const Frame& frame) {
     out += '_';
     out += kHex[frame.len8_dlc & 0xF];
   }
-  return out;
 }
 
 }  // namespace pvg::canlog

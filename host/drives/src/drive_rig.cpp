@@ -53,7 +53,12 @@ void DriveRig::advance_to(std::uint64_t t_ns) {
     plant_->step(config_.plant_step_s);
     plant_time_s_ += config_.plant_step_s;
   }
-  for (auto& d : drives_) d->poll(t_ns / 1000u);
+  // A drive with no frame waiting and no timer due would do nothing: skipped, the same bytes.
+  const hal::Micros now_us = t_ns / 1000u;
+  for (std::size_t j = 0; j < drives_.size(); ++j) {
+    if (ports_[j]->pending_rx() == 0 && drives_[j]->idle_at(now_us)) continue;
+    drives_[j]->poll(now_us);
+  }
 }
 
 }  // namespace pvg::host

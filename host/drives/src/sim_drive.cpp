@@ -531,6 +531,20 @@ void SimDrive::poll(hal::Micros now) {
   update_outputs();
 }
 
+bool SimDrive::idle_at(hal::Micros now) {
+  if ((port_->error_state() == hal::ErrorState::bus_off) != bus_off_seen_) return false;
+  if (!booted_) return now < boot_at_us_;
+  if (state_ == PowerState::fault_reaction_active || state_ == PowerState::quick_stop_active) return false;
+  if (heartbeat_ms_ > 0 && (next_heartbeat_us_ == 0 || now >= next_heartbeat_us_)) return false;
+  if (nmt_ == can::NmtState::operational) {
+    if (cycle_us_ > 0 && sync_seen_ && !sync_lost_ && now - last_sync_us_ > cycle_us_ + cycle_us_ / 2) return false;
+    if (rpdo_timeout_ms_ > 0 && rpdo_seen_ && !rpdo_lost_ && now - last_rpdo_us_ > 1000ull * rpdo_timeout_ms_) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // ---- standard profile ----
 
 // [counts per rad] first, then the product: the rounding the drive has always had.

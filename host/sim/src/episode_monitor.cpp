@@ -1,29 +1,21 @@
 #include "pvg/host/episode_monitor.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 
 namespace pvg::host {
 namespace {
 
 constexpr double kPlacingRadiusM = 0.03;  // the object on the goal's board this close to the goal: placing
 
+// ",%.6g": std::to_chars with a precision is printf's %g in the C locale, without
+// printf's parsing of the format and its locale.
 void append_number(std::string& out, double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, ",%.6g", v);
-  out += buf;
-}
-
-double distance_to_polyline(const std::vector<Vec3<double>>& pts, const Vec3<double>& p) {
-  double best = 1e300;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const Vec3<double> ab = pts[i + 1] - pts[i];
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((p - pts[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (pts[i] + s * ab - p).squaredNorm());
-  }
-  return std::sqrt(best);
+  buf[0] = ',';
+  const std::to_chars_result r = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 6);
+  out.append(buf, r.ptr);
 }
 
 // The board a task's object is put on: the highest board top below the goal.
@@ -45,7 +37,7 @@ EpisodeMonitor::EpisodeMonitor(const SimConfig& config, const EpisodeSpec& episo
       arm_(&arm),
       plant_(&plant),
       person_(&person),
-      guide_paths_(std::move(guide_paths)),
+      guide_paths_(guide_paths.begin(), guide_paths.end()),
       t0_s_(t0_s),
       logs_(logs),
       goal_board_(goal_board(config.world.cupboard, person.goal_task())) {
@@ -100,10 +92,10 @@ bool EpisodeMonitor::observe(double t, const GuideSample& g, const SimulatedPers
     // Against the taught mean: the guide of the goal's task (guides follow the task order).
     const EpisodeSpec& e = person_->episode();
     const auto taught = static_cast<std::size_t>(e.behaviour == Behaviour::change_intention ? e.other_task : e.task);
-    if (taught < guide_paths_.size()) taught_sum_m_ += distance_to_polyline(guide_paths_[taught], x);
+    if (taught < guide_paths_.size()) taught_sum_m_ += guide_paths_[taught].distance(x);
   }
   double gdist = guide_paths_.empty() ? 0.0 : 1e300;
-  for (const auto& p : guide_paths_) gdist = std::min(gdist, distance_to_polyline(p, x));
+  for (const PolylineDistance& p : guide_paths_) gdist = std::min(gdist, p.distance(x));
   if (t >= motion_start) res_.max_guide_distance_m = std::max(res_.max_guide_distance_m, gdist);
   res_.final_guide_distance_m = gdist;
   res_.max_guide_force_n = std::max(res_.max_guide_force_n, g.force_norm_n);

@@ -52,6 +52,7 @@ void MujocoArm::set_joint_positions(const std::vector<double>& q) {
     data_->qvel[model_->jnt_dofadr[j]] = 0;
   }
   mj_forward(model_, data_);
+  com_current_ = false;
 }
 
 std::vector<double> MujocoArm::joint_positions() const {
@@ -79,8 +80,11 @@ void MujocoArm::clear_wrist_wrench() {
 void MujocoArm::set_wrist_wrench(const Vec3<double>& f, const Vec3<double>& moment_nm) {
   // xfrc_applied acts at the body's centre of mass: add the moment of the force about it
   // so the push is at the tool point.
-  mj_kinematics(model_, data_);
-  mj_comPos(model_, data_);
+  if (!com_current_) {
+    mj_kinematics(model_, data_);
+    mj_comPos(model_, data_);
+    com_current_ = true;
+  }
   double* w = data_->xfrc_applied + 6 * tool_body_;
   const double* p = data_->site_xpos + 3 * tool_site_;
   const double* c = data_->xipos + 3 * tool_body_;
@@ -92,19 +96,27 @@ void MujocoArm::set_wrist_wrench(const Vec3<double>& f, const Vec3<double>& mome
   }
 }
 
-void MujocoArm::step() { mj_step(model_, data_); }
-void MujocoArm::update_kinematics() { mj_kinematics(model_, data_); }
+void MujocoArm::step() {
+  mj_step(model_, data_);
+  com_current_ = false;
+}
+void MujocoArm::update_kinematics() {
+  mj_kinematics(model_, data_);
+  com_current_ = false;  // the centres of mass are not updated
+}
 
 void MujocoArm::update_state() {
   mj_kinematics(model_, data_);
   mj_comPos(model_, data_);
   mj_comVel(model_, data_);
+  com_current_ = true;
 }
 
 void MujocoArm::set_joint_state(int joint, double q_rad, double qd_radps) {
   const int j = model_->actuator_trnid[2 * joint];
   data_->qpos[model_->jnt_qposadr[j]] = q_rad;
   data_->qvel[model_->jnt_dofadr[j]] = qd_radps;
+  com_current_ = false;
 }
 
 Mat3<double> MujocoArm::tool_rotation() const {

@@ -116,6 +116,7 @@ WayPath::WayPath(std::vector<Vec3<double>> points, Tangents tangents) : p_(std::
   const double total = knots_.back() > 0 ? knots_.back() : 1.0;
   for (double& k : knots_) k /= total;
   for (int i = 0; i <= kPathSamples; ++i) samples_.push_back(at(static_cast<double>(i) / kPathSamples));
+  samples_distance_ = PolylineDistance(samples_);
 }
 
 Vec3<double> WayPath::tangent_at(std::size_t i) const {
@@ -141,16 +142,7 @@ Vec3<double> WayPath::at(double u) const {
   return 0.5 * ((2 * p1) + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 + (-p0 + 3 * p1 - 3 * p2 + p3) * t3);
 }
 
-double WayPath::distance(const Vec3<double>& p) const {
-  double best = 1e300;
-  for (std::size_t i = 0; i + 1 < samples_.size(); ++i) {
-    const Vec3<double> a = samples_[i], ab = samples_[i + 1] - a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + s * ab - p).squaredNorm());
-  }
-  return std::sqrt(best);
-}
+double WayPath::distance(const Vec3<double>& p) const { return samples_distance_.distance(p); }
 
 WayPath::Nearest WayPath::nearest(const Vec3<double>& p) const {
   Nearest n;

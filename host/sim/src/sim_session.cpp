@@ -90,13 +90,16 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   AppRig<float> rig(plant, boot, app_config<float>(robot, options.profile, options.rates, config.cyclic), options);
   AppRig<float>::App& app = rig.app();
 
-  std::uint64_t can_frames = 0;
+  // The candump log: frames are kept as they pass and formatted after the episode.
+  struct PassedFrame {
+    std::uint64_t end_ns;
+    hal::CanFrame frame;
+  };
+  std::vector<PassedFrame> passed;
   if (logs.candump) {
+    passed.reserve(1 << 16);
     rig.bus().set_monitor([&](const target_host::BusTraceEntry& e) {
-      if (e.error) return;
-      ++can_frames;
-      *logs.candump += canlog::format_line(logs.time_offset_us + e.end_ns / 1000u, kIface, canlog::from_hal(e.frame));
-      *logs.candump += '\n';
+      if (!e.error) passed.push_back({e.end_ns, e.frame});
     });
   }
 
@@ -165,7 +168,14 @@ EpisodeResult run_episode(const SimConfig& config, const EpisodeSpec& episode, c
   while (!done) rig.step();
 
   EpisodeResult res = monitor.finish(sample());
-  res.can_frames = can_frames;
+  if (logs.candump) {
+    logs.candump->reserve(logs.candump->size() + passed.size() * 48);
+    for (const PassedFrame& p : passed) {
+      canlog::append_line(*logs.candump, logs.time_offset_us + p.end_ns / 1000u, kIface, canlog::from_hal(p.frame));
+      *logs.candump += '\n';
+    }
+  }
+  res.can_frames = passed.size();
   res.task_complete_events = app.counter(app::Counter::task_complete) - complete0;
   res.sim_time_s = static_cast<double>(rig.now_ns()) * 1e-9;
   res.app_state = app::to_string(app.state());

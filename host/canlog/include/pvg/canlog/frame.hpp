@@ -44,5 +44,6 @@ bool is_fd_length(unsigned length) noexcept;
 // "123##1DEADBEEF", "20000004#0000080000000000" (error frame). Identifiers are upper-case
 // hex, 3 digits standard and 8 digits extended or error.
 std::string format_frame(const Frame& frame);
+void append_frame(std::string& out, const Frame& frame);  // the same, appended to out
 
 }  // namespace pvg::canlog

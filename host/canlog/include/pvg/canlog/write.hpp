@@ -15,5 +15,7 @@ namespace pvg::canlog {
 // start of a simulation), printed as seconds with six decimals (candump has no
 // negative times).
 std::string format_line(std::uint64_t time_us, std::string_view iface, const Frame& frame);
+// The same appended to out, without a temporary (a simulation's log has millions of lines).
+void append_line(std::string& out, std::uint64_t time_us, std::string_view iface, const Frame& frame);
 
 }  // namespace pvg::canlog

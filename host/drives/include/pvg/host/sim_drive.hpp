@@ -81,6 +81,12 @@ class SimDrive {
 
   // Handles every received frame and the drive's timers at time `now`.
   void poll(hal::Micros now_us);
+  // Whether poll(now_us) would change nothing, given that no frame is waiting: no timer
+  // due (boot-up, heartbeat, the SYNC and command deadlines), no reaction in progress,
+  // the port's bus-off state as last seen. The drive is the only writer of its joint's
+  // torque and brake, so the outputs it set last still hold. A lockstep rig skips such
+  // polls (drive_rig.hpp); the bytes on the bus are the same.
+  bool idle_at(hal::Micros now_us);
 
   can::cia402::PowerState state() const { return state_; }
   can::NmtState nmt_state() const { return nmt_; }

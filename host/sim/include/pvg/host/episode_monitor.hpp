@@ -15,6 +15,7 @@
 #include "pvg/host/mujoco_arm.hpp"
 #include "pvg/host/mujoco_plant.hpp"
 #include "pvg/host/person.hpp"
+#include "pvg/host/polyline_distance.hpp"
 #include "pvg/host/sim_session.hpp"
 #include "pvg/image/model.hpp"
 
@@ -66,7 +67,7 @@ class EpisodeMonitor {
   const MujocoArm* arm_;
   const MujocoPlant* plant_;
   const SimulatedPerson* person_;
-  GuidePaths guide_paths_;
+  std::vector<PolylineDistance> guide_paths_;
   double t0_s_;
   EpisodeLogs logs_;
   std::string goal_board_;

@@ -63,6 +63,9 @@ class MujocoArm {
   int dof_ = 0;
   int tool_site_ = -1;
   int tool_body_ = -1;
+  // Body positions and centres of mass are those of the current q (update_state() ran and
+  // nothing moved since): set_wrist_wrench() needs not compute them again.
+  bool com_current_ = false;
 };
 
 }  // namespace pvg::host

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pvg/host/polyline_distance.hpp"
 #include "pvg/host/sim_world.hpp"
 #include "pvg/math/linalg.hpp"
 
@@ -139,6 +140,7 @@ class WayPath {
   std::vector<double> knots_;
   Tangents tangents_ = Tangents::uniform;
   std::vector<Vec3<double>> samples_;
+  PolylineDistance samples_distance_;  // distance() over samples_
 };
 
 class SimulatedPerson {

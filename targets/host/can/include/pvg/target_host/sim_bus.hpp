@@ -38,6 +38,7 @@ class SimCanPort final : public hal::Can {
   std::uint64_t frames_received() const { return received_; }
   std::uint64_t rx_overflows() const { return rx_overflows_; }
   std::size_t pending_tx() const { return tx_.size(); }
+  std::size_t pending_rx() const { return rx_.size(); }  // received, not yet read
 
   // Fault controls for tests.
   void fail_next_transmissions(int n) { failing_tx_ += n; }  // each: error frame, TEC += 8, retry
