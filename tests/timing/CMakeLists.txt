@@ -2,7 +2,7 @@
 # header of tick_latency_bench.cpp). Meaningful in host-release.
 # Behind PVG_BUILD_BENCHMARKS like the other benchmarks (off in the sanitised preset).
 if(PVG_BUILD_BENCHMARKS)
-  add_executable(pvg_tick_latency_bench tick_latency_bench.cpp naive_controller.cpp)
+  add_executable(pvg_tick_latency_bench tick_latency_bench.cpp naive_controller.cpp fixed_controller.cpp)
   target_link_libraries(pvg_tick_latency_bench PRIVATE pvg_fwdata_scenarios pvg::host_robot pvg::warnings)
   target_compile_definitions(pvg_tick_latency_bench PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 endif()

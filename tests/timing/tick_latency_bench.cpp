@@ -5,8 +5,11 @@
 //   2. the core, GuideEngine<double>,
 //   3. NaiveController: the same equations written straightforwardly with dynamic Eigen
 //      doubles (heap temporaries everywhere),
+//   4. FixedController: the same equations as a competent engineer would write them with
+//      fixed-size Eigen doubles and no heap (fixed_controller.hpp says what differs),
 // timing each tick with steady_clock, and prints median, p99, p99.99 and maximum side by
-// side. First checks that the naive controller computes what the core computes.
+// side, and the core double's speed-up over each plain one. First checks that both plain
+// controllers compute what the core computes.
 //
 //   build/host-release/tests/timing/pvg_tick_latency_bench [--ticks N]
 #include <algorithm>
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "content.hpp"
+#include "fixed_controller.hpp"
 #include "naive_controller.hpp"
 #include "scenarios.hpp"
 
@@ -114,6 +118,31 @@ struct NaiveRunner {
   double sink = 0;
 };
 
+struct FixedRunner {
+  bench::FixedController controller;
+  bench::FixedController::JointVector q, qd;
+
+  FixedRunner(const fwdata::Content& c, const std::vector<GmrModel<double, config::kMaxGaussians>>& models)
+      : controller(convert_chain<double>(c.chain), models, convert_params<double>(c.params)) {}
+  double tick(const StepInput& in, long k) {
+    if (k == 0) controller.reset();
+    controller.set_mode(in.mode);
+    if ((in.flags & fwdata::kSetPhasesBefore) != 0) {
+      for (int n = 0; n < config::kMaxGuides; ++n) controller.set_phase(n, in.phase[static_cast<std::size_t>(n)]);
+    }
+    for (int j = 0; j < q.size(); ++j) {
+      q(j) = in.q_rad[static_cast<std::size_t>(j)];
+      qd(j) = in.qd_radps[static_cast<std::size_t>(j)];
+    }
+    const auto t0 = Clock::now();
+    const auto& out = controller.tick(q, qd);
+    const auto t1 = Clock::now();
+    sink += out.torque_nm(0);
+    return elapsed_ns(t0, t1);
+  }
+  double sink = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,30 +174,42 @@ int main(int argc, char** argv) {
   // Same equations: the naive controller against the core's double engine, on the timed
   // scenario and on two where the guide forces are large (hard mode; moving along a guide).
   double worst_torque_nm = 0, worst_force_n = 0, largest_force_n = 0;
+  double fixed_torque_nm = 0, fixed_force_n = 0;
   for (const fwdata::Scenario& check :
        {sc, fwdata::worst_case_script(layout, 0, GuideMode::hard, 1000, false),
         fwdata::typical_script(robot, content, 0, 1000, fwdata::worst_case_pose(layout))}) {
     CoreRunner<double> core(content);
     NaiveRunner naive(content, models);
+    FixedRunner fixed(content, models);
     for (long k = 0; k < static_cast<long>(check.inputs.size()); ++k) {
       const StepInput& in = check.inputs[static_cast<std::size_t>(k)];
       core.tick(in, k);
       naive.tick(in, k);
+      fixed.tick(in, k);
       const auto& a = core.engine.last_output();
       const auto& b = naive.controller.last_output();
+      const auto& c = fixed.controller.last_output();
       for (int j = 0; j < config::kMaxDof; ++j) {
         worst_torque_nm = std::max(worst_torque_nm, std::fabs(a.torque_nm(j) - b.torque_nm(j)));
+        fixed_torque_nm = std::max(fixed_torque_nm, std::fabs(a.torque_nm(j) - c.torque_nm(j)));
       }
       for (int i = 0; i < 3; ++i) {
         worst_force_n = std::max(worst_force_n, std::fabs(a.force_n(i) - b.force_n(i)));
+        fixed_force_n = std::max(fixed_force_n, std::fabs(a.force_n(i) - c.force_n(i)));
         largest_force_n = std::max(largest_force_n, std::fabs(a.force_n(i)));
       }
     }
   }
   std::printf("naive vs core double (3 scenarios x 1000 ticks, |F| up to %.1f N): max |dtorque| %.3g Nm, "
               "max |dforce| %.3g N\n", largest_force_n, worst_torque_nm, worst_force_n);
+  std::printf("fixed vs core double (the same): max |dtorque| %.3g Nm, max |dforce| %.3g N\n", fixed_torque_nm,
+              fixed_force_n);
   if (!(worst_torque_nm < 1e-9 && worst_force_n < 1e-9 && largest_force_n > 1.0)) {
     std::fprintf(stderr, "the naive controller does not compute what the core computes\n");
+    return 1;
+  }
+  if (!(fixed_torque_nm < 1e-9 && fixed_force_n < 1e-9)) {
+    std::fprintf(stderr, "the fixed-size controller does not compute what the core computes\n");
     return 1;
   }
 
@@ -202,6 +243,11 @@ int main(int argc, char** argv) {
     auto ns = time_ticks(sc.inputs, ticks, [&](const StepInput& in, long k) { return r.tick(in, k); });
     rows.push_back({"naive dynamic-Eigen double", summarise(ns)});
   }
+  {
+    FixedRunner r(content, models);
+    auto ns = time_ticks(sc.inputs, ticks, [&](const StepInput& in, long k) { return r.tick(in, k); });
+    rows.push_back({"plain fixed-size-Eigen double", summarise(ns)});
+  }
 
   std::printf("tick latency, worst case: %d guides x %d Gaussians x %d joints, soft mode, hand 13-14 sigma from "
               "every guide; %ld ticks each (%zu distinct states); steady_clock, read cost %.0f ns included\n",
@@ -211,5 +257,8 @@ int main(int argc, char** argv) {
     std::printf("%-30s %10.0f %10.0f %10.0f %10.0f %10.0f\n", r.name, r.stats.median, r.stats.p99, r.stats.p9999,
                 r.stats.max, r.stats.mean);
   }
+  const double core_double = rows[1].stats.median;
+  std::printf("core double median speed-up: %.2fx the dynamic-Eigen one, %.2fx the fixed-size-Eigen one\n",
+              rows[2].stats.median / core_double, rows[3].stats.median / core_double);
   return 0;
 }

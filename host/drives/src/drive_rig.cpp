@@ -56,7 +56,9 @@ void DriveRig::advance_to(std::uint64_t t_ns) {
   // A drive with no frame waiting and no timer due would do nothing: skipped, the same bytes.
   const hal::Micros now_us = t_ns / 1000u;
   for (std::size_t j = 0; j < drives_.size(); ++j) {
-    if (ports_[j]->pending_rx() == 0 && drives_[j]->idle_at(now_us)) continue;
+    const target_host::SimCanPort& port = *ports_[j];
+    SimDrive& d = *drives_[j];
+    if (now_us < d.next_due_us() && port.pending_rx() == 0 && port.bus_off() == d.bus_off_seen()) continue;
     drives_[j]->poll(now_us);
   }
 }

@@ -154,11 +154,13 @@ void SimDrive::power_cycle(hal::Micros now_us) {
   state_ = PowerState::not_ready_to_switch_on;
   reset_application();
   reset_communication(now_us + config_.boot_delay_us);
+  next_due_us_ = 0;
 }
 
 void SimDrive::inject_fault(std::uint16_t emcy_code) {
   enter_fault(emcy_code);
   update_outputs();
+  next_due_us_ = 0;
 }
 
 void SimDrive::enter_fault(std::uint16_t emcy_code) {
@@ -529,20 +531,28 @@ void SimDrive::poll(hal::Micros now) {
     }
   }
   update_outputs();
+  schedule();
 }
 
-bool SimDrive::idle_at(hal::Micros now) {
-  if ((port_->error_state() == hal::ErrorState::bus_off) != bus_off_seen_) return false;
-  if (!booted_) return now < boot_at_us_;
-  if (state_ == PowerState::fault_reaction_active || state_ == PowerState::quick_stop_active) return false;
-  if (heartbeat_ms_ > 0 && (next_heartbeat_us_ == 0 || now >= next_heartbeat_us_)) return false;
-  if (nmt_ == can::NmtState::operational) {
-    if (cycle_us_ > 0 && sync_seen_ && !sync_lost_ && now - last_sync_us_ > cycle_us_ + cycle_us_ / 2) return false;
-    if (rpdo_timeout_ms_ > 0 && rpdo_seen_ && !rpdo_lost_ && now - last_rpdo_us_ > 1000ull * rpdo_timeout_ms_) {
-      return false;
+void SimDrive::schedule() {
+  constexpr hal::Micros kNever = ~hal::Micros{0};
+  if (!booted_) {
+    next_due_us_ = boot_at_us_;
+    return;
+  }
+  if (state_ == PowerState::fault_reaction_active || state_ == PowerState::quick_stop_active) {
+    next_due_us_ = 0;  // the reaction completes at the next poll; the brake closes with the plant
+    return;
+  }
+  hal::Micros due = kNever;
+  if (heartbeat_ms_ > 0) due = next_heartbeat_us_;  // 0: not timed yet, at once
+  if (nmt_ == can::NmtState::operational) {  // the deadlines below fire once `now − last > limit`
+    if (cycle_us_ > 0 && sync_seen_ && !sync_lost_) due = std::min<hal::Micros>(due, last_sync_us_ + cycle_us_ + cycle_us_ / 2 + 1);
+    if (rpdo_timeout_ms_ > 0 && rpdo_seen_ && !rpdo_lost_) {
+      due = std::min<hal::Micros>(due, last_rpdo_us_ + 1000ull * rpdo_timeout_ms_ + 1);
     }
   }
-  return true;
+  next_due_us_ = due;
 }
 
 // ---- standard profile ----

@@ -45,6 +45,7 @@ hal::SendResult SimCanPort::send(const hal::CanFrame& frame) noexcept {
   if (bus_off_) return hal::SendResult::bus_off;
   if (tx_.size() >= bus_->config_.tx_queue_depth) return hal::SendResult::queue_full;
   tx_.push_back({frame, bus_->now_ns_});
+  ++bus_->queued_;
   return hal::SendResult::ok;
 }
 
@@ -65,6 +66,7 @@ void SimCanPort::force_bus_off() { enter_bus_off(bus_->now_ns_); }
 void SimCanPort::enter_bus_off(std::uint64_t now_ns) {
   bus_off_ = true;
   tec_ = 256;
+  bus_->queued_ -= tx_.size();
   tx_.clear();
   failing_tx_ = 0;
   recover_at_ns_ = bus_->config_.auto_recover_bus_off
@@ -124,6 +126,7 @@ bool SimBus::start_next(std::uint64_t limit_ns) {
   if (winner == kIntruder) {
     f.frame = intruder_tx_.front().frame;
     intruder_tx_.pop_front();
+    --queued_;
   } else {
     SimCanPort& p = *ports_[static_cast<std::size_t>(winner)];
     f.frame = p.tx_.front().frame;
@@ -131,6 +134,7 @@ bool SimBus::start_next(std::uint64_t limit_ns) {
       f.error = true;  // stays queued: the controller retransmits it
     } else {
       p.tx_.pop_front();
+      --queued_;
     }
   }
   std::uint64_t d = can::worst_case_duration_ns(f.frame, config_.rates);
@@ -209,7 +213,10 @@ void SimBus::apply_faults(int sender, const hal::CanFrame& frame, std::uint64_t 
           deliver_now = false;
           break;
         case FaultClass::insertion:
-        case FaultClass::masquerade: intruder_tx_.push_back({r.frame, end_ns}); break;
+        case FaultClass::masquerade:
+          intruder_tx_.push_back({r.frame, end_ns});
+          ++queued_;
+          break;
         case FaultClass::addressing: out.id = r.new_id; break;
       }
       const bool inserts = r.kind == FaultClass::insertion || r.kind == FaultClass::masquerade;
@@ -249,6 +256,14 @@ void SimBus::flush_deferred(std::uint64_t upto_ns) {
 
 void SimBus::advance_to(std::uint64_t t_ns) {
   if (t_ns < now_ns_) t_ns = now_ns_;
+  if (queued_ == 0 && !in_flight_.active && deferred_.empty()) {  // an idle bus: only the time moves
+    bool recovering = false;
+    for (const auto& p : ports_) recovering = recovering || p->bus_off_;
+    if (!recovering) {
+      now_ns_ = t_ns;
+      return;
+    }
+  }
   while (true) {
     if (!in_flight_.active) start_next(t_ns);
     std::uint64_t next = kNever;

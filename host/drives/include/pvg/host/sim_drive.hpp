@@ -81,12 +81,14 @@ class SimDrive {
 
   // Handles every received frame and the drive's timers at time `now`.
   void poll(hal::Micros now_us);
-  // Whether poll(now_us) would change nothing, given that no frame is waiting: no timer
-  // due (boot-up, heartbeat, the SYNC and command deadlines), no reaction in progress,
-  // the port's bus-off state as last seen. The drive is the only writer of its joint's
-  // torque and brake, so the outputs it set last still hold. A lockstep rig skips such
-  // polls (drive_rig.hpp); the bytes on the bus are the same.
-  bool idle_at(hal::Micros now_us);
+  // The earliest time at which poll() has something to do when no frame is waiting and
+  // the port's bus-off state is the one it last saw (bus_off_seen()): a timer (boot-up,
+  // heartbeat, the SYNC and command deadlines) or a reaction in progress (0: at once).
+  // The drive is the only writer of its joint's torque and brake, so the outputs it set
+  // last still hold. A lockstep rig skips the polls before it (drive_rig.hpp): the
+  // bytes on the bus are the same.
+  hal::Micros next_due_us() const { return next_due_us_; }
+  bool bus_off_seen() const { return bus_off_seen_; }
 
   can::cia402::PowerState state() const { return state_; }
   can::NmtState nmt_state() const { return nmt_; }
@@ -124,6 +126,7 @@ class SimDrive {
   void reset_application();  // also forgets the factor group
   void reset_communication(hal::Micros now);
   void update_outputs();
+  void schedule();  // next_due_us_ from the timers and the state, after a poll
   // Standard profile.
   struct Pdo {
     std::uint32_t cob_id = 0;        // bit 31: not valid
@@ -167,6 +170,7 @@ class SimDrive {
   std::uint8_t last_sync_counter_ = 0;
   bool mute_ = false;
   bool bus_off_seen_ = false;
+  hal::Micros next_due_us_ = 0;
 
   // Pending command (for the cycle of `pending_counter_`) and the one in force.
   bool have_pending_ = false;

@@ -39,6 +39,7 @@ class SimCanPort final : public hal::Can {
   std::uint64_t rx_overflows() const { return rx_overflows_; }
   std::size_t pending_tx() const { return tx_.size(); }
   std::size_t pending_rx() const { return rx_.size(); }  // received, not yet read
+  bool bus_off() const { return bus_off_; }
 
   // Fault controls for tests.
   void fail_next_transmissions(int n) { failing_tx_ += n; }  // each: error frame, TEC += 8, retry
@@ -144,6 +145,7 @@ class SimBus {
   SimBusConfig config_;
   std::vector<std::unique_ptr<SimCanPort>> ports_;
   std::deque<SimCanPort::Pending> intruder_tx_;
+  std::size_t queued_ = 0;  // frames in every transmit queue, the intruder's included
   std::uint64_t now_ns_ = 0;
   std::uint64_t free_at_ns_ = 0;
   InFlight in_flight_;
