@@ -1,13 +1,18 @@
 // The pieces of the simulation on their own: the MuJoCo arm as the drives' plant, the
-// simulated person, and the candump writer the simulation logs with.
+// simulated person, the path distance the monitor measures with, and the candump and
+// CSV writers the simulation logs with.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 #include "pvg/canlog/parse.hpp"
 #include "pvg/canlog/write.hpp"
+#include "pvg/host/csv_number.hpp"
 #include "pvg/host/mujoco_plant.hpp"
 #include "pvg/host/person.hpp"
+#include "pvg/host/polyline_distance.hpp"
 #include "pvg/host/scripted_hand.hpp"
 #include "pvg/host/sim_world.hpp"
 #include "sim_arm.hpp"
@@ -229,6 +234,49 @@ TEST(SimulatedPerson, ChangingIntentionEndsAtTheOtherGoalAndPushingAwayEndsOffTh
   EXPECT_NEAR((push.intended(end) - tasks[1].goal_m).y(), -0.15, 1e-9);
 }
 
+// The pruned search must give the brute-force minimum bit for bit (the episode metrics
+// are printed from it): on a guide-like curve, for points near it, far from it, on its
+// vertices and across it, visited in a moving order as the tool would and at random.
+TEST(PolylineDistance, GivesExactlyTheBruteForceMinimum) {
+  std::vector<Vec3<double>> pts;
+  for (int i = 0; i <= 200; ++i) {
+    const double u = i / 200.0;
+    pts.emplace_back(0.3 + 0.4 * u, 0.2 * std::sin(6 * u), 0.3 + 0.3 * u * u);
+  }
+  const PolylineDistance path(pts);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> near(-0.05, 0.05), far(-2.0, 2.0);
+  int checked = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Vec3<double> p;
+    if (k % 4 == 0) p = pts[static_cast<std::size_t>(k / 4 % 201)];  // on a vertex: distance 0
+    else if (k % 4 == 1) p = Vec3<double>(far(rng), far(rng), far(rng));
+    else p = pts[static_cast<std::size_t>(k % 201)] + Vec3<double>(near(rng), near(rng), near(rng));
+    ASSERT_EQ(path.distance(p), path.distance_brute_force(p)) << "at " << p.transpose();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20000);
+  EXPECT_EQ(path.distance(pts[17]), 0.0);
+  // Fewer than two points: the brute-force search's start value, as before.
+  EXPECT_EQ(PolylineDistance({Vec3<double>::Zero()}).distance(Vec3<double>::Ones()), std::sqrt(1e300));
+}
+
+TEST(CsvNumber, IsPrintfsSixDigitG) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> mantissa(-10.0, 10.0);
+  std::uniform_int_distribution<int> exponent(-12, 12);
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 1e-5, 1e-4, 123456.0, 1234567.0, 999999.5, 0.1, 2.5e-320,
+                                std::nan(""), INFINITY, -INFINITY};
+  for (int k = 0; k < 50000; ++k) values.push_back(mantissa(rng) * std::pow(10.0, exponent(rng)));
+  for (double v : values) {
+    std::string ours;
+    append_csv_number(ours, v);
+    char theirs[40];
+    std::snprintf(theirs, sizeof theirs, ",%.6g", v);
+    ASSERT_EQ(ours, theirs) << "for " << v;
+  }
+}
+
 TEST(CandumpWriter, WritesLinesTheParserReadsBackUnchanged) {
   canlog::Frame classic;
   classic.id = 0x181;
@@ -244,6 +292,12 @@ TEST(CandumpWriter, WritesLinesTheParserReadsBackUnchanged) {
   for (int i = 0; i < 12; ++i) fd.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(i * 17);
   const std::string a = canlog::format_line(1'234'567, "simcan0", classic);
   EXPECT_EQ(a, "(1.234567) simcan0 181#DEAD01");
+  // Six decimals, zero-padded, as candump -L prints them; append_line adds the same text.
+  EXPECT_EQ(canlog::format_line(5, "simcan0", fd), "(0.000005) simcan0 210##100112233445566778899AABB");
+  EXPECT_EQ(canlog::format_line(1'700'000'000'000'020ull, "can1", classic), "(1700000000.000020) can1 181#DEAD01");
+  std::string appended = "x";
+  canlog::append_line(appended, 1'234'567, "simcan0", classic);
+  EXPECT_EQ(appended, "x" + a);
   for (const auto& [t, f] : {std::pair{std::uint64_t{1'234'567}, classic}, std::pair{std::uint64_t{5}, fd}}) {
     canlog::Record r;
     const auto err = canlog::parse_line(canlog::format_line(t, "simcan0", f), 1, r);

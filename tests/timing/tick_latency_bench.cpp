@@ -7,6 +7,9 @@
 //      doubles (heap temporaries everywhere),
 //   4. FixedController: the same equations as a competent engineer would write them with
 //      fixed-size Eigen doubles and no heap (fixed_controller.hpp says what differs),
+// and, on x86, the float core again with the SSE control register's flush-to-zero and
+// denormals-are-zero bits set (timing only: the soft factors then flush to 0, so the
+// results differ; the host target leaves MXCSR at its IEEE default, docs/timing.md),
 // timing each tick with steady_clock, and prints median, p99, p99.99 and maximum side by
 // side, and the core double's speed-up over each plain one. First checks that both plain
 // controllers compute what the core computes.
@@ -20,6 +23,10 @@
 #include <cstring>
 #include <string>
 #include <vector>
+
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 #include "content.hpp"
 #include "fixed_controller.hpp"
@@ -248,6 +255,16 @@ int main(int argc, char** argv) {
     auto ns = time_ticks(sc.inputs, ticks, [&](const StepInput& in, long k) { return r.tick(in, k); });
     rows.push_back({"plain fixed-size-Eigen double", summarise(ns)});
   }
+#if defined(__SSE__)
+  {
+    const unsigned saved = _mm_getcsr();
+    _mm_setcsr(saved | 0x8040u);  // FTZ (bit 15) | DAZ (bit 6)
+    CoreRunner<float> r(content);
+    auto ns = time_ticks(sc.inputs, ticks, [&](const StepInput& in, long k) { return r.tick(in, k); });
+    _mm_setcsr(saved);
+    rows.push_back({"core float, FTZ+DAZ (timing)", summarise(ns)});
+  }
+#endif
 
   std::printf("tick latency, worst case: %d guides x %d Gaussians x %d joints, soft mode, hand 13-14 sigma from "
               "every guide; %ld ticks each (%zu distinct states); steady_clock, read cost %.0f ns included\n",

@@ -24,6 +24,7 @@ JointPlant& DriveRig::plant() {
 }
 
 void DriveRig::attach_drives(target_host::SimBus& bus) {
+  bus_ = &bus;
   const int n = plant_->dof();
   for (int j = 0; j < n; ++j) {
     SimDriveConfig dc;
@@ -53,14 +54,21 @@ void DriveRig::advance_to(std::uint64_t t_ns) {
     plant_->step(config_.plant_step_s);
     plant_time_s_ += config_.plant_step_s;
   }
-  // A drive with no frame waiting and no timer due would do nothing: skipped, the same bytes.
+  // A drive with no frame waiting and no timer due would do nothing: skipped, the same
+  // bytes. After a round every drive's port is drained, so while the bus reports no
+  // delivery and no bus-off change, the earliest timer decides alone.
   const hal::Micros now_us = t_ns / 1000u;
+  if (bus_->port_events() == seen_port_events_) {
+    bool due = false;  // read afresh: a test control (drive(j).inject_fault()) makes a drive due at once
+    for (const auto& d : drives_) due = due || now_us >= d->next_due_us();
+    if (!due) return;
+  }
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     const target_host::SimCanPort& port = *ports_[j];
     SimDrive& d = *drives_[j];
-    if (now_us < d.next_due_us() && port.pending_rx() == 0 && port.bus_off() == d.bus_off_seen()) continue;
-    drives_[j]->poll(now_us);
+    if (!(now_us < d.next_due_us() && port.pending_rx() == 0 && port.bus_off() == d.bus_off_seen())) d.poll(now_us);
   }
+  seen_port_events_ = bus_->port_events();
 }
 
 }  // namespace pvg::host

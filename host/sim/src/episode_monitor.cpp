@@ -1,22 +1,14 @@
 #include "pvg/host/episode_monitor.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
+
+#include "pvg/host/csv_number.hpp"
 
 namespace pvg::host {
 namespace {
 
 constexpr double kPlacingRadiusM = 0.03;  // the object on the goal's board this close to the goal: placing
-
-// ",%.6g": std::to_chars with a precision is printf's %g in the C locale, without
-// printf's parsing of the format and its locale.
-void append_number(std::string& out, double v) {
-  char buf[32];
-  buf[0] = ',';
-  const std::to_chars_result r = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 6);
-  out.append(buf, r.ptr);
-}
 
 // The board a task's object is put on: the highest board top below the goal.
 std::string goal_board(const CupboardSpec& c, const PersonTask& task) {
@@ -120,18 +112,18 @@ void EpisodeMonitor::write_csv_row(double t, const Vec3<double>& x, const GuideS
   const int guides = static_cast<int>(guide_paths_.size());
   std::string& r = *logs_.csv;
   r += std::to_string(logs_.episode_index);
-  append_number(r, t - t0_s_);
-  for (int j = 0; j < arm_->dof(); ++j) append_number(r, plant_->position_rad(j));
-  for (int a = 0; a < 3; ++a) append_number(r, x(a));
+  append_csv_number(r, t - t0_s_);
+  for (int j = 0; j < arm_->dof(); ++j) append_csv_number(r, plant_->position_rad(j));
+  for (int a = 0; a < 3; ++a) append_csv_number(r, x(a));
   const Vec3<double> xi = person_->intended(t);
-  for (int a = 0; a < 3; ++a) append_number(r, xi(a));
-  for (int n = 0; n < guides; ++n) append_number(r, g.phase[static_cast<std::size_t>(n)]);
-  for (int n = 0; n < guides; ++n) append_number(r, g.weight[static_cast<std::size_t>(n)]);
-  for (int a = 0; a < 3; ++a) append_number(r, g.force_n(a));
-  for (int a = 0; a < 3; ++a) append_number(r, hand.force_n(a));
-  for (int j = 0; j < arm_->dof(); ++j) append_number(r, plant_->torques_nm()[static_cast<std::size_t>(j)]);
+  for (int a = 0; a < 3; ++a) append_csv_number(r, xi(a));
+  for (int n = 0; n < guides; ++n) append_csv_number(r, g.phase[static_cast<std::size_t>(n)]);
+  for (int n = 0; n < guides; ++n) append_csv_number(r, g.weight[static_cast<std::size_t>(n)]);
+  for (int a = 0; a < 3; ++a) append_csv_number(r, g.force_n(a));
+  for (int a = 0; a < 3; ++a) append_csv_number(r, hand.force_n(a));
+  for (int j = 0; j < arm_->dof(); ++j) append_csv_number(r, plant_->torques_nm()[static_cast<std::size_t>(j)]);
   r += "," + std::to_string(contacts) + (collision ? ",1" : ",0");
-  append_number(r, error);
+  append_csv_number(r, error);
   r += '\n';
 }
 

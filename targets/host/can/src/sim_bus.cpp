@@ -64,6 +64,7 @@ hal::ErrorState SimCanPort::error_state() noexcept {
 void SimCanPort::force_bus_off() { enter_bus_off(bus_->now_ns_); }
 
 void SimCanPort::enter_bus_off(std::uint64_t now_ns) {
+  ++bus_->port_events_;
   bus_off_ = true;
   tec_ = 256;
   bus_->queued_ -= tx_.size();
@@ -174,6 +175,7 @@ void SimBus::finish(const InFlight& f) {
 }
 
 void SimBus::deliver(int sender, const hal::CanFrame& frame) {
+  ++port_events_;
   for (const auto& p : ports_) {
     if (p->index_ == sender) continue;
     if (p->rx_.size() >= config_.rx_queue_depth) {
@@ -277,6 +279,7 @@ void SimBus::advance_to(std::uint64_t t_ns) {
     flush_deferred(next);
     for (const auto& p : ports_) {
       if (p->bus_off_ && p->recover_at_ns_ <= next) {
+        ++port_events_;
         p->bus_off_ = false;
         p->tec_ = 0;
       }

@@ -2,7 +2,8 @@
 // each on its own port of a SimBus, moving a shared plant: its own JointPlant, or a
 // DrivePlant the caller owns (the MuJoCo arm of host/sim). advance_to() runs the
 // plant in fixed steps up to a bus time and then lets every drive handle its frames
-// and timers at that time; the caller steps the bus and the controller in lockstep.
+// and timers at that time (a drive with neither is not polled: nothing would change);
+// the caller steps the bus and the controller in lockstep.
 #pragma once
 
 #include <memory>
@@ -53,12 +54,14 @@ class DriveRig {
  private:
   void attach_drives(target_host::SimBus& bus);
 
+  target_host::SimBus* bus_ = nullptr;
   std::optional<JointPlant> owned_;
   DrivePlant* plant_;
   DriveRigConfig config_;
   std::vector<target_host::SimCanPort*> ports_;
   std::vector<std::unique_ptr<SimDrive>> drives_;
   double plant_time_s_ = 0;
+  std::uint64_t seen_port_events_ = ~std::uint64_t{0};  // the bus's, after the last round (advance_to)
 };
 
 }  // namespace pvg::host

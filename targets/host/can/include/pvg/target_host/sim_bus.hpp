@@ -109,6 +109,9 @@ class SimBus {
   void advance_to(std::uint64_t t_ns);
   std::uint64_t now_ns() const { return now_ns_; }
   const SimBusConfig& config() const { return config_; }
+  // Deliveries and bus-off changes so far: a node that finds it unchanged since it last
+  // drained its port has nothing new on it (lockstep rigs skip idle nodes by it).
+  std::uint64_t port_events() const { return port_events_; }
 
   BusStats stats() const;
   void reset_stats();
@@ -146,6 +149,7 @@ class SimBus {
   std::vector<std::unique_ptr<SimCanPort>> ports_;
   std::deque<SimCanPort::Pending> intruder_tx_;
   std::size_t queued_ = 0;  // frames in every transmit queue, the intruder's included
+  std::uint64_t port_events_ = 0;
   std::uint64_t now_ns_ = 0;
   std::uint64_t free_at_ns_ = 0;
   InFlight in_flight_;
