@@ -54,10 +54,21 @@ gbench() {  # GROUP PROGRAM [ARGS...]
   /usr/bin/python3 - "$tmp/gb.json" "$group" "${prog#"$root"/} $*" >>"$rows" <<'EOF'
 import json, sys
 data = json.load(open(sys.argv[1]))
+# Repeated benchmarks report aggregates only: their median stands for them.
+medians = {b["run_name"] for b in data["benchmarks"] if b.get("aggregate_name") == "median"}
 for b in data["benchmarks"]:
-    if b.get("run_type", "iteration") != "iteration" or b.get("error_occurred"):
+    if b.get("error_occurred"):
         continue
-    name = b["name"] + (" (" + b["label"] + ")" if b.get("label") else "")
+    if b.get("run_type") == "aggregate":
+        if b.get("aggregate_name") != "median":
+            continue
+        name = b["run_name"] + " (median of " + str(b.get("repetitions", "?")) + ")"
+    elif b.get("run_name", b["name"]) in medians:
+        continue
+    else:
+        name = b["name"]
+    if b.get("label"):
+        name += " [" + b["label"] + "]"
     print(f'{sys.argv[2]}\t{name}\t{b["real_time"]:.6g}\t{b["time_unit"]}\t{sys.argv[3]}')
 EOF
 }
@@ -104,7 +115,7 @@ fi
 note "training (DTW, EM, BIC)"
 if [[ -x $host/tests/train/bench_train ]]; then
   if ((quick)); then
-    gbench "training" "$host/tests/train/bench_train" --benchmark_filter='BM_DtwMatrix/threads:2/band%:10|BM_EmFit/threads:2|BM_BicSweep/restarts:1'
+    gbench "training" "$host/tests/train/bench_train" --benchmark_filter='BM_DtwMatrix/threads:2/band%:10/|BM_EmFit/threads:2|BM_BicSweep/restarts:1'
   else
     gbench "training" "$host/tests/train/bench_train"
   fi
@@ -149,7 +160,7 @@ for board in m4f m3; do
       fi
     done
   else
-    not_run "$label" "worst tick" "no cross build tree at ${dir#"$root"/} (cmake --preset cortex-${board#m}) or no qemu-system-arm"
+    not_run "$label" "worst tick" "no cross build tree at ${dir#"$root"/} (cmake --preset cortex-$board) or no qemu-system-arm"
   fi
   for image in footprint/pvg_core_footprint app/pvg_app_test; do
     elf=$dir/targets/cortex-m/images/$image.elf
@@ -179,7 +190,8 @@ for r in rows:
     if r["group"] != group:
         group = r["group"]
         print(f"\n{group}")
-    value = "—" if r["value"] is None else f'{r["value"]:.4g}'
+    v = r["value"]
+    value = "—" if v is None else (f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}")
     print(f'  {r["name"]:<{width}}  {value:>10} {r["unit"]:<12}  {r["command"]}')
 meta = {"revision": rev, "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "cores": int(cores), "load_average_before": load_before, "load_average_after": load_after,
