@@ -3,6 +3,7 @@
 // controlword, E2E checks on commands, lost-communication reactions, bus-off.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <vector>
 
 #include "pvg/can/emcy.hpp"
@@ -290,6 +291,127 @@ TEST_F(DriveTest, BusOffTurnsTorqueOffAtOnce) {
   const auto codes = emcy_codes();
   ASSERT_FALSE(codes.empty());
   EXPECT_EQ(codes.back(), can::emcy_code::kBusOffRecovered);
+}
+
+// DriveRig does not poll a drive with no frame waiting and no timer due. The same master
+// script against a drive polled every 10 µs must give the same frames at the same times:
+// boot-up, SDO set-up (heartbeat, SYNC period, RPDO deadline), enabling and torque, an
+// injected fault and its reset, the RPDO deadline, the SYNC deadline, a power cycle,
+// heartbeats throughout.
+TEST(DriveRig, SkippingIdlePollsChangesNoFrameAndNoTime) {
+  struct Passed {
+    std::uint64_t end_ns;
+    hal::CanFrame frame;
+  };
+  DriveRigConfig rc;
+  rc.rated_torque_mnm = {10'000};
+  rc.boot_delay_us = 1'000;
+  const auto run = [&](auto&& make_world) {
+    target_host::SimBus bus{target_host::SimBusConfig{{1'000'000, 5'000'000}}};
+    target_host::SimCanPort& master = bus.attach("master");
+    std::vector<Passed> passed;
+    bus.set_monitor([&](const target_host::BusTraceEntry& e) { passed.push_back({e.end_ns, e.frame}); });
+    auto world = make_world(bus);  // {advance(t_ns), drive()}
+    std::uint64_t now_ns = 0;
+    const auto run_us = [&](std::uint64_t us) {
+      for (const std::uint64_t end = now_ns + us * 1000; now_ns < end;) {
+        now_ns += 10'000;
+        bus.advance_to(now_ns);
+        world.advance(now_ns);
+        hal::CanFrame f;
+        while (master.receive(f)) {
+        }
+      }
+    };
+    const auto send = [&](const hal::CanFrame& f) { EXPECT_EQ(master.send(f), hal::SendResult::ok); };
+    std::uint8_t counter = 0;
+    const auto cycle = [&](std::uint16_t cw, std::int16_t torque, bool command, bool sync) {
+      if (command && counter != 0) {
+        const can::DriveCommand cmd{cw, torque};
+        send(can::encode_fd_command(counter, &cmd, 1));
+      }
+      run_us(200);
+      if (sync) {
+        counter = can::next_sync_counter(counter);
+        send(can::encode_sync(counter));
+      }
+      run_us(800);
+    };
+    run_us(2'000);
+    for (const hal::CanFrame& f : {can::encode_sdo_download(1, obj::kProducerHeartbeat, 3, 2),
+                                   can::encode_sdo_download(1, obj::kCommCyclePeriod, 1000, 4),
+                                   can::encode_sdo_download(1, obj::kRpdoEventTimer, 4, 2),
+                                   can::encode_sdo_download(1, obj::kModesOfOperation, 10, 1)}) {
+      send(f);
+      run_us(700);
+    }
+    send(can::encode_nmt(can::NmtCommand::start, can::kAllNodes));
+    run_us(500);
+    cycle(0, 0, true, true);
+    cycle(can::cia402::control::kShutdown, 0, true, true);
+    for (int k = 0; k < 5; ++k) cycle(can::cia402::control::kEnableOperation, 200, true, true);
+    world.drive().inject_fault(0x2310);  // over-current: fault reaction, then Fault
+    run_us(330);
+    for (int k = 0; k < 3; ++k) cycle(can::cia402::control::kFaultReset, 0, true, true);
+    cycle(can::cia402::control::kShutdown, 0, true, true);
+    for (int k = 0; k < 3; ++k) cycle(can::cia402::control::kEnableOperation, -150, true, true);
+    for (int k = 0; k < 6; ++k) cycle(0, 0, false, true);   // commands stop: the RPDO deadline, Fault
+    for (int k = 0; k < 3; ++k) cycle(can::cia402::control::kFaultReset, 0, k > 0, true);
+    cycle(0, 0, true, true);
+    cycle(can::cia402::control::kShutdown, 0, true, true);
+    for (int k = 0; k < 3; ++k) cycle(can::cia402::control::kEnableOperation, 100, true, true);
+    run_us(7'000);  // SYNC and commands stop: the SYNC deadline first, Fault; heartbeats go on
+    world.drive().power_cycle(now_ns / 1000);
+    run_us(5'000);                                           // boot-up again, heartbeat off
+    return passed;
+  };
+
+  const std::vector<Passed> skipping = run([&](target_host::SimBus& bus) {
+    struct World {
+      std::unique_ptr<DriveRig> rig;
+      void advance(std::uint64_t t) { rig->advance_to(t); }
+      SimDrive& drive() { return rig->drive(0); }
+    };
+    return World{std::make_unique<DriveRig>(bus, one_joint_chain(), JointPlant::Joints::Zero(), rc)};
+  });
+  const std::vector<Passed> polling = run([&](target_host::SimBus& bus) {
+    struct World {  // what DriveRig did before: the plant in fixed steps, then every drive polled
+      std::unique_ptr<JointPlant> plant;
+      std::unique_ptr<SimDrive> d;
+      double plant_time_s = 0;
+      void advance(std::uint64_t t) {
+        const double t_s = static_cast<double>(t) * 1e-9;
+        while (plant_time_s + 1e-4 <= t_s + 1e-12) {
+          plant->step(1e-4);
+          plant_time_s += 1e-4;
+        }
+        d->poll(t / 1000u);
+      }
+      SimDrive& drive() { return *d; }
+    };
+    const JointPlant::Chain chain = one_joint_chain();
+    World w;
+    w.plant = std::make_unique<JointPlant>(chain, JointPlant::joints_from_chain(chain, JointPlant::Joints::Zero()),
+                                           JointPlant::Joints::Zero());
+    SimDriveConfig dc;
+    dc.node = 1;
+    dc.drives_on_bus = 1;
+    dc.boot_delay_us = rc.boot_delay_us;
+    dc.rated_torque_mnm = rc.rated_torque_mnm[0];
+    w.d = std::make_unique<SimDrive>(dc, bus.attach("drive1"), *w.plant, 0);
+    return w;
+  });
+
+  ASSERT_GT(polling.size(), 60u);  // the script's frames and the drive's answers
+  ASSERT_EQ(skipping.size(), polling.size());
+  for (std::size_t i = 0; i < polling.size(); ++i) {
+    const hal::CanFrame& a = skipping[i].frame;
+    const hal::CanFrame& b = polling[i].frame;
+    ASSERT_EQ(skipping[i].end_ns, polling[i].end_ns) << "frame " << i;
+    ASSERT_EQ(a.id, b.id) << "frame " << i;
+    ASSERT_EQ(a.length, b.length) << "frame " << i;
+    for (int k = 0; k < a.length; ++k) ASSERT_EQ(a.data[static_cast<std::size_t>(k)], b.data[static_cast<std::size_t>(k)]);
+  }
 }
 
 TEST(JointPlant, GravityCompensationHoldsStill) {
