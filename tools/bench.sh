@@ -152,11 +152,14 @@ for board in m4f m3; do
   note "$label: instructions, footprint"
   if [[ -f $dir/CTestTestfile.cmake ]] && command -v qemu-system-arm >/dev/null; then
     for sc in worst_soft worst_hard worst_soft_absurd_angles; do
-      if (cd "$dir" && ctest -R "^timing\.$sc\$" -V) >"$tmp/q.txt" 2>&1; then
-        n=$(sed -n 's/.*worst tick \([0-9]*\).*/\1/p' "$tmp/q.txt" | tail -1)
-        add "$label" "worst tick, $sc" "$n" "instructions" "ctest -R '^timing\\.$sc\$' -V (in ${dir#"$root"/})"
+      ok=1
+      (cd "$dir" && ctest -R "^timing\.$sc\$" -V) >"$tmp/q.txt" 2>&1 || ok=0
+      n=$(sed -n 's/.*worst tick \([0-9]*\).*/\1/p' "$tmp/q.txt" | tail -1)
+      if [[ -n $n ]]; then
+        add "$label" "worst tick, $sc$( ((ok)) || echo ' (the test failed: over its budget?)')" "$n" "instructions" \
+          "ctest -R '^timing\\.$sc\$' -V (in ${dir#"$root"/})"
       else
-        not_run "$label" "worst tick, $sc" "ctest -R timing.$sc failed in ${dir#"$root"/} (image built?)"
+        not_run "$label" "worst tick, $sc" "ctest -R timing.$sc printed no count in ${dir#"$root"/} (image built?)"
       fi
     done
   else
