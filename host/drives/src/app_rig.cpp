@@ -75,7 +75,7 @@ void AppRig<S>::step() {
   tap_.sent.clear();
   if (!app_paused_) app_.poll();
   hal::CanFrame f;
-  while (host_port_.receive(f)) {
+  while (host_port_.pending_rx() != 0 && host_port_.receive(f)) {
     if (options_.keep_host_frames) host_rx_.push_back(f);
   }
   watchdog_.check();

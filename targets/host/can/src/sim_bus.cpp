@@ -65,6 +65,7 @@ void SimCanPort::force_bus_off() { enter_bus_off(bus_->now_ns_); }
 
 void SimCanPort::enter_bus_off(std::uint64_t now_ns) {
   ++bus_->port_events_;
+  if (!bus_off_) ++bus_->bus_off_ports_;
   bus_off_ = true;
   tec_ = 256;
   bus_->queued_ -= tx_.size();
@@ -258,13 +259,12 @@ void SimBus::flush_deferred(std::uint64_t upto_ns) {
 
 void SimBus::advance_to(std::uint64_t t_ns) {
   if (t_ns < now_ns_) t_ns = now_ns_;
-  if (queued_ == 0 && !in_flight_.active && deferred_.empty()) {  // an idle bus: only the time moves
-    bool recovering = false;
-    for (const auto& p : ports_) recovering = recovering || p->bus_off_;
-    if (!recovering) {
-      now_ns_ = t_ns;
-      return;
-    }
+  // Nothing can happen before t: an idle bus, or a frame on the wire past t, with nothing
+  // deferred and no port recovering from bus-off. Only the time moves.
+  if (deferred_.empty() && bus_off_ports_ == 0 &&
+      (in_flight_.active ? in_flight_.end_ns > t_ns : queued_ == 0)) {
+    now_ns_ = t_ns;
+    return;
   }
   while (true) {
     if (!in_flight_.active) start_next(t_ns);
@@ -280,6 +280,7 @@ void SimBus::advance_to(std::uint64_t t_ns) {
     for (const auto& p : ports_) {
       if (p->bus_off_ && p->recover_at_ns_ <= next) {
         ++port_events_;
+        --bus_off_ports_;
         p->bus_off_ = false;
         p->tec_ = 0;
       }

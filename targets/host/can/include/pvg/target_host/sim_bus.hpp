@@ -150,6 +150,7 @@ class SimBus {
   std::deque<SimCanPort::Pending> intruder_tx_;
   std::size_t queued_ = 0;  // frames in every transmit queue, the intruder's included
   std::uint64_t port_events_ = 0;
+  int bus_off_ports_ = 0;
   std::uint64_t now_ns_ = 0;
   std::uint64_t free_at_ns_ = 0;
   InFlight in_flight_;
