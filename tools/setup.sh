@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # profiling (the profiles in docs/timing.md and docs/simulation.md: callgrind, perf)
+  valgrind linux-perf
   # reference kinematics for tests (never linked into core)
   liburdfdom-dev liborocos-kdl-dev
   # the URDF XML checks before urdfdom reads a file (urdfdom's own parser)
