@@ -14,7 +14,7 @@
 #
 #   tools/bench.sh [-o FILE.json] [--quick]
 #
-# --quick: fewer ticks and shorter benchmark runs (a rough table in about a minute).
+# --quick: fewer ticks and shorter benchmark runs (a rough table in one to two minutes).
 # Build trees: PVG_BENCH_HOST (default build/host-release; targets pvg,
 # fixed_tick_benchmark, pvg_tick_latency_bench, pvg_gmr_bench, bench_train),
 # PVG_BENCH_M4F and PVG_BENCH_M3 (default build/cortex-m4f, build/cortex-m3). A benchmark
