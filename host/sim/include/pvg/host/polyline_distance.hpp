@@ -4,7 +4,8 @@
 // only the segments that can hold it: the segments are grouped in runs, each run bounded
 // by a sphere, and a run whose sphere is farther than the best distance found so far is
 // skipped. The search starts at the run that held the last answer, since the tool moves
-// little between cycles.
+// little between cycles; that memory changes how fast, never what, distance() answers,
+// but it makes one object unfit for concurrent use (each episode has its own).
 #pragma once
 
 #include <algorithm>
