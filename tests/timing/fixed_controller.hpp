@@ -5,7 +5,7 @@
 // differently from the core (pvg/guide/engine.hpp, numerics.hpp):
 //   - the chain's rotations from Eigen's AngleAxis::toRotationMatrix (the core: its own
 //     Rodrigues form, robot/chain.hpp's axis_rotation);
-//   - each guide's GMR in three loops with std::array scratch and std::exp (the core's
+//   - each guide's GMR in four loops with std::array scratch and std::exp (the core's
 //     evaluate_gmr: math::exp, the 15 sums accumulated in locals, gmr/evaluate.hpp);
 //   - Eigen's LLT of each 3×3 covariance and a log of its diagonal (the core: a
 //     closed-form Cholesky3 and its log-determinant);

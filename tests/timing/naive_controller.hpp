@@ -3,6 +3,13 @@
 // Eigen's AngleAxis and LLT — every temporary on the heap, no precomputation beyond
 // what the model already stores. Same equations and the same order as the core (eq. 6,
 // 7, 13–20, the force cap and torque-step limit); the non-finite input paths are left out.
+// What it does differently from the core (pvg/guide/engine.hpp, numerics.hpp), beyond
+// what fixed_controller.hpp lists (AngleAxis, LLT, std::exp, the GMR's separate loops):
+//   - every vector and matrix dynamic-size, so each expression allocates and sizes are
+//     checked at run time; the chain's per-joint results in std::vectors of them;
+//   - Eigen's general (BLAS-like) kernels for 3×3 and 3×7 products where the core's
+//     fixed sizes unroll;
+//   - the log-determinant from a dense copy of the Cholesky factor.
 #pragma once
 
 #include <Eigen/Dense>
