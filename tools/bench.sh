@@ -14,7 +14,7 @@
 #
 #   tools/bench.sh [-o FILE.json] [--quick]
 #
-# --quick: fewer ticks and shorter benchmark runs (a rough table in one to two minutes).
+# --quick: fewer ticks and shorter benchmark runs (a rough table in under a minute on the host).
 # Build trees: PVG_BENCH_HOST (default build/host-release; targets pvg,
 # fixed_tick_benchmark, pvg_tick_latency_bench, pvg_gmr_bench, bench_train),
 # PVG_BENCH_M4F and PVG_BENCH_M3 (default build/cortex-m4f, build/cortex-m3). A benchmark
@@ -187,7 +187,7 @@ for line in open(rows_path):
     group, name, value, unit, command = line.rstrip("\n").split("\t")
     rows.append({"group": group, "name": name, "value": float(value) if value else None, "unit": unit,
                  "command": command})
-width = max(len(r["name"]) for r in rows)
+width = min(64, max(len(r["name"]) for r in rows))  # the JSON keeps the full names
 group = None
 for r in rows:
     if r["group"] != group:
@@ -195,7 +195,8 @@ for r in rows:
         print(f"\n{group}")
     v = r["value"]
     value = "—" if v is None else (f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}")
-    print(f'  {r["name"]:<{width}}  {value:>10} {r["unit"]:<12}  {r["command"]}')
+    name = r["name"] if len(r["name"]) <= width else r["name"][:width - 1] + "…"
+    print(f'  {name:<{width}}  {value:>10} {r["unit"]:<12}  {r["command"]}')
 meta = {"revision": rev, "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "cores": int(cores), "load_average_before": load_before, "load_average_after": load_after,
         "quick": quick == "1"}
