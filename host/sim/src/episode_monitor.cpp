@@ -2,29 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "pvg/host/csv_number.hpp"
 
 namespace pvg::host {
 namespace {
 
 constexpr double kPlacingRadiusM = 0.03;  // the object on the goal's board this close to the goal: placing
-
-void append_number(std::string& out, double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, ",%.6g", v);
-  out += buf;
-}
-
-double distance_to_polyline(const std::vector<Vec3<double>>& pts, const Vec3<double>& p) {
-  double best = 1e300;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const Vec3<double> ab = pts[i + 1] - pts[i];
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((p - pts[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (pts[i] + s * ab - p).squaredNorm());
-  }
-  return std::sqrt(best);
-}
 
 // The board a task's object is put on: the highest board top below the goal.
 std::string goal_board(const CupboardSpec& c, const PersonTask& task) {
@@ -45,7 +29,7 @@ EpisodeMonitor::EpisodeMonitor(const SimConfig& config, const EpisodeSpec& episo
       arm_(&arm),
       plant_(&plant),
       person_(&person),
-      guide_paths_(std::move(guide_paths)),
+      guide_paths_(guide_paths.begin(), guide_paths.end()),
       t0_s_(t0_s),
       logs_(logs),
       goal_board_(goal_board(config.world.cupboard, person.goal_task())) {
@@ -100,10 +84,10 @@ bool EpisodeMonitor::observe(double t, const GuideSample& g, const SimulatedPers
     // Against the taught mean: the guide of the goal's task (guides follow the task order).
     const EpisodeSpec& e = person_->episode();
     const auto taught = static_cast<std::size_t>(e.behaviour == Behaviour::change_intention ? e.other_task : e.task);
-    if (taught < guide_paths_.size()) taught_sum_m_ += distance_to_polyline(guide_paths_[taught], x);
+    if (taught < guide_paths_.size()) taught_sum_m_ += guide_paths_[taught].distance(x);
   }
   double gdist = guide_paths_.empty() ? 0.0 : 1e300;
-  for (const auto& p : guide_paths_) gdist = std::min(gdist, distance_to_polyline(p, x));
+  for (const PolylineDistance& p : guide_paths_) gdist = std::min(gdist, p.distance(x));
   if (t >= motion_start) res_.max_guide_distance_m = std::max(res_.max_guide_distance_m, gdist);
   res_.final_guide_distance_m = gdist;
   res_.max_guide_force_n = std::max(res_.max_guide_force_n, g.force_norm_n);
@@ -128,18 +112,18 @@ void EpisodeMonitor::write_csv_row(double t, const Vec3<double>& x, const GuideS
   const int guides = static_cast<int>(guide_paths_.size());
   std::string& r = *logs_.csv;
   r += std::to_string(logs_.episode_index);
-  append_number(r, t - t0_s_);
-  for (int j = 0; j < arm_->dof(); ++j) append_number(r, plant_->position_rad(j));
-  for (int a = 0; a < 3; ++a) append_number(r, x(a));
+  append_csv_number(r, t - t0_s_);
+  for (int j = 0; j < arm_->dof(); ++j) append_csv_number(r, plant_->position_rad(j));
+  for (int a = 0; a < 3; ++a) append_csv_number(r, x(a));
   const Vec3<double> xi = person_->intended(t);
-  for (int a = 0; a < 3; ++a) append_number(r, xi(a));
-  for (int n = 0; n < guides; ++n) append_number(r, g.phase[static_cast<std::size_t>(n)]);
-  for (int n = 0; n < guides; ++n) append_number(r, g.weight[static_cast<std::size_t>(n)]);
-  for (int a = 0; a < 3; ++a) append_number(r, g.force_n(a));
-  for (int a = 0; a < 3; ++a) append_number(r, hand.force_n(a));
-  for (int j = 0; j < arm_->dof(); ++j) append_number(r, plant_->torques_nm()[static_cast<std::size_t>(j)]);
+  for (int a = 0; a < 3; ++a) append_csv_number(r, xi(a));
+  for (int n = 0; n < guides; ++n) append_csv_number(r, g.phase[static_cast<std::size_t>(n)]);
+  for (int n = 0; n < guides; ++n) append_csv_number(r, g.weight[static_cast<std::size_t>(n)]);
+  for (int a = 0; a < 3; ++a) append_csv_number(r, g.force_n(a));
+  for (int a = 0; a < 3; ++a) append_csv_number(r, hand.force_n(a));
+  for (int j = 0; j < arm_->dof(); ++j) append_csv_number(r, plant_->torques_nm()[static_cast<std::size_t>(j)]);
   r += "," + std::to_string(contacts) + (collision ? ",1" : ",0");
-  append_number(r, error);
+  append_csv_number(r, error);
   r += '\n';
 }
 

@@ -38,6 +38,8 @@ class SimCanPort final : public hal::Can {
   std::uint64_t frames_received() const { return received_; }
   std::uint64_t rx_overflows() const { return rx_overflows_; }
   std::size_t pending_tx() const { return tx_.size(); }
+  std::size_t pending_rx() const { return rx_.size(); }  // received, not yet read
+  bool bus_off() const { return bus_off_; }
 
   // Fault controls for tests.
   void fail_next_transmissions(int n) { failing_tx_ += n; }  // each: error frame, TEC += 8, retry
@@ -107,6 +109,9 @@ class SimBus {
   void advance_to(std::uint64_t t_ns);
   std::uint64_t now_ns() const { return now_ns_; }
   const SimBusConfig& config() const { return config_; }
+  // Deliveries and bus-off changes so far: a node that finds it unchanged since it last
+  // drained its port has nothing new on it (lockstep rigs skip idle nodes by it).
+  std::uint64_t port_events() const { return port_events_; }
 
   BusStats stats() const;
   void reset_stats();
@@ -143,6 +148,9 @@ class SimBus {
   SimBusConfig config_;
   std::vector<std::unique_ptr<SimCanPort>> ports_;
   std::deque<SimCanPort::Pending> intruder_tx_;
+  std::size_t queued_ = 0;  // frames in every transmit queue, the intruder's included
+  std::uint64_t port_events_ = 0;
+  int bus_off_ports_ = 0;
   std::uint64_t now_ns_ = 0;
   std::uint64_t free_at_ns_ = 0;
   InFlight in_flight_;
