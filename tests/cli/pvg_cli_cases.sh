@@ -183,7 +183,7 @@ case $case in
   unknown_subcommand)
     expect 1 "^pvg: unknown subcommand 'nosuch'; the subcommands are demo, pack, inspect" "$pvg" nosuch ;;
   version)
-    expect 0 "^pvg [0-9]+\.[0-9]+\.[0-9]+, flash image format version [0-9]+$" "$pvg" --version ;;
+    expect 0 "^pvg [0-9]+\.[0-9]+\.[0-9]+, flash image format versions [0-9]+ \(unsigned\) and [0-9]+ \(signed\)$" "$pvg" --version ;;
   *) fail "no such case" ;;
 esac
 no_temporaries

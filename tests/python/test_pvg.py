@@ -32,7 +32,7 @@ def guides_file(trained, tmp_path_factory):
 
 
 def test_version():
-    # "pvg 0.1.0, flash image format version 2"
+    # "pvg 0.1.0, flash image format versions 2 (unsigned) and 3 (signed)"
     cli = subprocess.run([CLI, "--version"], capture_output=True, text=True, check=True).stdout
     assert pvg.__version__ == cli.split()[1].rstrip(",")
 

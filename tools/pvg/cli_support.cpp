@@ -113,7 +113,8 @@ int run_main(CLI::App& app, int argc, char** argv) noexcept {
 }
 
 std::string version_text() {
-  return "pvg " PVG_VERSION ", flash image format version " + std::to_string(image::kFormatVersion);
+  return "pvg " PVG_VERSION ", flash image format versions " + std::to_string(image::kFormatVersion) + " (unsigned) and " +
+         std::to_string(image::kSignedFormatVersion) + " (signed)";
 }
 
 std::vector<std::string> per_joint_files(std::string_view command, std::string_view option,
