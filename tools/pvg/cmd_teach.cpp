@@ -31,6 +31,7 @@
 #include "pvg/host/train/trainer.hpp"
 #include "pvg/host/train/trim.hpp"
 #include "pvg/app/counters.hpp"
+#include "pvg/image/convert.hpp"
 #include "pvg/image/format.hpp"
 #include "pvg/target_host/socketcan.hpp"
 #include "pvg/target_host/system.hpp"
@@ -143,22 +144,9 @@ std::vector<double> watch_new_guide(target_host::SteadyClock& clock, target_host
   return mins;
 }
 
+// The running image's parameters, as pack takes them (float in the image: exact in double).
 ControllerParams<double> params_of(const image::Params& p) {
-  ControllerParams<double> c;
-  for (int i = 0; i < 9; ++i) {
-    c.stiffness_n_per_m(i / 3, i % 3) = p.stiffness_n_per_m[static_cast<std::size_t>(i)];
-    c.damping_ns_per_m(i / 3, i % 3) = p.damping_ns_per_m[static_cast<std::size_t>(i)];
-  }
-  c.cov_floor_m2 = p.cov_floor_m2;
-  c.force_cap_n = p.force_cap_n;
-  c.torque_step_cap_nm = p.torque_step_cap_nm;
-  c.phase_regularisation_ns = p.phase_regularisation_ns;
-  c.max_phase_rate_per_s = p.max_phase_rate_per_s;
-  c.tick_rate_hz = p.tick_rate_hz;
-  c.default_mode = static_cast<GuideMode>(p.default_mode);
-  c.loss_window_cycles = p.loss_window_cycles;
-  c.loss_window_missing = p.loss_window_missing;
-  return c;
+  return convert_params<double>(image::params_from_record(p));
 }
 
 using Bytes = std::vector<std::uint8_t>;
