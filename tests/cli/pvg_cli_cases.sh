@@ -4,21 +4,8 @@
 # lost or half written.   usage: pvg_cli_cases.sh PVG DATA_DIR CASE
 set -uo pipefail
 pvg=$1 data=$2 case=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/pvg_cli_${case}_XXXXXX")
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-
-fail() { echo "FAIL [$case]: $*"; exit 1; }
-# expect CODE REGEX cmd...: the exit code is CODE and stdout+stderr match the extended regex.
-expect() {
-  local code=$1 regex=$2 out status
-  shift 2
-  out=$("$@" 2>&1)
-  status=$?
-  printf '%s\n' "$out" | head -c 2000
-  [[ $status -eq $code ]] || fail "exit $status, expected $code: $*"
-  grep -qE -- "$regex" <<<"$out" || fail "no match for /$regex/ in the output of: $*"
-}
+case_prefix=cli
+source "$(dirname "${BASH_SOURCE[0]}")/case_lib.sh"
 # unchanged FILE COPY: the file is still byte for byte its copy.
 unchanged() { cmp -s "$1" "$2" || fail "$1 was changed"; }
 absent() { [[ ! -e $1 ]] || fail "$1 was written"; }

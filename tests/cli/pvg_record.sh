@@ -5,20 +5,8 @@
 # three demonstrations that `pvg train` takes.   usage: pvg_record.sh PVG DATA_DIR CASE
 set -uo pipefail
 pvg=$1 data=$2 case=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/pvg_record_${case}_XXXXXX")
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-
-fail() { echo "FAIL [$case]: $*"; exit 1; }
-expect() {  # expect CODE REGEX cmd...: exit code CODE, stdout+stderr matching the extended regex
-  local code=$1 regex=$2 out status
-  shift 2
-  out=$("$@" 2>&1)
-  status=$?
-  printf '%s\n' "$out" | head -c 3000
-  [[ $status -eq $code ]] || fail "exit $status, expected $code: $*"
-  grep -qE -- "$regex" <<<"$out" || fail "no match for /$regex/ in the output of: $*"
-}
+case_prefix=record
+source "$(dirname "${BASH_SOURCE[0]}")/case_lib.sh"
 # Guide 1 of the bundled set alone (the paper's VI-C block A).
 /usr/bin/python3 - "$data/guides/two_guides.json" <<'PY' || fail "one-guide set"
 import json, sys

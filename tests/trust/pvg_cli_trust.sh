@@ -4,20 +4,8 @@
 # modes and that nothing is lost.   usage: pvg_cli_trust.sh PVG DATA_DIR CASE
 set -uo pipefail
 pvg=$1 data=$2 case=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/pvg_trust_${case}_XXXXXX")
-trap 'rm -rf "$work"' EXIT
-cd "$work" || exit 1
-
-fail() { echo "FAIL [$case]: $*"; exit 1; }
-expect() {  # expect CODE REGEX cmd...: exit code CODE, stdout+stderr matching the extended regex
-  local code=$1 regex=$2 out status
-  shift 2
-  out=$("$@" 2>&1)
-  status=$?
-  printf '%s\n' "$out" | head -c 3000
-  [[ $status -eq $code ]] || fail "exit $status, expected $code: $*"
-  grep -qE -- "$regex" <<<"$out" || fail "no match for /$regex/ in the output of: $*"
-}
+case_prefix=trust
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/case_lib.sh"
 guides=$data/guides/two_guides.json
 pack() { "$pvg" pack --guides "$guides" --sequence 5 --created 1700000000 "$@" >/dev/null || fail "pack $*"; }
 
