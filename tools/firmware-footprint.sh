@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Footprint and forbidden-symbol check of a Cortex-M firmware ELF.
 #
-#   tools/firmware-footprint.sh [--allow-soft-float] [--allow-soft-double] IMAGE.elf
+#   tools/firmware-footprint.sh [--allow-soft-float] [--allow-soft-double] [--top N] IMAGE.elf
 #
-# Prints arm-none-eabi-size (flash = text + data, RAM = data + bss, stack included) and
-# fails (exit 1) when the image contains anything the firmware must not: the heap
+# Prints arm-none-eabi-size (flash = text + data, RAM = data + bss, stack included), the
+# main stack's size, and with --top N the N largest symbols by RAM (.data, .bss) and by
+# flash (code, constants, .data's initial image), from nm --size-sort. It fails (exit 1) when the image contains anything the firmware must not: the heap
 # (malloc & co, _sbrk), operator new/delete, C++ exception or RTTI runtime (__cxa_*,
 # _Unwind_*), the printf family, or soft-double arithmetic (__aeabi_d*, libgcc *df*).
 # --allow-soft-float also accepts single-precision soft float (__aeabi_f*), for a float
@@ -14,22 +15,59 @@
 # tick path has no soft-float or soft-double call.
 set -euo pipefail
 
-allow_soft_float=0 allow_soft_double=0
-while [[ ${1:-} == --allow-soft-* ]]; do
+usage="usage: firmware-footprint.sh [--allow-soft-float] [--allow-soft-double] [--top N] IMAGE.elf"
+allow_soft_float=0 allow_soft_double=0 top=0
+while [[ ${1:-} == --* ]]; do
   case $1 in
     --allow-soft-float) allow_soft_float=1 ;;
     --allow-soft-double) allow_soft_double=1 ;;
+    --top)
+      [[ ${2:-} =~ ^[0-9]+$ ]] || { echo "firmware-footprint.sh: --top needs a count" >&2; exit 2; }
+      top=$2
+      shift ;;
     *) echo "firmware-footprint.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
 done
-[[ $# -eq 1 ]] || { echo "usage: firmware-footprint.sh [--allow-soft-float] [--allow-soft-double] IMAGE.elf" >&2; exit 2; }
+[[ $# -eq 1 ]] || { echo "$usage" >&2; exit 2; }
 elf=$1
 nm=arm-none-eabi-nm
 size=arm-none-eabi-size
 
 read -r text data bss _ < <($size -B "$elf" | tail -n 1)
 echo "$(basename "$elf"): flash $((text + data)) B (text $text, data $data), RAM $((data + bss)) B (data $data, bss+stacks $bss)"
+
+# The linker script's stack symbols (absent from an ELF not linked by this project's scripts).
+address_of() {
+  local a
+  a=$($nm "$elf" | awk -v s="$1" '$3 == s { print $1; exit }')
+  [[ -n $a ]] && echo $((16#$a))
+}
+stack_limit=$(address_of __main_stack_limit) stack_top=$(address_of __main_stack_top)
+if [[ -n $stack_limit && -n $stack_top ]]; then
+  echo "$(basename "$elf"): main stack $((stack_top - stack_limit)) B (in bss+stacks)"
+fi
+
+if ((top > 0)); then
+  # nm's System V format names each symbol's section: RAM is .data and .bss, flash is
+  # code and constants plus .data's initial image. Sizes in hex; names may hold '|'.
+  sized=$($nm -C -S --format=sysv "$elf" | awk -F'|' 'NF >= 7 && $(NF-2) ~ /[0-9a-f]/ {
+    name = $1; for (i = 2; i <= NF - 6; ++i) name = name "|" $i
+    sub(/ +$/, "", name); gsub(/ /, "", $NF); gsub(/ /, "", $(NF-2))
+    print $NF "\t" $(NF-2) "\t" name }')
+  table() {  # table SECTION-REGEX: the top sized symbols of those sections, largest first
+    local section size name
+    while IFS=$'\t' read -r section size name; do
+      ((${#name} > 90)) && name="${name:0:87}..."
+      printf '%d\t%s\n' $((16#$size)) "$name"
+    done < <(grep -E "^($1)"$'\t' <<<"$sized") | sort -t$'\t' -k1,1nr | head -n "$top" |
+      while IFS=$'\t' read -r size name; do printf '  %7d  %s\n' "$size" "$name"; done
+  }
+  echo "top $top symbols by RAM (B):"
+  table '\.data|\.bss'
+  echo "top $top symbols by flash (B):"
+  table '\.vectors|\.text|\.rodata|\.data|\.pvg_image_flash'
+fi
 
 forbidden=(
   '^_?_?(malloc|calloc|realloc|free|memalign|aligned_alloc|posix_memalign)(_r)?$'

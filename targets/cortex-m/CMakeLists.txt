@@ -25,7 +25,8 @@ add_subdirectory(boards/${PVG_BOARD})
 # a firmware image NAME.elf for this board. After linking, its size is printed and the
 # footprint check runs: the build fails if the image holds heap, new, C++ runtime,
 # printf, soft double (unless ALLOW_SOFT_DOUBLE: the fixed-point loader at boot) or soft
-# float (unless ALLOW_SOFT_FLOAT).
+# float (unless ALLOW_SOFT_FLOAT). The ctest footprint.NAME runs the same check and also
+# lists the 20 largest symbols by RAM and by flash (ctest -V shows them).
 function(pvg_add_firmware name)
   cmake_parse_arguments(ARG "ALLOW_SOFT_FLOAT;ALLOW_SOFT_DOUBLE" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -42,7 +43,7 @@ function(pvg_add_firmware name)
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${PVG_FOOTPRINT_CHECK} ${_flags} $<TARGET_FILE:${name}>
     VERBATIM)
-  add_test(NAME footprint.${name} COMMAND ${PVG_FOOTPRINT_CHECK} ${_flags} $<TARGET_FILE:${name}>)
+  add_test(NAME footprint.${name} COMMAND ${PVG_FOOTPRINT_CHECK} ${_flags} --top 20 $<TARGET_FILE:${name}>)
 endfunction()
 
 # pvg_add_qemu_test(NAME IMAGE target [ICOUNT shift] [ARGS text] [EXPECT_STATUS n]
