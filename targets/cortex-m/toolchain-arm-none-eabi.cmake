@@ -21,9 +21,12 @@ else()
 endif()
 
 # No exceptions, no RTTI, no thread-safe statics (no OS): the core's rules, enforced by flags.
-set(CMAKE_C_FLAGS_INIT "${_pvg_arch} -ffunction-sections -fdata-sections")
+# -fstack-usage -fcallgraph-info=su: every object's frame sizes and call graph (.su, .ci
+# beside it), from which tools/stack-usage.py computes the worst call chain per image.
+set(_pvg_stack_info "-fstack-usage -fcallgraph-info=su")
+set(CMAKE_C_FLAGS_INIT "${_pvg_arch} -ffunction-sections -fdata-sections ${_pvg_stack_info}")
 set(CMAKE_CXX_FLAGS_INIT
-  "${_pvg_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
+  "${_pvg_arch} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics ${_pvg_stack_info}")
 set(CMAKE_ASM_FLAGS_INIT "${_pvg_arch}")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-Wl,--gc-sections")
 # Release keeps CMake's -O3: on the worst-case tick it runs 9 % fewer instructions than

@@ -42,6 +42,11 @@ class FrameRing {
 template <std::size_t RxFrames = 64, std::size_t TxFrames = 32>
 class FrameQueuePort final : public hal::Can {
  public:
+  // Not constexpr, on purpose: a constant-initialised object with a vtable pointer (and
+  // fd_enabled_ = true) is emitted whole in .data, so its 7 KB of empty queues would sit
+  // in flash as an initial image and be copied at boot. Constructed at start-up instead,
+  // a static port is zero-filled .bss plus a few stores.
+  FrameQueuePort() noexcept {}
   // ---- hal::Can ----
   hal::SendResult send(const hal::CanFrame& f) noexcept override {
     if (state_ == hal::ErrorState::bus_off) return hal::SendResult::bus_off;
