@@ -32,6 +32,7 @@
 #include "pvg/can/pdo.hpp"
 #include "pvg/cortexm/board_hal.hpp"
 #include "pvg/cortexm/console.hpp"
+#include "pvg/cortexm/runtime.hpp"
 #include "pvg/cortexm/semihosting.hpp"
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/fixed/engine.hpp"
@@ -289,5 +290,8 @@ int main() {
   out.text("engine-tick polls: ").udec(tally.tick_polls).text(", instructions total ")
       .udec(static_cast<std::uint32_t>(tally.tick_poll_instructions)).text(", largest ")
       .udec(tally.max_tick_poll_instructions).endl();
+  out.text("main stack used: ").udec(cortexm::main_stack_used_bytes()).text(" B of ")
+      .udec(cortexm::main_stack_size_bytes()).text(" B").endl();
+  checks.check(cortexm::main_stack_margin_kept(), "the main stack keeps its margin (boot, updates, ticks)");
   return checks.summary();
 }

@@ -1,11 +1,13 @@
 // Footprint image: the runtime and the core (float on the M4F, fixed point on the M3) and
 // nothing else — the bundled content (compiled in), one configure and ticks on a fixed joint
 // state. Its arm-none-eabi-size is what the core costs a board in flash and RAM; it
-// also reports the engine's static size and the stack high-water mark of a tick.
+// also reports the engine's static size, its RAM per guide, Gaussian and joint
+// (ram_table.hpp) and the stack high-water mark of a tick.
 #include "checks.hpp"
 #include "pvg/board/board.hpp"
 #include "pvg/cortexm/console.hpp"
 #include "pvg/cortexm/runtime.hpp"
+#include "ram_table.hpp"
 #include "test_content.hpp"
 
 namespace {
@@ -30,5 +32,6 @@ int main() {
       .text(" B").endl();
   c.text("main stack high-water: ").udec(stack_configure).text(" B up to configure, ")
       .udec(cortexm::main_stack_used_bytes()).text(" B for main + tick").endl();
+  image_test::print_ram_table(c);
   return checks.summary();
 }

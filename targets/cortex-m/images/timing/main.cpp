@@ -288,6 +288,8 @@ int main() {
     }
   }
   checks.check(found, "scenario exists");
-  c.text("main stack used: ").udec(cortexm::main_stack_used_bytes()).text(" B").endl();
+  c.text("main stack used: ").udec(cortexm::main_stack_used_bytes()).text(" B of ")
+      .udec(cortexm::main_stack_size_bytes()).text(" B").endl();
+  checks.check(cortexm::main_stack_margin_kept(), "the main stack keeps its margin");
   return checks.summary();
 }

@@ -90,4 +90,8 @@ std::size_t main_stack_size_bytes() noexcept {
   return static_cast<std::size_t>(__main_stack_top - __main_stack_limit) * sizeof(std::uint32_t);
 }
 
+bool main_stack_margin_kept() noexcept {
+  return main_stack_used_bytes() + kMainStackMarginBytes <= main_stack_size_bytes();
+}
+
 }  // namespace pvg::cortexm

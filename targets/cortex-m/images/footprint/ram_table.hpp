@@ -1,0 +1,41 @@
+// RAM per guide, per Gaussian and per joint of this board's engine, measured: sizeof of
+// the engine and of an image's float model (image::ImageModel, the copy an update keeps
+// as its scratch) at the build's limits and at one more guide, Gaussian or joint, so a
+// user can pick limits for a part (docs/timing.md, "RAM per guide, Gaussian and joint").
+#pragma once
+
+#include <cstddef>
+
+#include "pvg/cortexm/console.hpp"
+#include "pvg/image/model.hpp"
+#include "test_content.hpp"
+
+namespace pvg::image_test {
+
+template <int G, int E, int D>
+struct RamAt {
+  using L = Limits<G, E, D>;
+  static constexpr std::size_t engine = sizeof(GuideEngine<Engine::Scalar, L>);
+  static constexpr std::size_t model = sizeof(image::ImageModel<L>);
+};
+
+inline void print_ram_table(cortexm::Console& c) noexcept {
+  constexpr int G = Engine::kMaxGuides, E = Engine::kMaxGaussians, D = Engine::kMaxDof;
+  using At = RamAt<G, E, D>;
+  using MoreGuides = RamAt<G + 1, E, D>;
+  using MoreGaussians = RamAt<G, E + 1, D>;
+  using MoreJoints = RamAt<G, E, D + 1>;
+  const auto row = [&c](const char* what, std::size_t at, std::size_t guide, std::size_t gaussians,
+                        std::size_t joint) {
+    // One more Gaussian per guide adds G of them: the cost of one is that over G.
+    c.text("ram ").text(what).text(": ").udec(at).text(" B at the limits; +").udec(guide - at)
+        .text(" B per guide, +").udec((gaussians - at) / static_cast<std::size_t>(G))
+        .text(" B per Gaussian (").udec(gaussians - at).text(" B per Gaussian of every guide), +")
+        .udec(joint - at).text(" B per joint").endl();
+  };
+  c.text("ram limits ").dec(G).text("x").dec(E).text("x").dec(D).text(" (guides x Gaussians x joints)").endl();
+  row(kEngineName, At::engine, MoreGuides::engine, MoreGaussians::engine, MoreJoints::engine);
+  row("image::ImageModel (float)", At::model, MoreGuides::model, MoreGaussians::model, MoreJoints::model);
+}
+
+}  // namespace pvg::image_test
