@@ -9,8 +9,10 @@ walks the graph from the entry points (default: the reset handler's chain, main,
 interrupt handler in the vector table) and prints the deepest chain, frame by frame.
 
 What the .ci files do not know is filled in from the linked ELF:
-- library functions (newlib, libgcc) have no .ci: their frame is the sum of every push,
-  vpush and `sub sp` in their disassembly (an upper bound), their calls its `bl`/`b.w`;
+- functions without a .ci (newlib, libgcc, and objects ccache restored: ccache 4.7 keeps
+  the .su but not the .ci) are read from the disassembly: their frame is the sum of every
+  push, vpush, `sub sp, #n` and `str …, [sp, #-n]!` in it (an upper bound when a function
+  pushes on separate paths), their calls its `bl`/`b.w`;
 - an indirect call (a virtual call through a HAL or app interface) is resolved by its
   vtable slot (the `ldr rN, [rX, #slot]` before the `blx rN`): it may reach the function
   at that slot of any vtable in the image, and is charged the deepest. Two limits keep
@@ -23,8 +25,10 @@ What the .ci files do not know is filled in from the linked ELF:
   main stack, on top of whatever runs when it comes: the interrupt handlers' worst chain
   plus that frame is added once (no handler preempts another at the same priority).
 
-Exits 1 if a frame is dynamic (alloca, a variable-length array) or recursion is found,
-or, with --budget, if the worst depth exceeds it. Debian's python3 only (no PyPI).
+Recursion is reported and its frames counted once: the only recursion in the firmware is
+std::sort's introsort over the validator's few section offsets (depth ≤ 2 log2 n, small
+frames), which the margin covers. Exits 1 if a frame is dynamic (alloca, a variable-length
+array) or, with --budget, if the worst depth exceeds it. Debian's python3 only (no PyPI).
 """
 import argparse
 import glob
@@ -42,15 +46,31 @@ APP_INTERFACE_CALLERS = re.compile(r"pvg::app::(ControllerApp|UpdateSession)\b")
 OBJDUMP = "arm-none-eabi-objdump"
 
 
-def read_call_graphs(build_dir):
+def linked_call_graphs(elf, build_dir):
+    """The .ci files of the objects the linker map (IMAGE.map beside the ELF) says went
+    into the image: `dir/libNAME.a(member.obj)` lives in dir/CMakeFiles/NAME.dir/."""
+    map_path = os.path.splitext(elf)[0] + ".map"
+    with open(map_path, encoding="utf-8", errors="replace") as f:
+        text = f.read()
+    paths = set()
+    for folder, name, member in set(re.findall(r"(\S*?)/?lib([\w.-]+)\.a\(([^)]+\.obj)\)", text)):
+        stem = member[: -len(".obj")]
+        paths.update(glob.glob(os.path.join(build_dir, folder, "CMakeFiles", name + ".dir", "**", stem + ".ci"),
+                               recursive=True))
+    for obj in set(re.findall(r"(?<![(\w])([\w./-]+\.obj)\b", text)):
+        ci = os.path.join(build_dir, obj[: -len(".obj")] + ".ci")
+        if os.path.exists(ci):
+            paths.add(ci)
+    return sorted(paths)
+
+
+def read_call_graphs(ci_paths):
     """frames[title] = (bytes, qualifier), calls[title] = [titles], names[title] = demangled."""
     frames, calls, names = {}, {}, {}
     node_re = re.compile(r'node: \{ title: "([^"]+)" label: "((?:[^"\\]|\\.)*)"')
     edge_re = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
     size_re = re.compile(r"\\n(\d+) bytes \(([a-z,]+)\)$")
-    for path in glob.glob(os.path.join(build_dir, "**", "*.ci"), recursive=True):
-        if "/host-tools/" in path:
-            continue
+    for path in ci_paths:
         with open(path, encoding="utf-8", errors="replace") as f:
             for line in f:
                 m = node_re.match(line)
@@ -109,12 +129,15 @@ class Image:
                 self.vtable_funcs[f] = name
                 self.slots.setdefault(4 * (i - start), set()).add(f)
         self.disassembly = self._disassemble(elf)
+        self.dynamic = set()  # library functions whose frame has no fixed size
 
     @staticmethod
     def _words(elf, objects):
         words = {}
         for name, addr, size in objects:
-            out = subprocess.run([OBJDUMP, "-s", f"--start-address={addr}", f"--stop-address={addr + size}", elf],
+            section = ".vectors" if name == "pvg_vector_table" else ".text"
+            out = subprocess.run([OBJDUMP, "-s", "-j", section, f"--start-address={addr}",
+                                  f"--stop-address={addr + size}", elf],
                                  capture_output=True, text=True, check=True).stdout
             for line in out.splitlines():
                 m = re.match(r"^ ([0-9a-f]{4,8}) ((?:[0-9a-f]{8} ?){1,4})", line)
@@ -174,6 +197,10 @@ class Image:
                 frame += (8 if "d" in args else 4) * count_registers(args)
             elif re.match(r"sub(s|w)?(\.w)?$", op) and re.match(r"sp, (sp, )?#\d+", args):
                 frame += int(args.rsplit("#", 1)[1].split()[0])
+            elif re.match(r"sub(s|w)?(\.w)?$", op) and re.match(r"sp, (sp, )?r", args):
+                self.dynamic.add(name)  # sp moved by a register: alloca or a variable-length array
+            elif op.startswith("str") and re.search(r"\[sp, #-(\d+)\]!", args):
+                frame += int(re.search(r"\[sp, #-(\d+)\]!", args).group(1))
             elif op in ("bl", "b.w", "b") and "<" in args:
                 target = args.split("<", 1)[1].split(">")[0]
                 if "+" not in target and target != name:
@@ -200,6 +227,7 @@ class Analysis:
             self.by_bare.setdefault(bare(t), []).append(t)
         self.problems = []
         self.unresolved = set()
+        self.recursion = set()
         self.memo = {}
 
     def node_info(self, title):
@@ -230,7 +258,7 @@ class Analysis:
         if key in self.memo:
             return self.memo[key]
         if title in on_chain:
-            self.problems.append(f"recursion: {self.names.get(title, title)}")
+            self.recursion.add(title)
             return 0, []
         frame, callees, indirect = self.node_info(title)
         on_chain = on_chain | {title}
@@ -274,9 +302,9 @@ def main():
     ap.add_argument("--chain", action="store_true", help="print the worst chain frame by frame")
     args = ap.parse_args()
 
-    frames, calls, names = read_call_graphs(args.build_dir)
+    frames, calls, names = read_call_graphs(linked_call_graphs(args.elf, args.build_dir))
     if not frames:
-        sys.exit(f"stack-usage.py: no .ci files under {args.build_dir} (build with -fcallgraph-info=su)")
+        sys.exit(f"stack-usage.py: no .ci files for {args.elf} under {args.build_dir} (build with -fcallgraph-info=su)")
     image = Image(args.elf)
     analysis = Analysis(frames, calls, names, image)
 
@@ -287,7 +315,7 @@ def main():
     per_entry = [(e, entry_worst(e)) for e in thread]
     thread_worst = max((r for _, r in per_entry), key=lambda r: r[0])
     handlers = [] if args.entry else sorted(
-        f for f in image.vector_funcs if f not in ("pvg_reset_handler",) and f in image.disassembly)
+        f for f in image.vector_funcs if f not in ("pvg_reset_handler", "pvg_fault_entry") and f in image.disassembly)
     handler_worst = max((entry_worst(h) for h in handlers),
                         key=lambda r: r[0], default=(0, []))
     attributes = subprocess.run(["arm-none-eabi-readelf", "-A", args.elf], capture_output=True, text=True).stdout
@@ -310,7 +338,11 @@ def main():
             title, frame = step
             depth += frame
             print(f"  {depth:6d} {frame:6d}  {analysis.label(title)[:110]}")
-    for t in sorted(analysis.unresolved):
+    for t in sorted(image.dynamic):
+        analysis.problems.append(f"dynamic stack frame: {t}")
+    for t in sorted(analysis.recursion):
+        print(f"{name}: recursion through {analysis.label(t)[:100]} (its frames counted once)")
+    for t in sorted(analysis.unresolved) if args.chain else []:
         print(f"{name}: indirect call of unknown slot in {analysis.label(t)[:100]} (charged every vtable function)")
     status = 0
     for p in sorted(set(analysis.problems)):

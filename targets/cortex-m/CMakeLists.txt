@@ -25,14 +25,16 @@ add_subdirectory(boards/${PVG_BOARD})
 # a firmware image NAME.elf for this board. After linking, its size is printed and the
 # footprint check runs: the build fails if the image holds heap, new, C++ runtime,
 # printf, soft double (unless ALLOW_SOFT_DOUBLE: the fixed-point loader at boot) or soft
-# float (unless ALLOW_SOFT_FLOAT). The ctest footprint.NAME runs the same check and also
+# float (unless ALLOW_SOFT_FLOAT). MAIN_STACK_BYTES sizes its main stack (default 16 KiB),
+# checked after the link by tools/stack-usage.py (pvg_main_stack, runtime.cmake). The ctest footprint.NAME runs the same check and also
 # lists the 20 largest symbols by RAM and by flash (ctest -V shows them).
 function(pvg_add_firmware name)
-  cmake_parse_arguments(ARG "ALLOW_SOFT_FLOAT;ALLOW_SOFT_DOUBLE" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "ALLOW_SOFT_FLOAT;ALLOW_SOFT_DOUBLE" "MAIN_STACK_BYTES" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE pvg::board ${ARG_LIBS} pvg::warnings)
   target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map)
+  pvg_main_stack(${name} "${ARG_MAIN_STACK_BYTES}")
   set(_flags "")
   if(ARG_ALLOW_SOFT_FLOAT)
     list(APPEND _flags --allow-soft-float)

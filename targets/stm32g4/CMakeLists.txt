@@ -17,16 +17,18 @@ target_link_libraries(pvg_stm32g4_runtime PUBLIC pvg::stm32g4_logic)
 # The runtime defines hal::fatal (the shared hal_fatal.cpp); the core names this target.
 add_library(pvg_board_fatal INTERFACE)
 
-# pvg_add_g4_firmware(NAME SOURCES src... [LIBS lib...]): an image for the part, its size
-# printed and the footprint check run after linking (no heap, new, C++ runtime, printf,
-# soft float or soft double), as for the QEMU boards.
+# pvg_add_g4_firmware(NAME SOURCES src... [LIBS lib...] [MAIN_STACK_BYTES n]): an image for
+# the part, its size printed and the footprint check run after linking (no heap, new, C++
+# runtime, printf, soft float or soft double), its main stack sized and checked
+# (pvg_main_stack), as for the QEMU boards.
 function(pvg_add_g4_firmware name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "MAIN_STACK_BYTES" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_link_libraries(${name} PRIVATE pvg_stm32g4_runtime ${ARG_LIBS} pvg::warnings)
   target_compile_definitions(${name} PRIVATE PVG_VERSION="${PROJECT_VERSION}")
   target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map)
+  pvg_main_stack(${name} "${ARG_MAIN_STACK_BYTES}")
   add_custom_command(TARGET ${name} POST_BUILD
     COMMAND ${PVG_ARM_SIZE} -A $<TARGET_FILE:${name}>
     COMMAND ${PVG_FOOTPRINT_CHECK} $<TARGET_FILE:${name}>

@@ -6,6 +6,25 @@
 # _sbrk or _write fails the link), unused sections dropped. One library, so the shared
 # parts find the board's board_io whatever the archive order.
 set(PVG_CORTEXM_RUNTIME_DIR ${CMAKE_CURRENT_LIST_DIR})
+# The head room every main stack keeps above its worst chain [B] (docs/timing.md, "Stacks").
+set(PVG_MAIN_STACK_MARGIN_BYTES 1024 CACHE INTERNAL "main-stack head room above the worst chain [B]")
+find_program(PVG_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)  # Debian's (HOST-DEPS-NOTES.md)
+
+# pvg_main_stack(IMAGE BYTES): links IMAGE with a main stack of BYTES (empty: the linker
+# script's 16 KiB) and, after the link, fails the build unless tools/stack-usage.py's worst
+# chain for it (from the .ci call graphs, interrupts included) leaves the margin free.
+function(pvg_main_stack name bytes)
+  if(bytes STREQUAL "")
+    set(bytes 16384)
+  else()
+    target_link_options(${name} PRIVATE -Wl,--defsym=PVG_MAIN_STACK_BYTES=${bytes})
+  endif()
+  math(EXPR _budget "${bytes} - ${PVG_MAIN_STACK_MARGIN_BYTES}")
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND ${PVG_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/stack-usage.py --budget ${_budget}
+            $<TARGET_FILE:${name}> ${CMAKE_BINARY_DIR}
+    VERBATIM)
+endfunction()
 function(pvg_add_cortexm_runtime name)
   cmake_parse_arguments(ARG "" "LINKER_SCRIPT" "SOURCES" ${ARGN})
   set(_dir ${PVG_CORTEXM_RUNTIME_DIR}/src)
@@ -19,6 +38,7 @@ function(pvg_add_cortexm_runtime name)
     ${_dir}/systick_clock.cpp
     ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC ${PVG_CORTEXM_RUNTIME_DIR}/include)
+  target_compile_definitions(${name} PUBLIC PVG_MAIN_STACK_MARGIN_BYTES=${PVG_MAIN_STACK_MARGIN_BYTES})
   target_compile_features(${name} PUBLIC cxx_std_20)
   target_link_libraries(${name} PUBLIC pvg::hal PRIVATE pvg::warnings)
   target_link_options(${name} INTERFACE

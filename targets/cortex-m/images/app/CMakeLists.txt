@@ -29,8 +29,15 @@ add_dependencies(pvg_fwapp_data pvg_packed_image)
 configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
 set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
 
+# Main stack: tools/stack-usage.py's worst chain (M4F 7 348 B: the signed boot's Ed25519
+# check; M3 8 916 B: configure_fixed's conversion) + the 1 KiB margin, in whole KiB.
+if(PVG_BOARD_HAS_FPU)
+  set(_stack 9216)
+else()
+  set(_stack 10240)
+endif()
 pvg_add_firmware(pvg_app_test SOURCES main.cpp ../timing/tick_counter.cpp ${_gen}/image_flash.S
-  LIBS pvg::core pvg::cortexm_hal ${_soft})
+  LIBS pvg::core pvg::cortexm_hal ${_soft} MAIN_STACK_BYTES ${_stack})
 add_dependencies(pvg_app_test pvg_fwapp_data)
 target_include_directories(pvg_app_test PRIVATE ../common ../timing ${_gen})
 target_compile_definitions(pvg_app_test PRIVATE PVG_APP_FIXED=${_fixed})

@@ -1,11 +1,15 @@
 // RAM per guide, per Gaussian and per joint of this board's engine, measured: sizeof of
-// the engine and of an image's float model (image::ImageModel, the copy an update keeps
-// as its scratch) at the build's limits and at one more guide, Gaussian or joint, so a
-// user can pick limits for a part (docs/timing.md, "RAM per guide, Gaussian and joint").
+// the engine and of an image's float model (image::ImageModel: what ImageBoot loads and
+// the update session keeps as its scratch) at the build's limits and at one more guide,
+// Gaussian or joint, so a user can pick limits for a part (docs/timing.md, "RAM per guide,
+// Gaussian and joint"); and the app's parts at the build's limits.
 #pragma once
 
 #include <cstddef>
 
+#include "pvg/app/controller_app.hpp"
+#include "pvg/app/image_boot.hpp"
+#include "pvg/app/update_session.hpp"
 #include "pvg/cortexm/console.hpp"
 #include "pvg/image/model.hpp"
 #include "test_content.hpp"
@@ -36,6 +40,12 @@ inline void print_ram_table(cortexm::Console& c) noexcept {
   c.text("ram limits ").dec(G).text("x").dec(E).text("x").dec(D).text(" (guides x Gaussians x joints)").endl();
   row(kEngineName, At::engine, MoreGuides::engine, MoreGaussians::engine, MoreJoints::engine);
   row("image::ImageModel (float)", At::model, MoreGuides::model, MoreGaussians::model, MoreJoints::model);
+  // The app's parts at the build's limits: each image model in them is one float copy of
+  // every guide besides the engine's own (ImageBoot's loaded model, the update's scratch).
+  c.text("ram app::ControllerApp ").udec(sizeof(app::ControllerApp<Engine::Scalar>)).text(" B (its engine ")
+      .udec(sizeof(Engine)).text(" B), app::ImageBoot ").udec(sizeof(app::ImageBoot<Engine::Scalar>))
+      .text(" B, app::UpdateSession ").udec(sizeof(app::UpdateSession)).text(" B (each holds one image::ImageModel, ")
+      .udec(At::model).text(" B)").endl();
 }
 
 }  // namespace pvg::image_test

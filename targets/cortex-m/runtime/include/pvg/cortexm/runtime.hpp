@@ -18,11 +18,11 @@ std::size_t main_stack_used_bytes() noexcept;
 void main_stack_repaint() noexcept;
 std::size_t main_stack_size_bytes() noexcept;
 
-// The head room a main stack keeps above the deepest chain measured or computed for it
-// [B]: each board's PVG_MAIN_STACK_BYTES is tools/stack-usage.py's worst chain plus this
-// (docs/timing.md, "Stacks"), and the QEMU app and timing tests fail when the painted
-// high-water mark eats into it.
-inline constexpr std::size_t kMainStackMarginBytes = 1024;
+// The head room a main stack keeps above its deepest chain [B] (runtime.cmake sets it):
+// an image's stack is sized as tools/stack-usage.py's worst chain plus this, the build
+// checks that, and the QEMU app and timing tests fail when the painted high-water mark
+// eats into it (docs/timing.md, "Stacks").
+inline constexpr std::size_t kMainStackMarginBytes = PVG_MAIN_STACK_MARGIN_BYTES;
 
 // True while the painted high-water mark leaves kMainStackMarginBytes of the main stack
 // unused.
