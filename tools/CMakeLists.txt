@@ -47,4 +47,4 @@ if(PVG_SANITIZE)
   set_target_properties(pvg-fwdata pvg_fwdata_scenarios PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
 target_link_libraries(pvg-fwdata PRIVATE pvg_fwdata_scenarios CLI11::CLI11 pvg::host_demo pvg::host_common pvg::warnings
-  pvg::host_drives pvg::host_app_rig pvg::target_host)
+  pvg::host_drives pvg::host_app_rig pvg::host_image pvg::target_host)

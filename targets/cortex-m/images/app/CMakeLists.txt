@@ -15,27 +15,43 @@ else()
   set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
 endif()
 
-set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
-set(PVG_IMAGE_FLASH_BIN ${_gen}/image_flash.bin)
-add_custom_command(OUTPUT ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
-  COMMAND ${PVG_FWDATA_TOOL_PATH} app --image ${PVG_PACKED_IMAGE} --urdf ${PVG_TEST_URDF} --scalar ${_scalar}
-          --flash-out ${PVG_IMAGE_FLASH_BIN} -o ${_gen}/pvg_fwapp.hpp
-  DEPENDS ${PVG_FWDATA_TOOL_PATH} ${PVG_HOST_TOOLS_TARGET} ${PVG_PACKED_IMAGE} ${PVG_TEST_URDF}
-  COMMENT "pvg-fwdata app: the host app's trace and the image flash (${_scalar})"
-  VERBATIM)
-add_custom_target(pvg_fwapp_data DEPENDS ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN})
-add_dependencies(pvg_fwapp_data pvg_packed_image)
-configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
-set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
+# One app test image per scenario: its trace header and image flash generated into its own
+# folder. `app`: boot, drive set-up, running, a mode change. `app_upload`: the same, and an
+# upload over the bus of the image plus one new guide while the app runs, committed and hot
+# swapped in, then confirmed (pvg-fwdata app --upload-guides).
+function(pvg_app_test_image name)
+  cmake_parse_arguments(ARG "UPLOAD" "" "FWDATA_ARGS" ${ARGN})
+  set(_gen ${CMAKE_CURRENT_BINARY_DIR}/${name}-generated)
+  set(PVG_IMAGE_FLASH_BIN ${_gen}/image_flash.bin)
+  add_custom_command(OUTPUT ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
+    COMMAND ${PVG_FWDATA_TOOL_PATH} app --image ${PVG_PACKED_IMAGE} --urdf ${PVG_TEST_URDF} --scalar ${_scalar}
+            --flash-out ${PVG_IMAGE_FLASH_BIN} -o ${_gen}/pvg_fwapp.hpp ${ARG_FWDATA_ARGS}
+    DEPENDS ${PVG_FWDATA_TOOL_PATH} ${PVG_HOST_TOOLS_TARGET} ${PVG_PACKED_IMAGE} ${PVG_TEST_URDF}
+    COMMENT "pvg-fwdata app: the host app's trace and the image flash (${name}, ${_scalar})"
+    VERBATIM)
+  add_custom_target(${name}_data DEPENDS ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN})
+  add_dependencies(${name}_data pvg_packed_image)
+  configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
+  set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
+  pvg_add_firmware(${name} SOURCES main.cpp ../timing/tick_counter.cpp ${_gen}/image_flash.S
+    LIBS pvg::core pvg::cortexm_hal ${_soft})
+  add_dependencies(${name} ${name}_data)
+  target_include_directories(${name} PRIVATE ../common ../timing ${_gen})
+  target_compile_definitions(${name} PRIVATE PVG_APP_FIXED=${_fixed} PVG_APP_UPLOAD=$<BOOL:${ARG_UPLOAD}>)
+endfunction()
 
-pvg_add_firmware(pvg_app_test SOURCES main.cpp ../timing/tick_counter.cpp ${_gen}/image_flash.S
-  LIBS pvg::core pvg::cortexm_hal ${_soft})
-add_dependencies(pvg_app_test pvg_fwapp_data)
-target_include_directories(pvg_app_test PRIVATE ../common ../timing ${_gen})
-target_compile_definitions(pvg_app_test PRIVATE PVG_APP_FIXED=${_fixed})
+pvg_app_test_image(pvg_app_test)
+pvg_app_test_image(pvg_app_upload_test UPLOAD
+  FWDATA_ARGS --upload-guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json)
+
 # -icount: virtual time follows the instruction count, so the watchdog (on the virtual
 # clock) cannot fire because the host machine was busy; shift 6 for the instruction counts
 # the image prints (tick_counter.hpp).
 pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 6 TIMEOUT 300)
 pvg_add_qemu_test(app.corrupt_image IMAGE pvg_app_test ICOUNT 4 ARGS corrupt TIMEOUT 60)
+# On the M3 the commit's one-poll validation (soft float) outlasts the watchdog: the image is
+# built there, its test registered once the commit is stepped across polls (issue 18).
+if(PVG_BOARD_HAS_FPU)
+  pvg_add_qemu_test(app.upload IMAGE pvg_app_upload_test ICOUNT 6 TIMEOUT 300)
+endif()

@@ -12,6 +12,15 @@
 // phases, weights rounded to their wire units) by identifier and length; all other
 // frames (NMT, SYNC, SDO, controlwords, acks, events) byte for byte.
 //
+// The upload variant (pvg_app_upload_test, PVG_APP_UPLOAD): the recorded run also carries an
+// uploader on the host link (0x6A0/0x6A1, ISO-TP) sending the image plus one new guide as the
+// next sequence while the app runs; the app's update session writes it into slot 1 through
+// the board's flash driver, validates it, the app hot swaps the new set in between two ticks
+// and confirms it after the recorded number of healthy cycles. The replayed uploader frames
+// are the host's: they match only if the board answered every request as the host's app did,
+// which the frame comparison checks. It reports the instructions of the swap poll and of the
+// largest poll while the update ran.
+//
 // With the argument `corrupt` the image test instead flips one bit of the packed image in
 // slot 0 (bit rot in flash) before boot: the firmware's validator must refuse it, the app
 // must latch boot_failed and send nothing.
@@ -28,6 +37,9 @@
 #include "checks.hpp"
 #include "pvg/app/controller_app.hpp"
 #include "pvg/app/image_boot.hpp"
+#if PVG_APP_UPLOAD
+#include "pvg/app/update_session.hpp"
+#endif
 #include "pvg/board/board.hpp"
 #include "pvg/can/pdo.hpp"
 #include "pvg/cortexm/board_hal.hpp"
@@ -150,6 +162,10 @@ App::Config app_config() noexcept {
   for (int j = 0; j < c.drives; ++j) {
     c.joints[static_cast<std::size_t>(j)].torque_limit_nm = math::cst<Scalar>(pvg_fwapp::kTorqueLimitNm[j]);
   }
+  if constexpr (pvg_fwapp::kUpload) {  // as pvg-fwdata app --upload-guides set the host's app
+    c.hot_swap = true;
+    c.trial_confirm_cycles = pvg_fwapp::kConfirmCycles;
+  }
   return c;
 }
 
@@ -166,6 +182,22 @@ cortexm::ConsoleLog g_log;
 app::ImageBoot<Scalar> g_boot(g_flash, image::split_in_halves(kGeometry));
 App g_app(app::AppHal{g_port, g_clock, g_watchdog, g_log},
           app_config(), g_boot);
+#if PVG_APP_UPLOAD
+app::UpdateConfig update_config() noexcept {
+  app::UpdateConfig c;
+  c.profile = can::BusProfile::fd;
+  return c;
+}
+app::UpdateSession g_session(g_flash, g_boot, update_config());
+#endif
+
+// Where the update's polls went (the upload variant).
+struct UpdateTally {
+  std::uint32_t swap_step = 0xFFFFFFFFu, swap_poll_instructions = 0;
+  std::uint32_t update_polls = 0, max_update_poll_instructions = 0;  // from the first upload frame to the confirm
+  std::uint32_t max_update_tick_poll_instructions = 0;
+  std::uint8_t max_update_poll_state = 0;  // the session's state (can::UpdateState) before the largest
+};
 
 }  // namespace
 
@@ -211,7 +243,12 @@ int main() {
       .text(" core): ").udec(sizeof(pvg_fwapp::kSteps) / sizeof(pvg_fwapp::kSteps[0])).text(" recorded polls").endl();
   checks.check(g_flash.fits(), "the image-flash region holds the slot geometry");
 
+#if PVG_APP_UPLOAD
+  g_app.attach_update(g_session);
+#endif
   Tally tally;
+  UpdateTally update;
+  bool update_seen = false, update_over = false;
   crypto::Sha256 sent_digest;
   image_test::TickCounter counter;
   counter.start();
@@ -219,17 +256,43 @@ int main() {
   bool reached_running = false;
   for (const pvg_fwapp::Step& s : pvg_fwapp::kSteps) {
     g_clock.set(s.t_us);
-    for (std::uint32_t k = 0; k < s.rx_count; ++k) g_port.inject(frame_of(pvg_fwapp::kRx[s.rx_first + k]));
+    for (std::uint32_t k = 0; k < s.rx_count; ++k) {
+      const pvg_fwapp::Frame& rx = pvg_fwapp::kRx[s.rx_first + k];
+      update_seen = update_seen || rx.id == can::id::kIsoTpHostToApp;
+      g_port.inject(frame_of(rx));
+    }
     const std::uint32_t cycles_before = g_app.last_cycle().index;
+    const std::uint32_t swaps_before = g_app.swaps();
+#if PVG_APP_UPLOAD
+    const auto session_before = static_cast<std::uint8_t>(g_session.state());
+#else
+    const std::uint8_t session_before = 0;
+#endif
     const std::uint32_t mark = counter.begin();
     g_app.poll();
     const std::uint32_t poll_instructions = counter.instructions_since(mark);
     tally.poll_instructions += poll_instructions;
     if (poll_instructions > tally.max_poll_instructions) tally.max_poll_instructions = poll_instructions;
-    if (g_app.last_cycle().index != cycles_before && g_app.last_cycle().ticked) {
+    const bool tick_poll = g_app.last_cycle().index != cycles_before && g_app.last_cycle().ticked;
+    if (tick_poll) {
       ++tally.tick_polls;
       tally.tick_poll_instructions += poll_instructions;
       if (poll_instructions > tally.max_tick_poll_instructions) tally.max_tick_poll_instructions = poll_instructions;
+    }
+    if (g_app.swaps() != swaps_before) {
+      update.swap_step = step_index;
+      update.swap_poll_instructions = poll_instructions;
+    }
+    if (update_seen && !update_over) {
+      ++update.update_polls;
+      if (poll_instructions > update.max_update_poll_instructions) {
+        update.max_update_poll_instructions = poll_instructions;
+        update.max_update_poll_state = session_before;
+      }
+      if (tick_poll && poll_instructions > update.max_update_tick_poll_instructions) {
+        update.max_update_tick_poll_instructions = poll_instructions;
+      }
+      update_over = g_app.swaps() != 0 && !g_app.on_trial();  // confirmed
     }
     bool ok = true;
     std::uint32_t sent = 0;
@@ -272,6 +335,29 @@ int main() {
   checks.check(g_app.state() == app::AppState::running, "still running at the end (no fault latched)");
   checks.check(g_watchdog.kicks() >= pvg_fwapp::kRunningCycles, "the watchdog was kicked every cycle");
   checks.check(g_port.rx_overruns() == 0, "no receive-queue overrun");
+  checks.check(g_app.counter(app::Counter::overrun) == pvg_fwapp::kHostOverruns &&
+                   g_app.counter(app::Counter::feedback_missing) == pvg_fwapp::kHostFeedbackMissing,
+               "overrun and missing-feedback counts are the host's");
+#if PVG_APP_UPLOAD
+  checks.check(g_app.counter(app::Counter::overrun) == 0 && g_app.counter(app::Counter::feedback_missing) == 0,
+               "no cycle overran and no feedback went missing while the update ran");
+  checks.check(g_session.commits() == 1, "the upload was committed into slot 1");
+  checks.check(g_app.swaps() == 1 && g_app.last_swap() == app::SwapCheck::ok, "the new guide set was hot swapped in");
+  checks.check(update.swap_step == pvg_fwapp::kSwapStep, "at the host's poll");
+  checks.check(g_app.engine().guide_count() == pvg_fwapp::kGuidesAfter, "the new set's guides are running");
+  checks.check(!g_app.on_trial(), "the swapped-in image was confirmed");
+  const image::SlotReport slot1 = g_boot.slots().inspect(1);
+  checks.check(slot1.state == image::SlotState::valid && slot1.trial == image::TrialState::permanent &&
+                   slot1.sequence == g_boot.slots().inspect(0).sequence + 1,
+               "slot 1 holds the new image, confirmed, as the next sequence");
+  out.text("update: ").udec(pvg_fwapp::kUploadBytes).text(" B uploaded from cycle ").udec(pvg_fwapp::kUploadAt)
+      .text(", swapped in at cycle ").udec(pvg_fwapp::kSwapAt).text(" (").udec(static_cast<std::uint32_t>(g_app.engine().guide_count()))
+      .text(" guides), confirmed at cycle ").udec(pvg_fwapp::kConfirmedAt).endl();
+  out.text("update polls ").udec(update.update_polls).text(": largest ").udec(update.max_update_poll_instructions)
+      .text(" instructions (session state ").udec(update.max_update_poll_state).text(" before it)")
+      .text(", largest with a tick ").udec(update.max_update_tick_poll_instructions)
+      .text("; swap poll ").udec(update.swap_poll_instructions).text(" instructions").endl();
+#endif
   out.text("polls ").udec(step_index).text(", bad ").udec(bad_steps).text("; frames sent ").udec(tally.frames)
       .text(", byte-exact ").udec(tally.exact).text(", commands ").udec(tally.commands).text(", telemetry rounding ")
       .udec(tally.telemetry_differing).text(", max torque difference ").udec(static_cast<std::uint32_t>(tally.max_torque_diff))
