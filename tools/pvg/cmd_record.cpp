@@ -18,9 +18,9 @@
 #include "pvg/canlog/protocol.hpp"
 #include "pvg/host/atomic_write.hpp"
 #include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/record_feed.hpp"
 #include "pvg/target_host/socketcan.hpp"
 #include "pvg/target_host/system.hpp"
-#include "record_feed.hpp"
 
 namespace pvg::cli {
 namespace {
@@ -44,7 +44,7 @@ std::string free_path(const std::string& dir, const std::string& name, int& next
   }
 }
 
-void from_candump(const RecordArgs& a, host::train::DemoRecorder& recorder, RecordFeed& feed) {
+void from_candump(const RecordArgs& a, host::train::DemoRecorder& recorder, host::train::RecordFeed& feed) {
   std::vector<canlog::Record> records;
   std::string error;
   if (!canlog::read_log_file(a.candump, records, error)) fail(kCommand, error);
@@ -55,7 +55,7 @@ void from_candump(const RecordArgs& a, host::train::DemoRecorder& recorder, Reco
   }
 }
 
-void from_socket(const RecordArgs& a, host::train::DemoRecorder& recorder, RecordFeed& feed) {
+void from_socket(const RecordArgs& a, host::train::DemoRecorder& recorder, host::train::RecordFeed& feed) {
   target_host::SocketCanPort socket;
   if (std::string e = socket.open(a.can, a.bus == "fd"); !e.empty()) fail(kCommand, e);
   const can_filter filters[] = {target_host::exact_standard_id(can::id::kHostToolPosition),
@@ -91,7 +91,7 @@ int run(RecordArgs a) {
   if (!std::filesystem::is_directory(a.out_dir)) fail(kCommand, a.out_dir + ": not a folder");
   recover_output_folders(kCommand, {(std::filesystem::path(a.out_dir) / "x").string()});
   host::train::DemoRecorder recorder(a.recorder);
-  RecordFeed feed;
+  host::train::RecordFeed feed;
   feed.profile = a.bus == "fd" ? can::BusProfile::fd : can::BusProfile::classic;
   if (!a.candump.empty()) {
     from_candump(a, recorder, feed);

@@ -28,6 +28,7 @@
 #include "pvg/host/image_writer.hpp"
 #include "pvg/host/read_file.hpp"
 #include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/record_feed.hpp"
 #include "pvg/host/train/trainer.hpp"
 #include "pvg/host/train/trim.hpp"
 #include "pvg/app/counters.hpp"
@@ -35,7 +36,6 @@
 #include "pvg/image/format.hpp"
 #include "pvg/target_host/socketcan.hpp"
 #include "pvg/target_host/system.hpp"
-#include "record_feed.hpp"
 
 namespace pvg::cli {
 namespace {
@@ -94,7 +94,7 @@ std::vector<double> watch_new_guide(target_host::SteadyClock& clock, target_host
   ro.start = host::train::RecorderOptions::Start::motion;
   ro.count = a.use_motions;
   host::train::DemoRecorder motions(ro);
-  RecordFeed feed;
+  host::train::RecordFeed feed;
   feed.profile = profile;
   std::vector<std::pair<double, double>> weight;  // (t, w) as received
   const std::uint64_t t0 = clock.now_us();
@@ -205,7 +205,7 @@ int run(const TeachArgs& a) {
 
   // 1. Escape and record.
   host::train::DemoRecorder recorder(a.recorder);
-  RecordFeed feed;
+  host::train::RecordFeed feed;
   feed.profile = fd ? can::BusProfile::fd : can::BusProfile::classic;
   const std::uint64_t t0 = clock.now_us();
   std::printf("pvg teach: %s runs %zu guides (sequence %u); waiting on %s for an escape in soft mode and %d "

@@ -1,6 +1,7 @@
 // The controller's frames that teaching listens to, fed into a DemoRecorder: the tool
 // position telemetry (0x693) as samples, the escape event (0x697, event 2) as escapes.
-// Shared by `pvg record` and `pvg teach`; frames are decoded with the core's decoders.
+// Shared by `pvg record`, `pvg teach` and the lockstep VI-C of `pvg experiment paper`;
+// frames are decoded with the core's decoders.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,14 +10,14 @@
 #include "pvg/can/host_link.hpp"
 #include "pvg/host/train/demo_recorder.hpp"
 
-namespace pvg::cli {
+namespace pvg::host::train {
 
 struct RecordFeed {
   can::BusProfile profile = can::BusProfile::fd;
   std::uint64_t tool_frames = 0;
   std::uint64_t bad_frames = 0;  // on a teaching ID, but a wrong length or CRC
 
-  void feed(host::train::DemoRecorder& recorder, const hal::CanFrame& f, double t_s) {
+  void feed(DemoRecorder& recorder, const hal::CanFrame& f, double t_s) {
     if (f.id == can::id::kHostToolPosition) {
       can::HostToolPosition m;
       if (can::decode_host_tool_position(f, profile, m) != can::HostDecode::ok) {
@@ -38,4 +39,4 @@ struct RecordFeed {
   }
 };
 
-}  // namespace pvg::cli
+}  // namespace pvg::host::train
