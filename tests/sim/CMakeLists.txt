@@ -26,3 +26,5 @@ add_test(NAME pvg_cli_sim_image_encoders
 set_tests_properties(pvg_cli_sim_image_encoders PROPERTIES
   PASS_REGULAR_EXPRESSION "summary: 1 episodes, completed 1, .*collisions 0"
   FAIL_REGULAR_EXPRESSION "fault")
+pvg_add_gtest(lockstep_session_test HOT SOURCES lockstep_session_test.cpp LIBS pvg::host_sim pvg::host_image pvg::host_model
+  pvg::host_train)

@@ -212,6 +212,8 @@ void LockstepSession::on_frame(std::function<void(const hal::CanFrame&, std::uin
   });
 }
 
+void LockstepSession::set_person(const PersonParams& person) { w_->config.person = person; }
+
 double LockstepSession::now_s() const { return static_cast<double>(w_->rig->now_ns()) * 1e-9; }
 
 std::uint32_t LockstepSession::counter(app::Counter c) const { return w_->app->counter(c); }
@@ -276,12 +278,13 @@ SwapReport LockstepSession::upload_and_swap(std::span<const std::uint8_t> image,
   r.bytes = image.size();
   const std::uint32_t swaps0 = w.app->swaps(), overruns0 = w.app->counter(app::Counter::overrun),
                       missing0 = w.app->counter(app::Counter::feedback_missing), cycles0 = w.app->last_cycle().index;
+  const std::uint32_t commits0 = w.update->commits();
   const double t0 = now_s();
   w.uploader->start(image);
   double committed_s = -1;
   const bool swapped = w.run_until(
       [&] {
-        if (committed_s < 0 && w.uploader->finished()) committed_s = now_s();
+        if (committed_s < 0 && w.update->commits() != commits0) committed_s = now_s();
         return w.app->swaps() != swaps0 || (w.uploader->finished() && !w.uploader->ok()) ||
                (w.uploader->ok() && w.app->last_swap() != app::SwapCheck::ok);
       },

@@ -18,8 +18,11 @@
 #include "pvg/host/image_writer.hpp"
 #include "pvg/host/params_json.hpp"
 #include "pvg/host/paper_plots.hpp"
+#include "pvg/host/lockstep_session.hpp"
 #include "pvg/host/sim_session.hpp"
 #include "pvg/host/train/csv_reader.hpp"
+#include "pvg/host/train/demo_recorder.hpp"
+#include "pvg/host/train/record_feed.hpp"
 #include "pvg/host/train/trainer.hpp"
 
 namespace pvg::host {
@@ -114,9 +117,9 @@ class Experiment {
     if (std::string e = write_file_atomically(path(name), text); !e.empty()) throw std::runtime_error(e);
   }
 
-  std::vector<std::uint8_t> image(const GuideSet& set, GuideMode mode) const {
+  std::vector<std::uint8_t> image(const GuideSet& set, GuideMode mode, std::uint32_t sequence = 1) const {
     PackOptions p;
-    p.sequence = 1;
+    p.sequence = sequence;
     p.created_unix_s = 1'700'000'000;
     if (!o_.params_path.empty()) {
       if (std::string e = read_params_json(o_.params_path, p.params); !e.empty()) throw std::runtime_error(e);
@@ -148,6 +151,21 @@ class Experiment {
     ++episodes_;
     if (!csv_name.empty()) save(csv_name, csv);
     if (csv_out) *csv_out = std::move(csv);
+    return r;
+  }
+
+  // One episode of the running session, by `person`, in `mode`.
+  EpisodeResult run(LockstepSession& session, const PersonParams& person, GuideMode mode, const EpisodeSpec& e,
+                    std::string* csv_out) {
+    std::string csv;
+    EpisodeLogs logs;
+    logs.csv = &csv;
+    session.set_person(person);
+    EpisodeResult r = session.run_episode(e, logs, mode);
+    sim_s_ += r.sim_time_s;
+    wall_s_ += r.wall_time_s;
+    ++episodes_;
+    *csv_out = std::move(csv);
     return r;
   }
 
@@ -323,23 +341,6 @@ class Experiment {
   }
 
   // The tool path of a run, from the start of the motion to arrival, as a demonstration.
-  static train::Demonstration as_demo(const std::string& csv, const EpisodeResult& r, const std::string& name) {
-    train::Demonstration d;
-    d.name = name;
-    d.source = name;
-    const SimLog log(csv);
-    const auto cx = static_cast<std::size_t>(std::max(log.column("x"), 0));
-    const double end = 1e9;  // through the hold at the goal: the guide must end where the object goes
-    for (const std::vector<double>& v : log.rows) {
-      const double t = v[1];
-      if (t < r.motion_start_s - 0.1 || t > end) continue;
-      if (!d.time_s.empty() && t - d.time_s.back() < 0.01 - 1e-9) continue;  // 100 Hz, as recorded demos
-      d.time_s.push_back(t);
-      d.position_m.emplace_back(v[cx], v[cx + 1], v[cx + 2]);
-    }
-    return d;
-  }
-
   // Guide n's mean path, sampled along its phase.
   std::vector<Vec3<double>> mean_path(std::size_t n) const {
     CoreGmr m;
@@ -399,7 +400,13 @@ class Experiment {
     return e;
   }
 
-  // VI-C (Fig. 9): a new task, a new guide trained from the runs that escaped the old one.
+  // VI-C (Fig. 9): a new task, a new guide taught on the running robot. One app runs every
+  // block (LockstepSession): the A.2 runs that escaped guide 1 are recorded from the app's
+  // tool telemetry as `pvg record` does, trained into guide 2, packed with guide 1 as the
+  // next sequence, uploaded over the host link and hot swapped in, as `pvg teach` does.
+  // Teaching on the running app, as `pvg app` sets it (docs/teaching.md).
+  static constexpr std::uint32_t kTeachTelemetryHz = 100, kTeachEscapeMs = 300;
+
   void use_case() {
     std::printf("VI-C on-the-fly guide\n");
     const int n = o_.use_case_block;
@@ -417,20 +424,48 @@ class Experiment {
                    {"B.1", 0, GuideMode::soft, true, false},  {"B.2", 1, GuideMode::soft, true, false},
                    {"C.1", 0, GuideMode::hard, true, false},  {"C.2", 1, GuideMode::hard, true, false}};
     md_ += "\n## VI-C Typical use case: a guide made on the fly (Fig. 9)\n\nBlocks of " + std::to_string(n) +
-           " episodes, the four users in turn. A: only guide 1 (lower shelf), soft mode; in A.2 the person does task 2 "
-           "(upper shelf) by escaping guide 1. The A.2 runs are trained into guide 2 (" + std::to_string(o_.retrain_gaussians) +
-           " Gaussians, same pipeline as `pvg train`) and packed with guide 1. B: both guides, soft; C: both, hard. "
+           " episodes, the four users in turn, all on one running app. A: only guide 1 (lower shelf), soft mode; in A.2 "
+           "the person does task 2 (upper shelf) by escaping guide 1. The A.2 runs are recorded from the app's tool "
+           "telemetry (100 Hz, kept when the app reported an escape, as `pvg record`), trained into guide 2 (" +
+           std::to_string(o_.retrain_gaussians) +
+           " Gaussians, same pipeline as `pvg train`), packed with guide 1 as the next sequence, uploaded over the "
+           "host link and hot swapped into the running app (as `pvg teach`). B: both guides, soft; C: both, hard. "
            "'Recognised' is when the right guide's weight first exceeds 0.9, as a fraction of the motion.\n\n"
            "| block | task | mode | completed | error to own path [cm] | error to taught mean [cm] | mean final weight g1 / g2 [–] | recognised at (mean) [fraction of motion] |\n|---|---|---|---|---|---|---|---|\n";
     SimConfig one = config(only(0), GuideMode::soft);
-    SimConfig both_soft, both_hard;
-    train::DemoSet new_demos;
+    one.tool_telemetry_hz = kTeachTelemetryHz;
+    one.escape_hold_ms = kTeachEscapeMs;
+    LockstepOptions lo;
+    lo.update = true;
+    LockstepSession session(one, lo);
+    train::RecorderOptions ro;
+    ro.start = train::RecorderOptions::Start::escape;
+    ro.rest_s = 0.2;  // the person's pause at the start is short (settle_s)
+    ro.count = 0;
+    ro.name = "task2";
+    train::DemoRecorder recorder(ro);
+    train::RecordFeed feed;
+    bool recording = false;
+    session.on_frame([&](const hal::CanFrame& f, std::uint64_t end_ns) {
+      if (recording) feed.feed(recorder, f, static_cast<double>(end_ns) * 1e-9);
+    });
     const std::vector<Vec3<double>> guide1 = mean_path(0);
     std::vector<double> a1_min;
     std::vector<Escape> a2;
+    std::string swap_line;
+    bool swapped = false;
     int episode = 0;
     for (const Block& b : blocks) {
-      if (b.two && both_soft.image.empty()) {
+      if (b.two && !swapped) {
+        recording = false;
+        recorder.finish();
+        train::DemoSet new_demos;
+        new_demos.demos = recorder.demonstrations();
+        if (new_demos.demos.empty()) {
+          std::string notes;
+          for (const std::string& note : recorder.notes()) notes += "; " + note;
+          throw std::runtime_error("VI-C: no demonstration was recorded from block A.2" + notes);
+        }
         train::TrainOptions t;
         t.cut = train::CutMode::clusters;
         t.clusters = 1;
@@ -442,22 +477,28 @@ class Experiment {
         two.guides[1].id = set_.guides[0].id + 1;
         two.guides[1].name = "task 2 (trained on the fly)";
         if (std::string e = write_guide_set(path("use_case_guides.json"), two); !e.empty()) throw std::runtime_error(e);
-        both_soft = config(two, GuideMode::soft);
-        both_hard = config(two, GuideMode::hard);
-        std::printf("  guide 2 trained from %zu runs of block A.2\n", new_demos.demos.size());
+        const SwapReport r = session.upload_and_swap(image(two, GuideMode::soft, 2));
+        swapped = true;
+        swap_line = fmt("- **Taught on the robot:** %.0f demonstrations recorded during A.2 (%.0f escapes reported), "
+                        "guide 2 trained and packed with guide 1 as sequence 2 (%.0f B), uploaded and hot swapped in: "
+                        "%.3f s from the upload's begin to the app's commit, %.3f s to %.0f guides running, ",
+                        new_demos.demos.size(), recorder.escapes(), r.bytes, r.upload_s, r.to_swap_s, r.guides) +
+                    fmt("over %.0f control cycles with %.0f overruns and %.0f cycles of missing feedback.\n", r.cycles,
+                        r.overruns, r.feedback_missing);
+        std::printf("  guide 2 trained from %zu recorded runs of block A.2, uploaded and swapped in %.3f s (%u overruns)\n",
+                    new_demos.demos.size(), r.to_swap_s, r.overruns);
       }
-      SimConfig c = !b.two ? one : (b.mode == GuideMode::soft ? both_soft : both_hard);
+      recording = std::string(b.name) == "A.2";
       std::vector<double> err, taught, rec, w1, w2;
       int done = 0;
       for (int k = 0; k < n; ++k, ++episode) {
         const SimUser& user = users[static_cast<std::size_t>(k) % users.size()];
-        c.person = user.params;
         EpisodeSpec e;
         e.task = b.task;
         e.follows_guide = b.follows;
         e.seed = user.seed + o_.seed * 1000 + 300 + static_cast<std::uint64_t>(episode);
         std::string csv;
-        const EpisodeResult r = run(c, e, "", &csv);
+        const EpisodeResult r = run(session, user.params, b.mode, e, &csv);
         const SimLog log(csv);
         done += r.completed ? 1 : 0;
         err.push_back(r.mean_error_m);
@@ -470,10 +511,7 @@ class Experiment {
           a1_min.push_back(middle_min_weight(log, r));
           if (std::getenv("PVG_DEBUG_A1")) save("a1_" + std::to_string(k) + ".csv", csv);
         }
-        if (std::string(b.name) == "A.2") {
-          a2.push_back(escape_of(log, guide1));
-          new_demos.demos.push_back(as_demo(csv, r, "task2_" + std::to_string(k + 1)));
-        }
+        if (std::string(b.name) == "A.2") a2.push_back(escape_of(log, guide1));
         append_weights(weights, csv, episode, r, b.name);
       }
       const Stat e = stat(err), et = stat(taught), a = stat(w1), bb = stat(w2), rr = stat(rec);
@@ -503,6 +541,7 @@ class Experiment {
     md_ += fmt("- **A.2** (soft, only guide 1, task 2): every weight below 0.05 within 0.5 s of the person's aim leaving "
                "guide 1 (farther than %.0f cm from its mean) in %.0f", 100 * kLeaveM, a2_pass) + " of " + std::to_string(a2.size()) +
            " episodes; seconds from leaving to below 0.05 (* rose above it again later):" + a2_list + ".\n";
+    md_ += swap_line;
     std::printf("  A.1: %d/%zu episodes keep weight >= 0.8 over the middle 80 %%; A.2: %d/%zu drop below 0.05 within 0.5 s\n",
                 a1_pass, a1_min.size(), a2_pass, a2.size());
     save("fig9_weights.dat", weights);

@@ -35,7 +35,7 @@ struct LockstepOptions {
 // What an upload into the running app did.
 struct SwapReport {
   std::size_t bytes = 0;
-  double upload_s = 0;           // begin sent to the commit's reply [s, simulated]
+  double upload_s = 0;           // begin sent to the app's commit (record written) [s, simulated]
   double to_swap_s = 0;          // begin sent to the new guides running [s, simulated]
   int guides = 0;                // running after the swap
   std::uint32_t overruns = 0;    // control cycles late or skipped during the upload and swap
@@ -67,6 +67,9 @@ class LockstepSession {
   // hot swapped in. Throws std::runtime_error with the app's reason if it is refused, or if
   // no swap follows within timeout_s.
   SwapReport upload_and_swap(std::span<const std::uint8_t> image, double timeout_s = 10.0);
+
+  // The simulated person of the next episodes.
+  void set_person(const PersonParams& person);
 
   double now_s() const;
   std::uint32_t counter(app::Counter c) const;  // the app's
