@@ -38,13 +38,11 @@ read -r text data bss _ < <($size -B "$elf" | tail -n 1)
 echo "$(basename "$elf"): flash $((text + data)) B (text $text, data $data), RAM $((data + bss)) B (data $data, bss+stacks $bss)"
 
 # The linker script's stack symbols (absent from an ELF not linked by this project's scripts).
-address_of() {
-  local a
-  a=$($nm "$elf" | awk -v s="$1" '$3 == s { print $1; exit }')
-  [[ -n $a ]] && echo $((16#$a))
-}
-stack_limit=$(address_of __main_stack_limit) stack_top=$(address_of __main_stack_top)
-if [[ -n $stack_limit && -n $stack_top ]]; then
+read -r stack_limit stack_top < <($nm "$elf" | awk '
+  $3 == "__main_stack_limit" { l = $1 } $3 == "__main_stack_top" { t = $1 }
+  END { if (l != "" && t != "") print l, t }') || true
+[[ -n ${stack_limit:-} ]] && stack_limit=$((16#$stack_limit)) stack_top=$((16#$stack_top))
+if [[ -n ${stack_limit:-} && -n ${stack_top:-} ]]; then
   echo "$(basename "$elf"): main stack $((stack_top - stack_limit)) B (in bss+stacks)"
 fi
 
