@@ -36,7 +36,7 @@
 
 #include <array>
 #include <cstdint>
-#include <memory>
+#include <new>
 #include <type_traits>
 
 #include "pvg/app/app_status.hpp"
@@ -179,10 +179,10 @@ class ControllerApp {
     status_.log(hal::LogLevel::error, LogLine() << "app: trial image refused (" << to_string(reverted_fault_)
                                                 << "): reverting to the previous image");
     report_.torque_permille.fill(0);
-    // Forget the cycle and every drive: a new DriveBus, built in place (assigning a
-    // temporary would put its 8 KB on the stack of this poll).
-    std::destroy_at(&bus_);
-    std::construct_at(&bus_, port_, counters_, report_);
+    // Forget the cycle and every drive: a new DriveBus, built in place (placement new, no
+    // allocation; assigning a temporary would put its 8 KB on the stack of this poll).
+    static_assert(std::is_trivially_destructible_v<DriveBus>);
+    ::new (static_cast<void*>(&bus_)) DriveBus(port_, counters_, report_);
     status_.clear_fault();
     status_.set(AppState::booting, now);
   }
