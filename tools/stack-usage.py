@@ -23,11 +23,12 @@ What the .ci files do not know is filled in from the linked ELF:
   (and said so).
 - an exception entry stacks 32 B (104 B with the FPU's lazily saved context) on the
   main stack, on top of whatever runs when it comes: the interrupt handlers' worst chain
-  plus that frame is added once (no handler preempts another at the same priority).
+  plus that frame is added once. That assumes interrupts do not nest; a board that lets
+  one handler preempt another must add the preempting chains.
 
-Recursion is reported and its frames counted once: the only recursion in the firmware is
-std::sort's introsort over the validator's few section offsets (depth ≤ 2 log2 n, small
-frames), which the margin covers. Exits 1 if a frame is dynamic (alloca, a variable-length
+Recursion is reported and its frames counted once: the only recursion in these images is
+std::sort's introsort in the timing image's percentiles (depth ≤ 2 log2 n of small
+frames, inside the margin), none in the app. Exits 1 if a frame is dynamic (alloca, a variable-length
 array) or, with --budget, if the worst depth exceeds it. Debian's python3 only (no PyPI).
 """
 import argparse
