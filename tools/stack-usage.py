@@ -27,8 +27,9 @@ What the .ci files do not know is filled in from the linked ELF:
   one handler preempt another must add the preempting chains.
 
 Recursion is reported and its frames counted once: the only recursion in these images is
-std::sort's introsort in the timing image's percentiles (depth ≤ 2 log2 n of small
-frames, inside the margin), none in the app. Exits 1 if a frame is dynamic (alloca, a variable-length
+std::sort's introsort in the timing image's percentiles: at most 2 log2 n = 27 levels of
+48 B for its 10 000 samples (1.3 KB from main), well below that image's deepest chain.
+The app has none. Exits 1 if a frame is dynamic (alloca, a variable-length
 array) or, with --budget, if the worst depth exceeds it. Debian's python3 only (no PyPI).
 """
 import argparse
