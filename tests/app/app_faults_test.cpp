@@ -303,6 +303,21 @@ TEST_F(RunningApp, BusOffTurnsTorqueOffAtOnce) {
   EXPECT_EQ(mismatches, 0);
 }
 
+// The controller's error counters reach the app's counters: each failed transmission (an
+// error frame, TEC += 8, ISO 11898-1) shows in tec_peak; below error-passive the app runs on.
+TEST_F(RunningApp, TransmitErrorsRaiseTheTecPeakWhileTheAppRunsOn) {
+  EXPECT_EQ(c(Counter::tec_peak), 0u);
+  EXPECT_TRUE(rig.app().can_errors().known);
+  rig.app_port().fail_next_transmissions(5);
+  rig.run_cycles(3);
+  EXPECT_EQ(c(Counter::tec_peak), 40u);                   // 5 × 8, the peak
+  EXPECT_LT(rig.app().can_errors().transmit_errors, 40);  // each success since took 1 off
+  EXPECT_EQ(rig.app().state(), AppState::running);
+  EXPECT_EQ(c(Counter::error_passive), 0u);
+  EXPECT_EQ(c(Counter::rx_lost), 0u);
+  EXPECT_EQ(c(Counter::rec_peak), 0u);
+}
+
 TEST_F(RunningApp, DriveFaultLatchesAndTheHostCanRecover) {
   rig.drives().drive(2).inject_fault(can::emcy_code::kOverCurrent);
   rig.run_cycles(5);

@@ -96,6 +96,25 @@ TEST(SocketCanConversion, ErrorFramesDriveTheErrorState) {
   EXPECT_EQ(next_error_state(hal::ErrorState::error_active, e), hal::ErrorState::error_active);
 }
 
+TEST(SocketCanConversion, ErrorFramesCarryTheControllersCounters) {
+  canfd_frame e{};
+  hal::CanErrorCounters c;
+  e.can_id = CAN_ERR_FLAG | CAN_ERR_PROT;  // no counters in it: still unknown
+  c = next_error_counters(c, e);
+  EXPECT_FALSE(c.known);
+  e.can_id = CAN_ERR_FLAG | CAN_ERR_CRTL | CAN_ERR_CNT;  // the driver's TEC and REC (data[6], data[7])
+  e.data[1] = CAN_ERR_CRTL_RX_OVERFLOW;
+  e.data[6] = 96;
+  e.data[7] = 3;
+  c = next_error_counters(c, e);
+  EXPECT_TRUE(c.known);
+  EXPECT_EQ(c.transmit_errors, 96);
+  EXPECT_EQ(c.receive_errors, 3);
+  EXPECT_EQ(c.rx_lost, 1u);
+  const canfd_frame data{};  // not an error frame: nothing changes
+  EXPECT_EQ(next_error_counters(c, data).rx_lost, 1u);
+}
+
 TEST(CanBackend, SelectsTheSimulatedBusByName) {
   SimBus bus;
   CanBackend a, b;

@@ -130,6 +130,7 @@ TEST(FdcanPortOnModel, TheRxIndicesWrapAndAFullFifoCountsItsLostFrames) {
   for (int k = 0; k < 4; ++k) r.model.deliver(encode_tx(fd_frame(0x300, 8, 0)));  // 3 fit, 1 lost
   r.port.on_interrupt();
   EXPECT_EQ(r.port.counters().fifo_lost, 1u);
+  EXPECT_EQ(r.port.error_counters().rx_lost, 1u);  // what the app counts as rx_lost
   int got = 0;
   while (r.port.receive(f)) ++got;
   EXPECT_EQ(got, 3);
@@ -142,6 +143,7 @@ TEST(FdcanPortOnModel, AFullSoftwareQueueDropsAndCountsWithoutCorruptingIt) {
     r.port.on_interrupt();
   }
   EXPECT_EQ(r.port.counters().queue_overflow, 1u);
+  EXPECT_EQ(r.port.error_counters().rx_lost, 1u);
   hal::CanFrame f;
   for (int k = 0; k < 8; ++k) {
     ASSERT_TRUE(r.port.receive(f));
@@ -168,12 +170,18 @@ TEST(FdcanPortOnModel, ErrorCountersAndPassiveStateComeFromEcrAndPsr) {
   Rig r;
   r.model.reg(Reg::ecr) = (3u << 16) | (1u << 15) | (127u << 8) | 130u;
   r.model.reg(Reg::psr) = psr::kPassive;
-  const ErrorCounters e = r.port.error_counters();
+  const ErrorCounters e = r.port.ecr();
   EXPECT_EQ(e.transmit, 130);
   EXPECT_EQ(e.receive, 127);
   EXPECT_TRUE(e.receive_passive);
   EXPECT_EQ(e.logging, 3);
   EXPECT_EQ(r.port.error_state(), hal::ErrorState::error_passive);
+  // What the app reads through hal::Can: TEC, and REC as 128 once receive-passive.
+  const hal::CanErrorCounters c = r.port.error_counters();
+  EXPECT_TRUE(c.known);
+  EXPECT_EQ(c.transmit_errors, 130);
+  EXPECT_EQ(c.receive_errors, 128);
+  EXPECT_EQ(c.rx_lost, 0u);
 }
 
 TEST(FdcanPortOnModel, ConfigureGivesUpWhenInitIsNeverAcknowledged) {

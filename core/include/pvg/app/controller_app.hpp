@@ -140,6 +140,8 @@ class ControllerApp {
   AppState state() const noexcept { return status_.state(); }
   FaultCause fault_cause() const noexcept { return status_.fault(); }
   std::uint32_t counter(Counter c) const noexcept { return counters_[c]; }
+  // The CAN controller's TEC and REC and the frames it lost, as read this poll.
+  const hal::CanErrorCounters& can_errors() const noexcept { return port_.error_counters(); }
   const Engine& engine() const noexcept { return engine_; }
   const CycleReport& last_cycle() const noexcept { return report_; }
   const Config& config() const noexcept { return config_; }

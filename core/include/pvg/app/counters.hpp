@@ -47,6 +47,9 @@ enum class Counter : std::uint8_t {
   command_replayed,         // with a MAC key: a copy of the last accepted command
   command_stale,            // with a MAC key: a correct MAC on an old freshness value, or another boot's
   command_bad_mac,          // with a MAC key: a MAC that is not the key's
+  rx_lost,                  // received frames the controller or its port dropped (FIFO or queue full)
+  tec_peak,                 // not a count: the highest transmit error counter (TEC) read, 0..255
+  rec_peak,                 // not a count: the highest receive error counter (REC) read, 0..128
   count_                    // number of counters (not a counter)
 };
 
@@ -87,6 +90,9 @@ constexpr const char* to_string(Counter c) noexcept {
     case Counter::command_replayed: return "command_replayed";
     case Counter::command_stale: return "command_stale";
     case Counter::command_bad_mac: return "command_bad_mac";
+    case Counter::rx_lost: return "rx_lost";
+    case Counter::tec_peak: return "tec_peak";
+    case Counter::rec_peak: return "rec_peak";
     case Counter::count_: break;
   }
   return "?";
@@ -97,6 +103,12 @@ constexpr const char* to_string(Counter c) noexcept {
 class Counters {
  public:
   void count(Counter c) noexcept { ++values_[static_cast<std::size_t>(c)]; }
+  void add(Counter c, std::uint32_t n) noexcept { values_[static_cast<std::size_t>(c)] += n; }
+  // For the peaks: the value becomes v if v is larger.
+  void raise_to(Counter c, std::uint32_t v) noexcept {
+    std::uint32_t& x = values_[static_cast<std::size_t>(c)];
+    if (v > x) x = v;
+  }
   std::uint32_t operator[](Counter c) const noexcept { return values_[static_cast<std::size_t>(c)]; }
   // By the number the host link uses (0 .. kCounterCount − 1).
   std::uint32_t value(std::uint8_t kind) const noexcept { return kind < kCounterCount ? values_[kind] : 0; }

@@ -58,6 +58,16 @@ enum class SendResult : std::uint8_t {
 // the transmit error counter exceeds 255 (recovery: 128 × 11 recessive bits).
 enum class ErrorState : std::uint8_t { error_active = 0, error_passive, bus_off };
 
+// The controller's fault-confinement counters and what the port lost, as far as the
+// backend can tell (ISO 11898-1: TEC, REC). A backend that cannot read them leaves
+// `known` false and the counters 0; `rx_lost` counts from the port's start and wraps.
+struct CanErrorCounters {
+  bool known = false;                // the backend reads TEC and REC
+  std::uint8_t transmit_errors = 0;  // TEC, 0..255 (bus-off past 255 reads as 255)
+  std::uint8_t receive_errors = 0;   // REC, 0..127; 128 when error-passive by receive errors
+  std::uint32_t rx_lost = 0;         // received frames dropped: controller FIFO or port queue full
+};
+
 constexpr const char* to_string(SendResult r) noexcept {
   switch (r) {
     case SendResult::ok: return "ok";
@@ -83,6 +93,7 @@ constexpr const char* to_string(ErrorState s) noexcept {
 //   send(frame)     queue one frame, or say why not
 //   receive(frame)  take the oldest received frame: true, or false when none is waiting
 //   error_state()   the controller's fault-confinement state now
+//   error_counters() its TEC and REC and the frames the port lost (default: unknown)
 // The app holds the board's one port by reference; it is never deleted through this
 // interface, hence the protected destructor.
 class Can {
@@ -90,6 +101,7 @@ class Can {
   virtual SendResult send(const CanFrame& frame) noexcept = 0;
   virtual bool receive(CanFrame& frame) noexcept = 0;
   virtual ErrorState error_state() noexcept = 0;
+  virtual CanErrorCounters error_counters() noexcept { return {}; }
 
  protected:
   Can() = default;

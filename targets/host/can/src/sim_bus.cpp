@@ -56,6 +56,14 @@ bool SimCanPort::receive(hal::CanFrame& frame) noexcept {
   return true;
 }
 
+hal::CanErrorCounters SimCanPort::error_counters() noexcept {
+  hal::CanErrorCounters c;
+  c.known = true;
+  c.transmit_errors = static_cast<std::uint8_t>(tec_ > 255 ? 255 : tec_);
+  c.rx_lost = static_cast<std::uint32_t>(rx_overflows_);
+  return c;
+}
+
 hal::ErrorState SimCanPort::error_state() noexcept {
   if (bus_off_) return hal::ErrorState::bus_off;
   return tec_ >= 128 ? hal::ErrorState::error_passive : hal::ErrorState::error_active;

@@ -56,6 +56,17 @@ hal::ErrorState next_error_state(hal::ErrorState now, const canfd_frame& e) noex
   return now;
 }
 
+hal::CanErrorCounters next_error_counters(hal::CanErrorCounters now, const canfd_frame& e) noexcept {
+  if (!(e.can_id & CAN_ERR_FLAG)) return now;
+  if (e.can_id & CAN_ERR_CNT) {
+    now.known = true;
+    now.transmit_errors = e.data[6];
+    now.receive_errors = e.data[7];
+  }
+  if ((e.can_id & CAN_ERR_CRTL) && (e.data[1] & CAN_ERR_CRTL_RX_OVERFLOW)) ++now.rx_lost;
+  return now;
+}
+
 SocketCanPort::SocketCanPort(SocketCanPort&& o) noexcept { *this = std::move(o); }
 
 SocketCanPort& SocketCanPort::operator=(SocketCanPort&& o) noexcept {
@@ -65,6 +76,7 @@ SocketCanPort& SocketCanPort::operator=(SocketCanPort&& o) noexcept {
     errno_ = o.errno_;
     fd_enabled_ = o.fd_enabled_;
     state_ = o.state_;
+    counters_ = o.counters_;
     error_frames_ = o.error_frames_;
     dropped_ = o.dropped_;
   }
@@ -145,6 +157,7 @@ bool SocketCanPort::receive(hal::CanFrame& frame) noexcept {
       case LinuxFrameKind::error:
         ++error_frames_;
         state_ = next_error_state(state_, in);
+        counters_ = next_error_counters(counters_, in);
         break;
       case LinuxFrameKind::remote:
       case LinuxFrameKind::invalid: ++dropped_; break;

@@ -38,6 +38,7 @@ class AppPort final : public hal::Can {
   hal::SendResult send(const hal::CanFrame& f) noexcept override;
   bool receive(hal::CanFrame& f) noexcept override;
   hal::ErrorState error_state() noexcept override { return port_->error_state(); }
+  hal::CanErrorCounters error_counters() noexcept override { return port_->error_counters(); }
 
   void record(bool on) { recording_ = on; }
   std::vector<hal::CanFrame> received, sent;  // while recording (sent: what the port took)

@@ -51,6 +51,12 @@ class FrameQueuePort final : public hal::Can {
   }
   bool receive(hal::CanFrame& f) noexcept override { return rx_.pop(f); }
   hal::ErrorState error_state() noexcept override { return state_; }
+  // No controller behind the queues: TEC and REC unknown; rx_lost is the queue's overruns.
+  hal::CanErrorCounters error_counters() noexcept override {
+    hal::CanErrorCounters c;
+    c.rx_lost = rx_overruns_;
+    return c;
+  }
 
   // ---- the bus side (the test image) ----
   // A frame arriving from the bus; false (and counted) when the receive queue is full.

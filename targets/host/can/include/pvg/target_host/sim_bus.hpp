@@ -31,6 +31,8 @@ class SimCanPort final : public hal::Can {
   hal::SendResult send(const hal::CanFrame& frame) noexcept override;
   bool receive(hal::CanFrame& frame) noexcept override;
   hal::ErrorState error_state() noexcept override;
+  // TEC as the bus models it; REC stays 0 (receiving never fails here); rx_lost: overflows.
+  hal::CanErrorCounters error_counters() noexcept override;
 
   const std::string& name() const { return name_; }
   std::uint32_t tx_error_counter() const { return tec_; }

@@ -37,6 +37,9 @@ LinuxFrameKind from_linux(const canfd_frame& in, std::size_t bytes, hal::CanFram
 // The controller state after an error frame (linux/can/error.h): bus-off, error-passive
 // on either counter, back to error-active on CAN_ERR_CRTL_ACTIVE or a restart.
 hal::ErrorState next_error_state(hal::ErrorState now, const canfd_frame& error_frame) noexcept;
+// The controller's counters after an error frame: TEC and REC where the driver reports
+// them (CAN_ERR_CNT, data[6] and data[7]), a lost frame on CAN_ERR_CRTL_RX_OVERFLOW.
+hal::CanErrorCounters next_error_counters(hal::CanErrorCounters now, const canfd_frame& error_frame) noexcept;
 
 class SocketCanPort final : public hal::Can {
  public:
@@ -63,6 +66,7 @@ class SocketCanPort final : public hal::Can {
   hal::SendResult send(const hal::CanFrame& frame) noexcept override;
   bool receive(hal::CanFrame& frame) noexcept override;
   hal::ErrorState error_state() noexcept override { return state_; }
+  hal::CanErrorCounters error_counters() noexcept override { return counters_; }
 
   std::uint64_t error_frames() const { return error_frames_; }
   std::uint64_t dropped_frames() const { return dropped_; }  // remote or malformed frames read
@@ -72,6 +76,7 @@ class SocketCanPort final : public hal::Can {
   int errno_ = 0;
   bool fd_enabled_ = false;
   hal::ErrorState state_ = hal::ErrorState::error_active;
+  hal::CanErrorCounters counters_{};
   std::uint64_t error_frames_ = 0;
   std::uint64_t dropped_ = 0;
 };

@@ -159,7 +159,18 @@ class FdcanPort final : public hal::Can {
     }
   }
 
-  ErrorCounters error_counters() noexcept { return decode_ecr(bus_->read(Reg::ecr)); }
+  // hal::Can's view: TEC and REC from ECR (REC reads 128 once RP is set), and every frame
+  // lost in a hardware FIFO or the software queue.
+  hal::CanErrorCounters error_counters() noexcept override {
+    const ErrorCounters e = ecr();
+    hal::CanErrorCounters c;
+    c.known = true;
+    c.transmit_errors = e.transmit;
+    c.receive_errors = e.receive_passive ? std::uint8_t{128} : e.receive;
+    c.rx_lost = counters_.fifo_lost + counters_.queue_overflow;
+    return c;
+  }
+  ErrorCounters ecr() noexcept { return decode_ecr(bus_->read(Reg::ecr)); }
   const PortCounters& counters() const noexcept { return counters_; }
 
  private:
