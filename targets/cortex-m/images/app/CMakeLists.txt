@@ -15,8 +15,8 @@ else()
   set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
 endif()
 
-# Main stack: tools/stack-usage.py's worst chain (M4F 7 348 B: the signed boot's Ed25519
-# check; M3 8 916 B: configure_fixed's conversion) + the 1 KiB margin, in whole KiB.
+# Main stack: tools/stack-usage.py's worst chain (M4F 7 356 B: the signed boot's Ed25519
+# check; M3 8 924 B: configure_fixed's conversion) + the 1 KiB margin, in whole KiB.
 if(PVG_BOARD_HAS_FPU)
   set(_stack 9216)
 else()
