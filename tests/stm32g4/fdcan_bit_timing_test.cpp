@@ -37,6 +37,41 @@ TEST(FdcanBitTiming, At170MHz2MbitSNeedsPrescaler5AndRunsWithoutDelayCompensatio
   EXPECT_EQ(t.dbtp() & (1u << 23), 0u);
 }
 
+// The board's choice of kernel clock (170 MHz PLL Q or the 24 MHz crystal).
+TEST(FdcanKernelClock, ThePllFor5MbitSTheCrystalFor2MbitSSoThatBothHaveDelayCompensation) {
+  const KernelChoice five = choose_kernel_clock(170'000'000, 24'000'000, 1'000'000, 800, 5'000'000, 750);
+  EXPECT_EQ(five.clock, KernelClock::pllq);
+  EXPECT_TRUE(five.timing.delay_compensation);
+  EXPECT_EQ(five.timing.dbtp(), 0x00801788u);  // as at 170 MHz above
+  const KernelChoice two = choose_kernel_clock(170'000'000, 24'000'000, 1'000'000, 800, 2'000'000, 750);
+  EXPECT_EQ(two.clock, KernelClock::hse);
+  EXPECT_EQ(two.hz, 24'000'000u);
+  ASSERT_EQ(two.timing.error, TimingError::ok);
+  EXPECT_TRUE(two.timing.delay_compensation);
+  // 24 MHz / 2 Mbit/s = 12 tq at prescaler 1: 1 + 8 + 3 (75 %); TDCO = 1 · (1 + 8) = 9.
+  EXPECT_EQ(two.timing.data.prescaler, 1u);
+  EXPECT_EQ(1 + two.timing.data.tseg1 + two.timing.data.tseg2, 12u);
+  EXPECT_EQ(two.timing.data.tseg1, 8u);
+  EXPECT_EQ(two.timing.tdc_offset_mtq, 9u);
+  // 1 Mbit/s nominal from 24 MHz: 24 tq, 80 % → 1 + 18 + 5.
+  EXPECT_EQ(1 + two.timing.nominal.tseg1 + two.timing.nominal.tseg2, 24u);
+  EXPECT_EQ(two.timing.nominal.tseg2, 5u);
+}
+
+TEST(FdcanKernelClock, WithoutTheCrystalTheBoardStaysOnThePllWithoutDelayCompensation) {
+  const KernelChoice two = choose_kernel_clock(170'000'000, 0, 1'000'000, 800, 2'000'000, 750);
+  EXPECT_EQ(two.clock, KernelClock::pllq);
+  EXPECT_EQ(two.timing.error, TimingError::ok);
+  EXPECT_FALSE(two.timing.delay_compensation);
+  // Classic CAN needs no data phase: the PLL.
+  EXPECT_EQ(choose_kernel_clock(170'000'000, 24'000'000, 500'000, 875, 0, 0).clock, KernelClock::pllq);
+  // 3 Mbit/s: 8 tq from the crystal, with compensation; 7 Mbit/s: from neither (the PLL's error).
+  EXPECT_EQ(choose_kernel_clock(170'000'000, 24'000'000, 1'000'000, 800, 3'000'000, 750).clock, KernelClock::hse);
+  const KernelChoice seven = choose_kernel_clock(170'000'000, 24'000'000, 1'000'000, 800, 7'000'000, 750);
+  EXPECT_EQ(seven.clock, KernelClock::pllq);
+  EXPECT_NE(seven.timing.error, TimingError::ok);
+}
+
 TEST(FdcanBitTiming, At80MHzEveryPvgRateHasDelayCompensation) {
   for (std::uint32_t rate : {2'000'000u, 5'000'000u}) {
     const BitTiming t = bit_timing(80'000'000, 1'000'000, 800, rate, 750);

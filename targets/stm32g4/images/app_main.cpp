@@ -5,6 +5,7 @@
 // and a log on the ST-LINK virtual COM port. The first lines it prints (115 200 8N1):
 //   pvg 0.1.0 on NUCLEO-G474RE (STM32G474RE, Cortex-M4F 170 MHz)
 //   clock: HSE 24 MHz crystal, PLL 170 MHz
+//   can: kernel clock 170 MHz, delay compensation on
 //   reset: power-on | watchdog | software
 //   info: ... the app's boot result (image slot, sequence) and state changes
 #include <cstdint>
@@ -43,9 +44,18 @@ App::Config board_config() noexcept {
 
 App g_app(app::AppHal{g_port, g_clock, g_watchdog, g_log}, board_config(), g_boot);
 
-stm32g4::fdcan::Config can_config() noexcept {
+// The kernel clock for these rates (fdcan_bit_timing.hpp): the PLL's 170 MHz for 1/5 Mbit/s,
+// the crystal's 24 MHz where only it gives the data phase delay compensation (2 Mbit/s);
+// never the crystal when the board runs on HSI16.
+stm32g4::fdcan::KernelChoice kernel_clock(stm32g4::ClockSource source) noexcept {
+  return stm32g4::fdcan::choose_kernel_clock(stm32g4::kFdcanKernelHz,
+                                             source == stm32g4::ClockSource::hse ? stm32g4::kHseHz : 0u, kNominalBps,
+                                             800, kDataBps, 750);
+}
+
+stm32g4::fdcan::Config can_config(const stm32g4::fdcan::KernelChoice& kernel) noexcept {
   stm32g4::fdcan::Config c;
-  c.timing = stm32g4::fdcan::bit_timing(stm32g4::kFdcanKernelHz, kNominalBps, 800, kDataBps, 750);
+  c.timing = kernel.timing;
   c.standard[0] = {stm32g4::fdcan::FilterType::range, stm32g4::fdcan::FilterAction::fifo0, 0x000, 0x7FF};
   c.standard_count = 1;  // every standard ID into FIFO 0; the app sorts them (extended IDs rejected)
   return c;
@@ -78,7 +88,14 @@ int main() {
     for (;;) {
     }
   }
-  if (const auto e = g_port.configure(can_config()); e != stm32g4::fdcan::ConfigureError::ok) {
+  const stm32g4::fdcan::KernelChoice kernel = kernel_clock(source);
+  if (kernel.clock == stm32g4::fdcan::KernelClock::hse) {
+    stm32g4::mmio(stm32g4::rcc::kCcipr) =
+        (stm32g4::mmio(stm32g4::rcc::kCcipr) & ~stm32g4::rcc::kFdcanSelMask) | stm32g4::rcc::kFdcanSelHse;
+  }
+  out.text("can: kernel clock ").udec(kernel.hz / 1'000'000u).text(" MHz, delay compensation ")
+      .text(kernel.timing.delay_compensation ? "on" : "off").endl();
+  if (const auto e = g_port.configure(can_config(kernel)); e != stm32g4::fdcan::ConfigureError::ok) {
     out.text("FDCAN1 configuration failed: code ").udec(static_cast<std::uint32_t>(e)).endl();
   }
   stm32g4::mmio(stm32g4::scb::kNvicIser0) = 1u << stm32g4::kIrqFdcan1It0;

@@ -44,7 +44,7 @@ constexpr std::uint32_t pllcfgr(PllSource source, std::uint32_t m, std::uint32_t
 inline constexpr std::uint32_t kGpioaEn = 1u << 0;
 inline constexpr std::uint32_t kTim2En = 1u << 0, kUsart2En = 1u << 17, kFdcanEn = 1u << 25, kPwrEn = 1u << 28;
 // CCIPR: FDCANSEL (25:24) 1 = PLL "Q"; USART2SEL (3:2) 0 = PCLK1.
-inline constexpr std::uint32_t kFdcanSelMask = 3u << 24, kFdcanSelPllq = 1u << 24;
+inline constexpr std::uint32_t kFdcanSelMask = 3u << 24, kFdcanSelHse = 0u << 24, kFdcanSelPllq = 1u << 24;
 // CSR: reset flags (31:25), cleared by RMVF (23).
 inline constexpr std::uint32_t kRemoveResetFlags = 1u << 23;
 inline constexpr std::uint32_t kIwdgResetFlag = 1u << 29, kSoftwareResetFlag = 1u << 28;

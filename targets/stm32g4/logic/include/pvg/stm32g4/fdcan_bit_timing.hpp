@@ -113,4 +113,36 @@ constexpr BitTiming bit_timing(std::uint32_t kernel_hz, std::uint32_t nominal_ra
   return t;
 }
 
+// Which kernel clock FDCAN runs from (RCC CCIPR.FDCANSEL, RM0440 7.4.26): the HSE crystal
+// itself (0) or the PLL's Q output (1). The rates the board wants do not all come exactly
+// with a data prescaler of 1 or 2 from one clock — at 170 MHz, 2 Mbit/s needs prescaler 5
+// and so runs without transmitter delay compensation — so the board picks per rate.
+enum class KernelClock : std::uint8_t { hse = 0, pllq = 1 };
+
+struct KernelChoice {
+  KernelClock clock = KernelClock::pllq;
+  std::uint32_t hz = 0;
+  BitTiming timing{};
+};
+
+// The PLL's clock when its timing is exact and, for FD, has delay compensation; else the
+// crystal's if that is (hse_hz = 0: no crystal, as when the board fell back to HSI16);
+// else whichever is exact, the PLL first (finer time quanta); else the PLL's error.
+constexpr KernelChoice choose_kernel_clock(std::uint32_t pll_hz, std::uint32_t hse_hz, std::uint32_t nominal_rate,
+                                           std::uint32_t nominal_sp_permille, std::uint32_t data_rate,
+                                           std::uint32_t data_sp_permille) noexcept {
+  const KernelChoice pll{KernelClock::pllq, pll_hz,
+                         bit_timing(pll_hz, nominal_rate, nominal_sp_permille, data_rate, data_sp_permille)};
+  const auto good = [data_rate](const BitTiming& t) {
+    return t.error == TimingError::ok && (data_rate == 0 || t.delay_compensation);
+  };
+  if (good(pll.timing)) return pll;
+  if (hse_hz != 0) {
+    const KernelChoice hse{KernelClock::hse, hse_hz,
+                           bit_timing(hse_hz, nominal_rate, nominal_sp_permille, data_rate, data_sp_permille)};
+    if (good(hse.timing) || (pll.timing.error != TimingError::ok && hse.timing.error == TimingError::ok)) return hse;
+  }
+  return pll;
+}
+
 }  // namespace pvg::stm32g4::fdcan
