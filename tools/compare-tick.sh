@@ -50,8 +50,8 @@ listing() {
         m = split(sections, slines, "\n")
         for (i = 1; i <= m; ++i) { split(slines[i], f, " "); sstart[i] = hex(f[1]); ssize[i] = hex(f[2]); sname[i] = f[3] }
       }
-      /^ +[0-9a-f]+:/ {
-        sub(/^ +[0-9a-f]+:\t/, "");
+      /^ *[0-9a-f]+:\t/ {
+        sub(/^ *[0-9a-f]+:\t/, "");
         sub(/\t?@ .*$/, "");                    # literal-pool comments
         gsub(/[ \t][0-9a-f]+ </, " <");         # absolute targets before their <symbol>
         gsub(/<[^>+]+\+0x[0-9a-f]+>/, "<+>");  # offsets inside a function

@@ -63,6 +63,12 @@ cmake --preset stm32g474 -DPVG_FWDATA_TOOL="$fwdata" -DPVG_PACK_TOOL="$pack" >/d
 cmake --build --preset stm32g474 -j "$jobs"
 bash tools/compare-tick.sh build/cortex-m4f/targets/cortex-m/images/app/pvg_app_test.elf \
   build/stm32g474/targets/stm32g4/images/pvg_g474_app.elf
+# The silicon calibration's two placements run the same tick: from flash, and from CCM.
+g4=build/stm32g474/targets/stm32g4/images
+bash tools/compare-tick.sh "$g4/pvg_g474_calibration.elf" "$g4/pvg_g474_calibration_ccm.elf"
+arm-none-eabi-nm "$g4/pvg_g474_calibration_ccm.elf" |
+  awk '$3 ~ /^_ZN3pvg11GuideEngineIfNS_6LimitsILi8ELi16ELi7EEEE4tick/ { found = 1; if ($1 !~ /^1000/) bad = $1 }
+       END { if (!found || bad != "") { print "pvg_g474_calibration_ccm.elf: the tick is not in CCM (" bad ")"; exit 1 } }'
 
 section "fuzz: every parser, libFuzzer + ASan + UBSan, 10 s per target (docs/fuzzing.md)"
 bash tools/fuzz.sh

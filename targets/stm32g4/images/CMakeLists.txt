@@ -12,3 +12,9 @@ pvg_add_g4_firmware(pvg_g474_calibration SOURCES calibration_main.cpp ${_common}
   LIBS pvg::core pvg_fwdata)
 target_include_directories(pvg_g474_calibration PRIVATE ${_common})
 target_compile_definitions(pvg_g474_calibration PRIVATE PVG_CORE_FIXED=0)
+# The same, with the tick's hot code in CCM SRAM (stm32g474_ccm.ld): the placement question.
+pvg_add_g4_firmware(pvg_g474_calibration_ccm SOURCES calibration_main.cpp ${_common}/test_content.cpp
+  LIBS pvg::core pvg_fwdata RUNTIME pvg_stm32g4_runtime_ccm)
+target_include_directories(pvg_g474_calibration_ccm PRIVATE ${_common})
+target_compile_definitions(pvg_g474_calibration_ccm PRIVATE PVG_CORE_FIXED=0 PVG_HOT_CODE_IN_CCM=1)
+

@@ -2,6 +2,9 @@
 // M4F board's timing image (the same pvg-fwdata content and joint states, the float core)
 // timed with the DWT cycle counter at 170 MHz and printed over the ST-LINK virtual COM
 // port (115 200 8N1). docs/timing.md ("NUCLEO-G474RE") says how to run it and what to report.
+// Two images: pvg_g474_calibration runs the tick from flash through the ART cache, as the
+// firmware does; pvg_g474_calibration_ccm (PVG_HOT_CODE_IN_CCM) from CCM SRAM, copied there
+// first (board/src/ccm_hot_code.ld.in). Their figures side by side settle the placement.
 #include <cstdint>
 
 #include "pvg/cortexm/console.hpp"
@@ -10,6 +13,21 @@
 #include "test_content.hpp"
 
 extern "C" void pvg_fdcan1_it0_handler() {}
+
+#if PVG_HOT_CODE_IN_CCM
+extern "C" std::uint32_t __ccm_text_start[], __ccm_text_end[], __ccm_text_load[];
+namespace {
+// The hot code's load image from flash into CCM, before anything calls it.
+std::uint32_t copy_hot_code() noexcept {
+  std::uint32_t* to = __ccm_text_start;
+  const std::uint32_t* from = __ccm_text_load;
+  while (to < __ccm_text_end) *to++ = *from++;
+  asm volatile("dsb\n\tisb" ::: "memory");  // the copied instructions before the first fetch
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__ccm_text_end) -
+                                    reinterpret_cast<std::uintptr_t>(__ccm_text_start));
+}
+}  // namespace
+#endif
 
 namespace {
 using Engine = pvg::image_test::Engine;
@@ -27,6 +45,11 @@ int main() {
   stm32g4::configure_peripherals();
   auto& out = cortexm::console();
   out.text("pvg calibration on NUCLEO-G474RE: ").text(stm32g4::to_string(source)).endl();
+#if PVG_HOT_CODE_IN_CCM
+  out.text("placement: tick hot code in CCM SRAM (").udec(copy_hot_code()).text(" bytes)").endl();
+#else
+  out.text("placement: tick from flash through the ART cache").endl();
+#endif
   constexpr int kTicks = 2000;
   for (const fwdata::Scenario* sc : fwdata::kScenarios) {
     if (image_test::configure_engine(g_engine, *sc->content) != Status::ok) {
