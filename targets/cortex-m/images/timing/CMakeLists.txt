@@ -10,7 +10,7 @@ else()
   set(_fixed 1)
   set(_breakdown "")
 endif()
-pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp ${_breakdown} ../common/test_content.cpp
+pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp stages.cpp ${_breakdown} ../common/test_content.cpp
   LIBS pvg::core pvg_fwdata ${_soft_float})
 target_include_directories(pvg_timing PRIVATE ../common)
 target_compile_definitions(pvg_timing PRIVATE PVG_CORE_FIXED=${_fixed})
@@ -18,7 +18,7 @@ target_compile_definitions(pvg_timing PRIVATE PVG_CORE_FIXED=${_fixed})
 if(PVG_BOARD_HAS_FPU)
 # The same image with every libm call from the core routed through census.cpp, to show
 # which paths the scenarios drive (not used for counting: the wrappers cost instructions).
-pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp breakdown.cpp census.cpp
+pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp stages.cpp breakdown.cpp census.cpp
   ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float})
 target_include_directories(pvg_timing_census PRIVATE ../common)
 target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS PVG_CORE_FIXED=0)

@@ -4,8 +4,9 @@
 // counts on every run). Arguments (semihosting command line):
 //   SCENARIO TICKS BUDGET   time one scenario; fail if any tick exceeds BUDGET instructions
 //   all TICKS               time every scenario, no budget (the table in docs/timing.md)
-//   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
-//                           (float core only)
+//   breakdown SCENARIO      instructions per stage of the tick as GuideEngine::tick runs
+//                           them (either core); on the float core also the finer stages
+//                           and libm costs by path
 //   swap SCENARIO           instructions of a hot swap of the scenario's guide set
 //                           (GuideEngine::swap_guides, app/guide_swap.hpp) after 100 ticks:
 //                           every cart kept, then every cart new (its nearest-phase search),
@@ -23,6 +24,7 @@
 #if !PVG_CORE_FIXED
 #include "breakdown.hpp"
 #endif
+#include "stages.hpp"
 #include "census.hpp"
 #include "checks.hpp"
 #include "distribution.hpp"
@@ -264,9 +266,8 @@ int main() {
       continue;
     }
     if (args.breakdown) {
-#if PVG_CORE_FIXED
-      checks.check(false, "breakdown is written for the float core's stages");
-#else
+      image_test::print_stages(*sc, g_engine, counter);
+#if !PVG_CORE_FIXED
       image_test::print_breakdown(*sc, g_engine, counter);
       image_test::print_math_costs(counter);
 #endif
