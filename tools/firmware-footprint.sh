@@ -58,7 +58,7 @@ if ((top > 0)); then
     while IFS=$'\t' read -r section size name; do
       ((${#name} > 90)) && name="${name:0:87}..."
       printf '%d\t%s\n' $((16#$size)) "$name"
-    done < <(grep -E "^($1)"$'\t' <<<"$sized") | sort -t$'\t' -k1,1nr | head -n "$top" |
+    done < <(grep -E "^($1)"$'\t' <<<"$sized") | sort -t$'\t' -k1,1nr | awk -v n="$top" 'NR <= n' |
       while IFS=$'\t' read -r size name; do printf '  %7d  %s\n' "$size" "$name"; done
   }
   echo "top $top symbols by RAM (B):"

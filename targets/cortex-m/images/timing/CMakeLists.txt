@@ -26,7 +26,7 @@ if(PVG_BOARD_HAS_FPU)
 # The same image with every libm call from the core routed through census.cpp, to show
 # which paths the scenarios drive (not used for counting: the wrappers cost instructions).
 pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp stages.cpp breakdown.cpp census.cpp
-  ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES ${_stack})
+  ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES 6144)  # 4 184 B + 1 KiB
 target_include_directories(pvg_timing_census PRIVATE ../common)
 target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS PVG_CORE_FIXED=0)
 target_link_options(pvg_timing_census PRIVATE
