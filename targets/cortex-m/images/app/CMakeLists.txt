@@ -15,12 +15,13 @@ else()
   set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
 endif()
 
-# Main stack: tools/stack-usage.py's worst chain (M4F 7 356 B: the signed boot's Ed25519
-# check; M3 8 924 B: configure_fixed's conversion) + the 1 KiB margin, in whole KiB.
+# Main stack: tools/stack-usage.py's worst chain (M4F 7 404 B: the signed boot's Ed25519
+# check; M3 8 972 B: configure_fixed's conversion; the upload scenario's) + the 1 KiB
+# margin, in whole KiB with ≥ 512 B to spare.
 if(PVG_BOARD_HAS_FPU)
   set(_stack 9216)
 else()
-  set(_stack 10240)
+  set(_stack 11264)
 endif()
 
 # One app test image per scenario: its trace header and image flash generated into its own

@@ -10,10 +10,10 @@ else()
   set(_fixed 1)
   set(_breakdown "")
 endif()
-# Main stack: tools/stack-usage.py's worst chain (M4F 3 976 B, M3 7 496 B: the fixed-point
-# load) + the 1 KiB margin, in whole KiB.
+# Main stack: tools/stack-usage.py's worst chain (M4F 3 976 B, 4 184 B for the census;
+# M3 7 496 B: the fixed-point load) + the 1 KiB margin, in whole KiB with ≥ 512 B to spare.
 if(PVG_BOARD_HAS_FPU)
-  set(_stack 5120)
+  set(_stack 6144)
 else()
   set(_stack 9216)
 endif()
@@ -26,7 +26,7 @@ if(PVG_BOARD_HAS_FPU)
 # The same image with every libm call from the core routed through census.cpp, to show
 # which paths the scenarios drive (not used for counting: the wrappers cost instructions).
 pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp stages.cpp breakdown.cpp census.cpp
-  ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES 6144)  # 4 184 B + 1 KiB
+  ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES ${_stack})
 target_include_directories(pvg_timing_census PRIVATE ../common)
 target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS PVG_CORE_FIXED=0)
 target_link_options(pvg_timing_census PRIVATE
