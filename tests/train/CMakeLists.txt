@@ -45,3 +45,12 @@ foreach(_case IN ITEMS three_escapes_three_demonstrations no_tool_telemetry_is_n
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/pvg_record.sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data ${_case})
   set_tests_properties(pvg_cli_record_${_case} PROPERTIES TIMEOUT 60 LABELS cli)
 endforeach()
+
+# `pvg teach` with a signed running image (tests/cli/pvg_teach.sh): without its key, or with
+# another, it refuses before the bus; with its key the repacked bytes match. ~0.3 s each.
+foreach(_case IN ITEMS signed_image_needs_its_key another_key_is_refused its_key_passes_the_repack_check)
+  add_test(NAME pvg_cli_teach_${_case}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/pvg_teach.sh $<TARGET_FILE:pvg> ${PROJECT_SOURCE_DIR}/host/data ${_case})
+  set_tests_properties(pvg_cli_teach_${_case} PROPERTIES TIMEOUT 60 LABELS cli)
+endforeach()
+

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@
 #include "pvg/host/image_uploader.hpp"
 #include "pvg/host/image_writer.hpp"
 #include "pvg/host/read_file.hpp"
+#include "pvg/host/signing.hpp"
 #include "pvg/host/train/csv_reader.hpp"
 #include "pvg/host/train/record_feed.hpp"
 #include "pvg/host/train/trainer.hpp"
@@ -51,6 +53,8 @@ struct TeachArgs {
   double timeout_s = 300;
   double swap_wait_s = 3;
   int use_motions = 0;  // after the swap: motions to watch the new guide's weight over
+  std::string sign_key;  // --sign: the Ed25519 key the running image is (and the new one will be) signed with
+  std::string mac_key;   // --mac-key: the board's host-command MAC key (authenticated upload)
 };
 
 double seconds_since(target_host::SteadyClock& clock, std::uint64_t t0_us) {
@@ -168,7 +172,16 @@ int run(const TeachArgs& a) {
   const Bytes current(text.begin(), text.end());
   const host::ImageReport cur = host::inspect_image(current);
   if (!cur.ok()) fail(kCommand, a.image_path + ": not a valid image: " + host::describe_image_error(cur.verdict.error, current));
-  if (cur.signed_image) fail(kCommand, a.image_path + ": a signed image: teaching re-signs nothing yet (pack unsigned)");
+  std::optional<host::SigningKey> signer;
+  if (!a.sign_key.empty()) {
+    host::SigningKey key;
+    if (std::string e = host::read_signing_key(a.sign_key, key); !e.empty()) fail(kCommand, "--sign " + e);
+    signer = key;
+  }
+  if (cur.signed_image && !signer) {
+    fail(kCommand, a.image_path + ": a signed image (key id " + host::key_id_hex(cur.signature.key_id) +
+                       "): give --sign with the key it was signed with, so that the new image is signed too");
+  }
   host::GuideSet set;
   if (std::string e = host::read_guide_set(a.guides_path, set); !e.empty()) fail(kCommand, e);
   host::PackOptions pack;
@@ -176,12 +189,17 @@ int run(const TeachArgs& a) {
   pack.created_unix_s = cur.header.created_unix_s;
   pack.sequence = cur.header.sequence;
   pack.guides_source = a.guides_path;
+  if (cur.signed_image) {  // Ed25519 signs deterministically: the same key gives the same bytes
+    pack.signer = signer;
+    pack.security_version = cur.header.security_version;
+  }
   Bytes again;
   if (std::string e = host::build_image(set, a.robot, pack, again); !e.empty()) fail(kCommand, e);
   if (again != current) {
     fail(kCommand, a.image_path + " was not packed from " + a.guides_path + " and " + a.robot.urdf_path +
-                       " (repacked with its parameters, they give other bytes): give the guide set and URDF it was "
-                       "packed from");
+                       (cur.signed_image ? " and signed with " + a.sign_key : std::string()) +
+                       " (repacked with its parameters, they give other bytes): give the guide set, URDF" +
+                       (cur.signed_image ? ", signing key" : "") + " it was packed from");
   }
 
   target_host::SocketCanPort socket;
@@ -264,6 +282,8 @@ int run(const TeachArgs& a) {
   // 3. Pack: the same parameters and robot, the next sequence, now.
   host::PackOptions np = pack;
   np.created_unix_s.reset();
+  np.signer = signer;  // a signed running image: the same key and security version (above)
+  np.security_version = cur.signed_image ? cur.header.security_version : 0;
   std::uint32_t seq = 0;
   if (std::string e = host::sequence_after(cur.header.sequence, seq); !e.empty()) fail(kCommand, e);
   np.sequence = seq;
@@ -296,6 +316,11 @@ int run(const TeachArgs& a) {
   const std::vector<std::uint32_t> before = read_counters(clock, socket, pfd, feed.profile, ++sequence);
   host::UploadOptions o;
   o.profile = feed.profile;
+  if (!a.mac_key.empty()) {
+    keys::MacKey key;
+    if (std::string e = read_mac_key(a.mac_key, key); !e.empty()) fail(kCommand, "--mac-key " + e);
+    o.mac_key = key;
+  }
   host::ImageUploader up(socket, o);
   up.start(image);
   while (!up.finished()) {
@@ -376,6 +401,12 @@ void add_teach_command(CLI::App& cli) {
                   "After the swap, report the new guide's weight over this many motions (0: none)")
       ->check(CLI::Range(0, 50))
       ->capture_default_str();
+  cmd->add_option("--sign", a.sign_key,
+                  "The Ed25519 private key (pvg keygen) the running image was signed with: the new image is signed "
+                  "with it too")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--mac-key", a.mac_key, "The board's host-command MAC key (pvg keygen --mac): authenticate the upload")
+      ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", a.out_path, "Also write the new image here");
   cmd->add_option("--demos", a.demos_dir, "Also write the demonstrations here (CSV)")->check(CLI::ExistingDirectory);
   cmd->add_option("--bus", a.bus, "Bus profile (as the app's)")->check(CLI::IsMember({"fd", "classic"}))->capture_default_str();
