@@ -7,11 +7,7 @@ set -uo pipefail
 pvg=$1 data=$2 case=$3
 case_prefix=record
 source "$(dirname "${BASH_SOURCE[0]}")/case_lib.sh"
-# Guide 1 of the bundled set alone (the paper's VI-C block A).
-/usr/bin/python3 - "$data/guides/two_guides.json" <<'PY' || fail "one-guide set"
-import json, sys
-d = json.load(open(sys.argv[1])); d["guides"] = d["guides"][:1]; json.dump(d, open("one.json", "w"))
-PY
+one_guide_set "$data/guides/two_guides.json" one.json
 "$pvg" pack --guides one.json -o one.img --mode soft --sequence 1 --created 1700000000 >/dev/null || fail "pack"
 sim() { "$pvg" sim --image one.img --mode soft --task 1 --episodes 3 "$@" >/dev/null || fail "sim $*"; }
 

@@ -8,10 +8,7 @@ set -uo pipefail
 pvg=$1 data=$2 case=$3
 case_prefix=teach
 source "$(dirname "${BASH_SOURCE[0]}")/case_lib.sh"
-/usr/bin/python3 - "$data/guides/two_guides.json" <<'PY' || fail "one-guide set"
-import json, sys
-d = json.load(open(sys.argv[1])); d["guides"] = d["guides"][:1]; json.dump(d, open("one.json", "w"))
-PY
+one_guide_set "$data/guides/two_guides.json" one.json
 "$pvg" keygen -o a.key >/dev/null || fail "keygen a"
 "$pvg" keygen -o b.key >/dev/null || fail "keygen b"
 "$pvg" pack --guides one.json -o s.img --mode soft --sequence 1 --created 1700000000 --sign a.key \

@@ -3,23 +3,12 @@
 #include <cmath>
 
 #include "pvg/cortexm/console.hpp"
+#include "stage_tally.hpp"
 
 namespace pvg::image_test {
 namespace {
 
 using cortexm::console;
-constexpr int kStates = 100;  // averaged over the scenario's first states
-
-// Keeps a result alive without letting the compiler see through it.
-template <typename T>
-void keep(const T& value) noexcept {
-  asm volatile("" ::"r"(&value) : "memory");
-}
-
-struct Stage {
-  const char* name;
-  std::uint64_t total = 0;
-};
 
 __attribute__((noipa)) float call_expf(float x) noexcept { return std::exp(x); }
 __attribute__((noipa)) float call_logf(float x) noexcept { return std::log(x); }
@@ -38,7 +27,7 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
       cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (3 logf), all guides"},
       blend{"blend_weights"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
   const Engine::Params& p = engine.params();
-  const int states = kStates < sc.step_count ? kStates : sc.step_count;
+  const int states = kBreakdownStates < sc.step_count ? kBreakdownStates : sc.step_count;
   for (int k = 0; k < states; ++k) {
     const fwdata::Input& in = sc.inputs[k];
     prepare_step(engine, in, k == 0);
@@ -95,12 +84,7 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
     blend.total += counter.instructions_since(m);
     keep(w);
     m = counter.begin();
-    Vec3<S> force = Vec3<S>::Zero();
-    for (int n = 0; n < guides; ++n) {
-      const auto i = static_cast<std::size_t>(n);
-      if (w[i] == S(0)) continue;
-      force += w[i] * steps[i].force_n;
-    }
+    Vec3<S> force = weighted_force(w, steps, guides);
     TickFaults faults;
     force = cap_force(force, p.force_cap_n, faults);
     const Engine::JointVector wanted = g + jac_lin.transpose() * force;
@@ -114,13 +98,7 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
   }
   auto& c = console();
   c.text("breakdown ").text(sc.name).text(" (mean of ").dec(states).text(" states, instructions per tick)").endl();
-  std::uint64_t sum = 0;
-  for (const Stage* s : {&fk, &jacobian, &gravity, &gmr, &cart, &likelihood, &blend, &resultant}) {
-    c.text("  ").udec(s->total / static_cast<std::uint64_t>(states)).text("  ").text(s->name).endl();
-    sum += s->total;
-  }
-  c.text("  ").udec(sum / static_cast<std::uint64_t>(states)).text("  sum of the stages").endl();
-  c.text("  ").udec(whole.total / static_cast<std::uint64_t>(states)).text("  ").text(whole.name).endl();
+  print_stage_table({&fk, &jacobian, &gravity, &gmr, &cart, &likelihood, &blend, &resultant}, whole, states);
 }
 
 void print_math_costs(const TickCounter& counter) noexcept {

@@ -1,23 +1,9 @@
 #include "stages.hpp"
 
 #include "pvg/cortexm/console.hpp"
+#include "stage_tally.hpp"
 
 namespace pvg::image_test {
-namespace {
-
-constexpr int kStates = 100;  // averaged over the scenario's first states
-
-template <typename T>
-void keep(const T& value) noexcept {
-  asm volatile("" ::"r"(&value) : "memory");
-}
-
-struct Stage {
-  const char* name;
-  std::uint64_t total = 0;
-};
-
-}  // namespace
 
 void print_stages(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept {
   using S = Engine::Scalar;
@@ -28,7 +14,7 @@ void print_stages(const fwdata::Scenario& sc, Engine& engine, const TickCounter&
       weights_stage{"weights (blend)"}, resultant_stage{"sum w F, cap, g + J^T F, torque step"},
       whole{"whole tick"};
   const Engine::Params& p = engine.params();
-  const int states = kStates < sc.step_count ? kStates : sc.step_count;
+  const int states = kBreakdownStates < sc.step_count ? kBreakdownStates : sc.step_count;
   for (int k = 0; k < states; ++k) {
     const fwdata::Input& in = sc.inputs[k];
     prepare_step(engine, in, k == 0);
@@ -75,12 +61,7 @@ void print_stages(const fwdata::Scenario& sc, Engine& engine, const TickCounter&
     weights_stage.total += counter.instructions_since(m);
     keep(w);
     m = counter.begin();
-    Vec3<S> force = Vec3<S>::Zero();
-    for (int n = 0; n < guides; ++n) {
-      const auto i = static_cast<std::size_t>(n);
-      if (w[i] == S(0)) continue;
-      force += w[i] * steps[i].force_n;
-    }
+    Vec3<S> force = weighted_force(w, steps, guides);
     TickFaults faults;
     force = N::cap(force, p.force_cap_n, faults);
     const Engine::JointVector wanted = arm.gravity_nm + arm.jac_lin.transpose() * force;
@@ -96,13 +77,7 @@ void print_stages(const fwdata::Scenario& sc, Engine& engine, const TickCounter&
   auto& c = cortexm::console();
   c.text("stages ").text(sc.name).text(" (").text(kEngineName).text(", mean of ").dec(states)
       .text(" states, instructions per tick)").endl();
-  std::uint64_t sum = 0;
-  for (const Stage* s : {&arm_stage, &rail_stage, &step_stage, &lik_stage, &weights_stage, &resultant_stage}) {
-    c.text("  ").udec(s->total / static_cast<std::uint64_t>(states)).text("  ").text(s->name).endl();
-    sum += s->total;
-  }
-  c.text("  ").udec(sum / static_cast<std::uint64_t>(states)).text("  sum of the stages").endl();
-  c.text("  ").udec(whole.total / static_cast<std::uint64_t>(states)).text("  ").text(whole.name).endl();
+  print_stage_table({&arm_stage, &rail_stage, &step_stage, &lik_stage, &weights_stage, &resultant_stage}, whole, states);
 }
 
 }  // namespace pvg::image_test
