@@ -10,7 +10,7 @@ else()
   set(_fixed 1)
   set(_breakdown "")
 endif()
-# Main stack: tools/stack-usage.py's worst chain (M4F 3 976 B, 4 184 B for the census;
+# Main stack: tools/stack-usage.py's worst chain (M4F 3 976 B, 4 008 B for the census;
 # M3 7 496 B: the fixed-point load) + the 1 KiB margin, in whole KiB with ≥ 512 B to spare.
 if(PVG_BOARD_HAS_FPU)
   set(_stack 6144)
