@@ -30,10 +30,6 @@ struct CompletedPoint {
   Fe e, f, g, h;
 };
 
-struct CachedPoint {
-  Fe y_plus_x, y_minus_x, z2, t2d;
-};
-
 constexpr ExtendedPoint to_extended(const CompletedPoint& c) noexcept {
   return {fe_mul(c.e, c.f), fe_mul(c.g, c.h), fe_mul(c.f, c.g), fe_mul(c.e, c.h)};
 }
@@ -110,63 +106,105 @@ CompletedPoint add_digit(const ExtendedPoint& p, const Table<N>& table, int digi
 
 }  // namespace
 
-bool decode_point(std::span<const std::uint8_t, kFieldBytes> bytes, ExtendedPoint& out) noexcept {
-  const bool x_sign = (bytes[31] >> 7) != 0;
+bool PointDecoder::start(std::span<const std::uint8_t, kFieldBytes> bytes) noexcept {
+  ok_ = false;
+  x_sign_ = (bytes[31] >> 7) != 0;
   FieldBytes y_bytes{};
   for (std::size_t i = 0; i < kFieldBytes; ++i) y_bytes[i] = bytes[i];
   y_bytes[31] &= 0x7F;
-  const Fe y = fe_from_bytes(y_bytes);
-  if (fe_to_bytes(y) != y_bytes) return false;  // y ≥ p: not canonical
+  y_ = fe_from_bytes(y_bytes);
+  if (fe_to_bytes(y_) != y_bytes) return false;  // y ≥ p: not canonical
 
   // x² = u/v with u = y² − 1, v = d·y² + 1 (never 0: d is not a square). The candidate
   // root x = u·v³·(u·v⁷)^((p−5)/8) (§5.1.3 step 3), then fixed up by √−1 or refused.
-  const Fe yy = fe_sq(y);
-  const Fe u = fe_sub(yy, kOne);
-  const Fe v = fe_add(fe_mul(yy, kFeD), kOne);
-  const Fe v3 = fe_mul(fe_sq(v), v);
-  const Fe v7 = fe_mul(fe_sq(v3), v);
-  Fe x = fe_mul(fe_mul(u, v3), fe_pow_p58(fe_mul(u, v7)));
-  const Fe vxx = fe_mul(v, fe_sq(x));
-  if (!fe_equal(vxx, u)) {
-    if (!fe_equal(vxx, fe_neg(u))) return false;  // u/v is not a square: not on the curve
-    x = fe_mul(x, kFeSqrtMinusOne);
-  }
-  if (fe_is_zero(x) && x_sign) return false;  // −0 is not an encoding
-  if (fe_is_negative(x) != x_sign) x = fe_neg(x);
-  out = {x, y, kOne, fe_mul(x, y)};
+  const Fe yy = fe_sq(y_);
+  u_ = fe_sub(yy, kOne);
+  v_ = fe_add(fe_mul(yy, kFeD), kOne);
+  const Fe v3 = fe_mul(fe_sq(v_), v_);
+  const Fe v7 = fe_mul(fe_sq(v3), v_);
+  uv3_ = fe_mul(u_, v3);
+  chain_.start(fe_mul(u_, v7), FieldPower::pow_p58);
   return true;
 }
 
-FieldBytes encode_point(const ExtendedPoint& p) noexcept {
-  const Fe z_inverse = fe_invert(p.z);
+bool PointDecoder::step(unsigned squarings) noexcept {
+  if (!chain_.step(squarings)) return false;
+  Fe x = fe_mul(uv3_, chain_.result());
+  const Fe vxx = fe_mul(v_, fe_sq(x));
+  ok_ = false;
+  if (!fe_equal(vxx, u_)) {
+    if (!fe_equal(vxx, fe_neg(u_))) return true;  // u/v is not a square: not on the curve
+    x = fe_mul(x, kFeSqrtMinusOne);
+  }
+  if (fe_is_zero(x) && x_sign_) return true;  // −0 is not an encoding
+  if (fe_is_negative(x) != x_sign_) x = fe_neg(x);
+  out_ = {x, y_, kOne, fe_mul(x, y_)};
+  ok_ = true;
+  return true;
+}
+
+bool decode_point(std::span<const std::uint8_t, kFieldBytes> bytes, ExtendedPoint& out) noexcept {
+  PointDecoder decoder;
+  if (!decoder.start(bytes)) return false;
+  while (!decoder.step(FieldChain::kAllSquarings)) {
+  }
+  if (decoder.ok()) out = decoder.point();
+  return decoder.ok();
+}
+
+FieldBytes encode_point(const ExtendedPoint& p) noexcept { return encode_point(p, fe_invert(p.z)); }
+
+FieldBytes encode_point(const ExtendedPoint& p, const Fe& z_inverse) noexcept {
   const Fe x = fe_mul(p.x, z_inverse);
   FieldBytes bytes = fe_to_bytes(fe_mul(p.y, z_inverse));
   bytes[31] = static_cast<std::uint8_t>(bytes[31] | (fe_is_negative(x) ? 0x80U : 0U));
   return bytes;
 }
 
-ExtendedPoint double_scalar_mul_base(const ScalarBytes& s, const ScalarBytes& k, const ExtendedPoint& a) noexcept {
-  const auto a_table = odd_multiples<(1U << (kWindowA - 2))>(a);
-  const auto s_digits = scalar_wnaf(s, kWindowBase);
-  const auto k_digits = scalar_wnaf(k, kWindowA);
+void DoubleScalarMul::start(const ScalarBytes& s, const ScalarBytes& k, const ExtendedPoint& a) noexcept {
+  s_digits_ = scalar_wnaf(s, kWindowBase);
+  k_digits_ = scalar_wnaf(k, kWindowA);
+  a_ = a;
+  std::size_t top = s_digits_.size();
+  while (top > 0 && s_digits_[top - 1] == 0 && k_digits_[top - 1] == 0) --top;
+  next_ = static_cast<std::uint16_t>(top);
+  r_ = {Fe{}, kOne, kOne, Fe{}};  // the identity (0, 1)
+  table_built_ = false;
+  done_ = false;
+}
 
-  std::size_t top = s_digits.size();
-  while (top > 0 && s_digits[top - 1] == 0 && k_digits[top - 1] == 0) --top;
-
-  ExtendedPoint r = {Fe{}, kOne, kOne, Fe{}};  // the identity (0, 1)
-  for (std::size_t i = top; i-- > 0;) {
-    CompletedPoint c = doubled(r);
-    if (s_digits[i] != 0) {
-      r = to_extended(c);
-      c = add_digit(r, kBaseTable, s_digits[i]);
-    }
-    if (k_digits[i] != 0) {  // −[k]A: the digit with its sign flipped
-      r = to_extended(c);
-      c = add_digit(r, a_table, -k_digits[i]);
-    }
-    r = to_projective(c);
+bool DoubleScalarMul::step(unsigned digits) noexcept {
+  static_assert(kTableEntries == (1U << (kWindowA - 2)));
+  if (done_) return true;
+  if (!table_built_) {
+    a_table_ = odd_multiples<kTableEntries>(a_);
+    table_built_ = true;
+    done_ = next_ == 0;
+    return done_;
   }
-  return r;
+  for (unsigned n = 0; n < digits && next_ > 0; ++n) {
+    const std::size_t i = --next_;
+    CompletedPoint c = doubled(r_);
+    if (s_digits_[i] != 0) {
+      r_ = to_extended(c);
+      c = add_digit(r_, kBaseTable, s_digits_[i]);
+    }
+    if (k_digits_[i] != 0) {  // −[k]A: the digit with its sign flipped
+      r_ = to_extended(c);
+      c = add_digit(r_, a_table_, -k_digits_[i]);
+    }
+    r_ = to_projective(c);
+  }
+  done_ = next_ == 0;
+  return done_;
+}
+
+ExtendedPoint double_scalar_mul_base(const ScalarBytes& s, const ScalarBytes& k, const ExtendedPoint& a) noexcept {
+  DoubleScalarMul mul;
+  mul.start(s, k, a);
+  while (!mul.step(DoubleScalarMul::kAllDigits)) {
+  }
+  return mul.result();
 }
 
 }  // namespace pvg::crypto::detail

@@ -13,41 +13,78 @@ Fe fe_sq_times(Fe f, unsigned n) noexcept {
 
 namespace {
 
-// f^(2^250 − 1) and f^11, shared by the two exponentiations below. The addition chain
-// builds f^(2^k − 1) for k = 5, 10, 20, 40, 50, 100, 200, 250 (each from two smaller
-// ones: f^(2^(a+b) − 1) = (f^(2^a − 1))^(2^b) · f^(2^b − 1)).
-struct Pow250 {
-  Fe pow_2_250_minus_1;
-  Fe pow_11;
+// The addition chain of both exponentiations, as data so that FieldChain can stop
+// between any two squarings. It builds f^(2^k − 1) for k = 5, 10, 20, 40, 50, 100, 200,
+// 250 (each from two smaller ones: f^(2^(a+b) − 1) = (f^(2^a − 1))^(2^b) · f^(2^b − 1)),
+// then the exponent's tail. Registers are reused once their value is dead (7 of them).
+struct ChainLink {
+  std::uint8_t dst;      // register written: reg[src]^(2^squarings) · reg[factor]
+  std::uint8_t src;
+  std::uint8_t squarings;
+  std::uint8_t factor;   // kNoFactor: no multiply
 };
-
-Pow250 pow_2_250_minus_1(const Fe& f) noexcept {
-  const Fe f2 = fe_sq(f);                                // f^2
-  const Fe f9 = fe_mul(fe_sq_times(f2, 2), f);           // f^8 · f
-  const Fe f11 = fe_mul(f9, f2);                         // f^11
-  const Fe e5 = fe_mul(fe_sq(f11), f9);                  // f^22 · f^9 = f^(2^5 − 1)
-  const Fe e10 = fe_mul(fe_sq_times(e5, 5), e5);         // f^(2^10 − 1)
-  const Fe e20 = fe_mul(fe_sq_times(e10, 10), e10);      // f^(2^20 − 1)
-  const Fe e40 = fe_mul(fe_sq_times(e20, 20), e20);      // f^(2^40 − 1)
-  const Fe e50 = fe_mul(fe_sq_times(e40, 10), e10);      // f^(2^50 − 1)
-  const Fe e100 = fe_mul(fe_sq_times(e50, 50), e50);     // f^(2^100 − 1)
-  const Fe e200 = fe_mul(fe_sq_times(e100, 100), e100);  // f^(2^200 − 1)
-  const Fe e250 = fe_mul(fe_sq_times(e200, 50), e50);    // f^(2^250 − 1)
-  return {e250, f11};
-}
+constexpr std::uint8_t kNoFactor = 0xFF;
+// Registers: 0 f, 1 f², 2 f⁹, 3 f¹¹, 4 e5, 5 e10, 6 e20; later 1 e40, 2 e50, 4 e100,
+// 6 e200, 1 e250, 2 the result.
+constexpr std::array<ChainLink, 11> kPow250 = {{
+    {1, 0, 1, kNoFactor},  // f²
+    {2, 1, 2, 0},          // f⁸ · f = f⁹
+    {3, 2, 0, 1},          // f⁹ · f² = f¹¹
+    {4, 3, 1, 2},          // f²² · f⁹ = f^(2^5 − 1)
+    {5, 4, 5, 4},          // f^(2^10 − 1)
+    {6, 5, 10, 5},         // f^(2^20 − 1)
+    {1, 6, 20, 6},         // f^(2^40 − 1)
+    {2, 1, 10, 5},         // f^(2^50 − 1)
+    {4, 2, 50, 2},         // f^(2^100 − 1)
+    {6, 4, 100, 4},        // f^(2^200 − 1)
+    {1, 6, 50, 2},         // f^(2^250 − 1)
+}};
+// p − 2 = 2^255 − 21 = (2^250 − 1)·2^5 + 11; 2^252 − 3 = (2^250 − 1)·2^2 + 1.
+constexpr ChainLink kInvertTail = {2, 1, 5, 3};
+constexpr ChainLink kPowP58Tail = {2, 1, 2, 0};
+constexpr std::size_t kChainLinks = kPow250.size() + 1;
 
 }  // namespace
 
+void FieldChain::start(const Fe& f, FieldPower power) noexcept {
+  reg_[0] = f;
+  power_ = power;
+  link_ = 0;
+  squared_ = 0;
+  done_ = false;
+}
+
+bool FieldChain::step(unsigned max_squarings) noexcept {
+  unsigned budget = max_squarings == 0 ? 1U : max_squarings;
+  while (!done_) {
+    const ChainLink l = link_ < kPow250.size() ? kPow250[link_] : power_ == FieldPower::invert ? kInvertTail : kPowP58Tail;
+    if (squared_ == 0) acc_ = reg_[l.src];
+    for (; squared_ < l.squarings; ++squared_) {
+      if (budget == 0) return false;
+      acc_ = fe_sq(acc_);
+      --budget;
+    }
+    reg_[l.dst] = l.factor == kNoFactor ? acc_ : fe_mul(acc_, reg_[l.factor]);
+    squared_ = 0;
+    if (++link_ == kChainLinks) done_ = true;
+  }
+  return true;
+}
+
 Fe fe_invert(const Fe& f) noexcept {
-  // p − 2 = 2^255 − 21 = (2^250 − 1)·2^5 + 11.
-  const Pow250 p = pow_2_250_minus_1(f);
-  return fe_mul(fe_sq_times(p.pow_2_250_minus_1, 5), p.pow_11);
+  FieldChain chain;
+  chain.start(f, FieldPower::invert);
+  while (!chain.step(FieldChain::kAllSquarings)) {
+  }
+  return chain.result();
 }
 
 Fe fe_pow_p58(const Fe& f) noexcept {
-  // 2^252 − 3 = (2^250 − 1)·2^2 + 1.
-  const Pow250 p = pow_2_250_minus_1(f);
-  return fe_mul(fe_sq_times(p.pow_2_250_minus_1, 2), f);
+  FieldChain chain;
+  chain.start(f, FieldPower::pow_p58);
+  while (!chain.step(FieldChain::kAllSquarings)) {
+  }
+  return chain.result();
 }
 
 FieldBytes fe_to_bytes(const Fe& f) noexcept {

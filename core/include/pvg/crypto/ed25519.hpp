@@ -54,7 +54,8 @@ enum class Ed25519Status : std::uint8_t {
   non_canonical_r,         // the signature's R has y ≥ p: not an encoding (§5.1.3)
   non_canonical_s,         // the signature's S ≥ L: a malleated signature (§5.1.7, §8.4)
   bad_signature,           // well-formed, but [S]B − [k]A is not R: wrong key, message or signature
-  not_started,             // finish() without a successful start()
+  not_started,             // finish() or step() without a successful start() or begin()
+  pending,                 // step(): not finished, call step() again
 };
 
 constexpr const char* to_string(Ed25519Status s) noexcept {
@@ -67,26 +68,56 @@ constexpr const char* to_string(Ed25519Status s) noexcept {
     case Ed25519Status::non_canonical_s: return "signature's S is not below the group order";
     case Ed25519Status::bad_signature: return "signature does not match key and message";
     case Ed25519Status::not_started: return "verification was not started";
+    case Ed25519Status::pending: return "verification not finished";
   }
   return "unknown Ed25519 status";
 }
 
 // Streaming verification: start() checks the key and the signature's form (so a
 // malformed one is refused before any flash is read), update() feeds the message,
-// finish() gives the verdict. 440 bytes of state on the boards (the decoded key, the
-// signature, the SHA-512 state); the stack a verification needs is measured by the
-// boards' crypto image (docs/timing.md, ~5.6 KiB).
+// finish() gives the verdict.
+//
+// In bounded steps (a verification spread over a loop's idle time, e.g. an update's
+// commit between 1 kHz ticks): begin() makes the form checks but leaves the key's square
+// root for later, update() feeds the message, then step() until it returns anything but
+// `pending`. Each step is one of: kSquaringsPerStep squarings of the key's root or of the
+// final inversion; the hash finished and reduced, both scalars recoded; A's table;
+// kDigitsPerStep positions of [S]B − [k]A. start() and finish() are the same steps run
+// to the end, so both forms give the same verdict on every input. docs/timing.md,
+// "Ed25519 in steps", counts the steps on the boards.
+//
+// State: sizeof(Ed25519Verifier), 3 312 bytes on the boards (the key's decoder with its
+// chain, A's table and both recodings, the inversion's chain, the decoded key, the
+// signature and the SHA-512 state), so that no step needs more than a few hundred bytes
+// of stack beyond it.
 class Ed25519Verifier {
  public:
+  static constexpr unsigned kSquaringsPerStep = 64;
+  static constexpr unsigned kDigitsPerStep = 8;
+
   Ed25519Status start(std::span<const std::uint8_t> public_key, std::span<const std::uint8_t> signature) noexcept;
   void update(std::span<const std::uint8_t> message_part) noexcept;
   Ed25519Status finish() noexcept;
 
+  Ed25519Status begin(std::span<const std::uint8_t> public_key, std::span<const std::uint8_t> signature) noexcept;
+  Ed25519Status step() noexcept;
+
  private:
-  detail::ExtendedPoint key_{};  // A, decoded
+  enum class Phase : std::uint8_t { idle, message, decoding, reducing, multiplying, inverting };
+  Ed25519Status step_decode() noexcept;
+  Ed25519Status end(Ed25519Status s) noexcept {
+    phase_ = Phase::idle;
+    return s;
+  }
+
+  detail::PointDecoder decoder_{};  // A's root
+  detail::DoubleScalarMul mul_{};
+  detail::FieldChain inverse_{};    // 1/Z of [S]B − [k]A
+  detail::ExtendedPoint key_{};     // A, decoded
   std::array<std::uint8_t, kEd25519SignatureBytes> signature_{};
   Sha512 hash_;  // of R ‖ A ‖ message
-  bool started_ = false;
+  Phase phase_ = Phase::idle;
+  bool key_decoded_ = false;
 };
 
 // One-shot convenience.

@@ -218,6 +218,31 @@ Fe fe_sq_times(Fe f, unsigned n) noexcept;
 Fe fe_invert(const Fe& f) noexcept;
 // f^((p−5)/8) = f^(2^252 − 3), the power inside the square root of RFC 8032 §5.1.3.
 Fe fe_pow_p58(const Fe& f) noexcept;
+
+// The two fixed powers above, computed by one addition chain (254 or 251 squarings,
+// 11 or 12 multiplies) that can stop between any two squarings and resume: how a
+// verification spread over many short steps (Ed25519Verifier::step) takes its square
+// root and its inversion. fe_invert and fe_pow_p58 run it to the end in one call.
+// State: 8 field elements and 3 counters, 328 bytes.
+enum class FieldPower : std::uint8_t { invert, pow_p58 };
+class FieldChain {
+ public:
+  static constexpr unsigned kAllSquarings = 0xFFFFFFFFU;
+  void start(const Fe& f, FieldPower power) noexcept;
+  // At most `max_squarings` squarings (at least 1) and the multiplies between them; true
+  // once result() holds the power.
+  bool step(unsigned max_squarings) noexcept;
+  bool done() const noexcept { return done_; }
+  const Fe& result() const noexcept { return reg_[2]; }
+
+ private:
+  std::array<Fe, 7> reg_{};
+  Fe acc_{};
+  std::uint8_t link_ = 0;
+  std::uint8_t squared_ = 0;
+  FieldPower power_ = FieldPower::invert;
+  bool done_ = false;
+};
 // The canonical encoding: the value reduced below p, 32 bytes little-endian, bit 255 0.
 FieldBytes fe_to_bytes(const Fe& f) noexcept;
 
