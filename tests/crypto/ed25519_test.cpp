@@ -98,6 +98,40 @@ std::pair<Bytes, Bytes> openssl_sign(const Bytes& secret, const Bytes& message) 
   return {pub, sig};
 }
 
+// begin(), the message in 61-byte parts, step() until a verdict; the steps are counted.
+Ed25519Status stepped_verify(const Bytes& pub, const Bytes& msg, const Bytes& sig, int* steps = nullptr) {
+  Ed25519Verifier verifier;
+  Ed25519Status s = verifier.begin(pub, sig);
+  if (s != Ed25519Status::ok) return s;
+  for (std::size_t at = 0; at < msg.size(); at += 61) {
+    verifier.update(std::span<const std::uint8_t>(msg).subspan(at, std::min<std::size_t>(61, msg.size() - at)));
+  }
+  int n = 0;
+  do {
+    s = verifier.step();
+    ++n;
+  } while (s == Ed25519Status::pending && n < 10'000);
+  if (steps != nullptr) *steps = n;
+  return s;
+}
+
+TEST(Ed25519, SteppedVerificationTakesBoundedStepsAndGivesTheOneShotVerdict) {
+  for (const auto& v : rfc8032_vectors()) {
+    const Bytes pub = from_hex(v.public_key), sig = from_hex(v.signature);
+    int steps = 0;
+    EXPECT_EQ(stepped_verify(pub, v.message, sig, &steps), Ed25519Status::ok) << v.name;
+    // 4 for the key's root (251 squarings by 64) + reduce + A's table + ≤ 32 of 8
+    // positions (≤ 253) + 4 for the inversion (254 squarings by 64): never more than 42.
+    EXPECT_GE(steps, 30) << v.name << ": the work is spread";
+    EXPECT_LE(steps, 42) << v.name;
+    Bytes flipped = sig;
+    flipped[5] ^= 1;
+    EXPECT_EQ(stepped_verify(pub, v.message, flipped), Ed25519Status::bad_signature) << v.name;
+  }
+  Ed25519Verifier idle;
+  EXPECT_EQ(idle.step(), Ed25519Status::not_started);
+}
+
 TEST(Ed25519, Rfc8032Section71) {
   for (const auto& v : rfc8032_vectors()) {
     const Bytes pub = from_hex(v.public_key), sig = from_hex(v.signature);
@@ -126,6 +160,8 @@ TEST(Ed25519, EveryWycheproofCaseGetsItsVerdict) {
       const Ed25519Status status = ed25519_verify(pub, msg, sig);
       EXPECT_EQ(status == Ed25519Status::ok, result == "valid")
           << "tcId " << id << " (" << t.at("comment").get<std::string>() << "): " << to_string(status);
+      // In bounded steps (begin, update, step until done): the same verdict, same reason.
+      EXPECT_EQ(stepped_verify(pub, msg, sig), status) << "tcId " << id << ": stepped";
       if (status != Ed25519Status::ok) ++refused_by[to_string(status)];
       ++cases;
     }

@@ -66,7 +66,13 @@ void UpdateSession::poll(hal::Micros now, BusPort& port) noexcept {
     switch (state_) {
       case UpdateState::erasing: step_erase(now); break;
       case UpdateState::programming: step_program(now); break;
-      case UpdateState::verifying: step_verify(now); break;
+      case UpdateState::verifying:
+        if (!request_held_ && link_.rx_state() == can::IsoTpRxState::complete) {
+          verify_request();
+        } else {
+          step_verify(now);
+        }
+        break;
       case UpdateState::committing: break;  // the record's program is pending (op_pending_)
       case UpdateState::idle:
       case UpdateState::receiving:
@@ -158,7 +164,12 @@ void UpdateSession::data(std::span<const std::uint8_t> m) noexcept {
 void UpdateSession::commit() noexcept {
   if (programmed_ != size_) return reply(UpdateKind::commit, UpdateCode::incomplete);
   sealed_ = false;
+  job_running_ = false;
   state_ = UpdateState::verifying;
+  // Its reply comes when the verify ends; the link takes the next request meanwhile (an
+  // abort during the verify is acted on: verify_request).
+  link_.release_message();
+  request_held_ = false;
 }
 
 // The commit record's sector first, then the others in order.
@@ -206,27 +217,70 @@ void UpdateSession::step_program(hal::Micros now) noexcept {
   op_pending_ = true;
 }
 
+// A request that arrives while commit verifies (the uploader waits for commit's reply, so
+// this is an abort, a status query or a second uploader): abort ends the session before
+// anything is committed; nothing else may change the session now.
+void UpdateSession::verify_request() noexcept {
+  request_held_ = true;
+  std::span<const std::uint8_t> m = link_.message();
+  auto kind = static_cast<UpdateKind>(m[0]);
+  if (auth_ != nullptr) {
+    const bool secured = (m[0] & can::kSecuredKind) != 0;
+    kind = static_cast<UpdateKind>(m[0] & ~can::kSecuredKind);
+    can::SecOcVerdict v = can::SecOcVerdict::ok;
+    if (secured) {
+      v = auth_->check_update_request(m, m);
+    } else if (can::needs_mac(kind)) {
+      v = auth_->refuse_unauthenticated();
+    }
+    if (v != can::SecOcVerdict::ok) return reply(kind, UpdateCode::not_authentic, static_cast<std::uint8_t>(v));
+  }
+  if (kind == UpdateKind::abort && m.size() == 1) {
+    job_running_ = false;
+    return end(kind, UpdateCode::ok);
+  }
+  if (kind == UpdateKind::status && m.size() == 1) return reply(kind, last_end_, static_cast<std::uint8_t>(state_));
+  reply(kind, UpdateCode::busy);
+}
+
+// One step per poll: the received bytes' SHA-256 against begin's and the job set up; one
+// validator step per poll until its verdict; the verdict judged; the record programmed.
 void UpdateSession::step_verify(hal::Micros now) noexcept {
   if (!sealed_) {
-    if (hash_.finish() != sha256_) return end(UpdateKind::commit, UpdateCode::sha_mismatch);
-    std::uint32_t sequence = 0;
-    const image::UpdateResult r = store_->seal_update(area_, size_, record_, sequence, scratch_);
-    if (r.status == image::UpdateStatus::invalid_image) {
-      return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(r.image.reason));
+    if (!job_running_) {
+      if (hash_.finish() != sha256_) return end(UpdateKind::commit, UpdateCode::sha_mismatch);
+      const image::UpdateResult r = store_->start_seal(area_, size_, job_, scratch_);
+      if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
+      job_running_ = true;
+      return;
     }
-    if (r.ok() && sequence != sequence_) return end(UpdateKind::commit, UpdateCode::sequence_mismatch);
-    if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
-    if (board_rule_ != nullptr) {  // what the app's boot would refuse on this board
-      const image::Reason board = board_rule_(board_context_, facts_of(scratch_));
-      if (board != image::Reason::ok) return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(board));
+    if (!job_.done()) {
+      (void)job_.step();
+      return;
     }
-    sealed_ = true;
+    return judge_sealed();
   }
   const hal::FlashStatus s = flash_->start_program(area_.commit_address, record_, now);
   if (s == hal::FlashStatus::busy) return;  // another user of the flash: again at the next poll
   if (s != hal::FlashStatus::ok) return end(UpdateKind::commit, UpdateCode::flash_error, static_cast<std::uint8_t>(s));
   state_ = UpdateState::committing;
   op_pending_ = true;
+}
+
+void UpdateSession::judge_sealed() noexcept {
+  job_running_ = false;
+  std::uint32_t sequence = 0;
+  const image::UpdateResult r = store_->finish_seal(job_, record_, sequence);
+  if (r.status == image::UpdateStatus::invalid_image) {
+    return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(r.image.reason));
+  }
+  if (r.ok() && sequence != sequence_) return end(UpdateKind::commit, UpdateCode::sequence_mismatch);
+  if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
+  if (board_rule_ != nullptr) {  // what the app's boot would refuse on this board
+    const image::Reason board = board_rule_(board_context_, facts_of(scratch_));
+    if (board != image::Reason::ok) return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(board));
+  }
+  sealed_ = true;
 }
 
 void UpdateSession::step_commit_done() noexcept {

@@ -126,14 +126,24 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept override {
     return slots_.update_area(total_size, out);
   }
-  image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
-                                  std::array<std::uint8_t, image::kCommitRecordBytes>& record, std::uint32_t& sequence,
-                                  image::ImageModel<DefaultLimits>& scratch) noexcept override {
+  image::UpdateResult start_seal(const image::UpdateArea& area, std::uint32_t total_size,
+                                 image::SealJob<DefaultLimits>& job,
+                                 image::ImageModel<DefaultLimits>& scratch) noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
-      return slots_.seal_update(area, total_size, record, sequence, &scratch);
-    } else {  // the session's scratch model is DefaultLimits': validate without it
-      (void)scratch;
-      return slots_.seal_update(area, total_size, record, sequence);
+      return slots_.start_seal(area, total_size, job, &scratch);
+    } else {  // the session's job and scratch model are DefaultLimits': no update on these slots
+      (void)area, (void)total_size, (void)job, (void)scratch;
+      return {image::UpdateStatus::bad_layout};
+    }
+  }
+  image::UpdateResult finish_seal(const image::SealJob<DefaultLimits>& job,
+                                  std::array<std::uint8_t, image::kCommitRecordBytes>& record,
+                                  std::uint32_t& sequence) noexcept override {
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      return slots_.finish_seal(job, record, sequence);
+    } else {
+      (void)job, (void)record, (void)sequence;
+      return {image::UpdateStatus::bad_layout};
     }
   }
   std::uint32_t running_sequence() const noexcept override {

@@ -7,20 +7,25 @@
 //           the first erase on that slot cannot boot
 //   data    program the piece at the next offset, hashing it on the way
 //   commit  SHA-256 of every byte received against begin's, the full validator over the
-//           slot (image/validate.hpp) and the board's rules (image_rules.hpp: the app's one
-//           rule set, as its boot applies them), the header's sequence against begin's;
-//           then the commit record (a trial: the next boot runs it on
-//           trial, the app confirms or reverts it, image_boot.hpp)
+//           slot (image/validate.hpp, run as a job of bounded steps: image::SealJob) and
+//           the board's rules (image_rules.hpp: the app's one rule set, as its boot
+//           applies them), the header's sequence against begin's; then the commit record
+//           (a trial: the next boot runs it on trial, the app confirms or reverts it,
+//           image_boot.hpp). While it verifies, an abort ends the session (nothing
+//           committed), status is answered, and anything else is answered busy.
 //   abort, a failure, or no request for `idle_timeout_us`: the session ends, the inactive
 //           slot stays uncommitted (it cannot boot), the running image and the loaded
 //           guides are never touched
 //
 // Per-poll budget (the app polls it only in polls that ran no control cycle): at most one
 // flash operation started or finished, at most `program_chunk_bytes` hashed and programmed,
-// at most kMaxFramesPerPoll ISO-TP frames sent. The one step above it is commit's
-// validator, one pass over the image (docs/can-protocol.md, "Image update", measures it).
+// at most one step of commit's validator (512 bytes hashed, or one bounded part of the
+// Ed25519 equation, or one guide checked: validate.hpp), at most kMaxFramesPerPoll ISO-TP
+// frames sent. docs/can-protocol.md, "Image update", and docs/timing.md, "A signed
+// commit in steps", measure the largest step.
 // RAM: the session holds one image model (scratch_, 11 KB at the default limits) for the
-// board rules; boards without uploads attach no session and pay nothing.
+// board rules and the validator job (job_, sizeof(image::SealJob<>), 3.5 KB); boards
+// without uploads attach no session and pay nothing.
 // Rate limit: the app's receiver asks the uploader for `st_min_us` between consecutive
 // frames and a flow control every `block_size` frames. No heap, never blocks.
 #pragma once
@@ -45,10 +50,14 @@ namespace pvg::app {
 class UpdateStore {
  public:
   virtual image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept = 0;
-  // ImageSlots::seal_update, the model loaded into `scratch`.
-  virtual image::UpdateResult seal_update(const image::UpdateArea& area, std::uint32_t total_size,
+  // ImageSlots::start_seal / finish_seal: commit's verify as a job of bounded steps
+  // (the session runs job.step() in between, one per poll), the model loaded into `scratch`.
+  virtual image::UpdateResult start_seal(const image::UpdateArea& area, std::uint32_t total_size,
+                                         image::SealJob<DefaultLimits>& job,
+                                         image::ImageModel<DefaultLimits>& scratch) noexcept = 0;
+  virtual image::UpdateResult finish_seal(const image::SealJob<DefaultLimits>& job,
                                           std::array<std::uint8_t, image::kCommitRecordBytes>& record,
-                                          std::uint32_t& sequence, image::ImageModel<DefaultLimits>& scratch) noexcept = 0;
+                                          std::uint32_t& sequence) noexcept = 0;
   virtual std::uint32_t running_sequence() const noexcept = 0;
 
  protected:
@@ -123,6 +132,8 @@ class UpdateSession {
   void step_erase(hal::Micros now) noexcept;
   void step_program(hal::Micros now) noexcept;
   void step_verify(hal::Micros now) noexcept;
+  void verify_request() noexcept;  // a request while verifying
+  void judge_sealed() noexcept;     // the validator's verdict, the sequence, the board rules
   void step_commit_done() noexcept;
   void finish_flash_operation(hal::Micros now) noexcept;
   // Replies to the request held and releases it.
@@ -156,6 +167,8 @@ class UpdateSession {
   std::array<std::uint8_t, can::kUpdateDataAlignBytes> tail_{};  // the last partial unit, padded
   std::array<std::uint8_t, image::kCommitRecordBytes> record_{};
   image::ImageModel<DefaultLimits> scratch_{};  // commit: the uploaded image's model, for the board rules
+  image::SealJob<DefaultLimits> job_{};          // commit: the validator, in steps
+  bool job_running_ = false;  // commit: job_ started, its verdict not judged yet
   CommandAuth* auth_ = nullptr;
   BoardRule board_rule_ = nullptr;
   const void* board_context_ = nullptr;

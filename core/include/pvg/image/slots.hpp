@@ -204,20 +204,50 @@ struct UpdateArea {
 // A window of the flash as a validator byte source.
 class FlashSource {
  public:
+  FlashSource() noexcept = default;  // reads nothing
   FlashSource(hal::Flash& flash, std::uint32_t base, std::uint32_t size) noexcept
       : flash_(&flash), base_(base), size_(size) {}
   std::uint32_t size() const noexcept { return size_; }
   bool read(std::uint32_t offset, std::span<std::uint8_t> out) const noexcept {
-    if (offset > size_ || out.size() > size_ - offset) return false;
+    if (flash_ == nullptr || offset > size_ || out.size() > size_ - offset) return false;
     return flash_->read(base_ + offset, out) == hal::FlashStatus::ok;
   }
 
  private:
-  hal::Flash* flash_;
-  std::uint32_t base_;
-  std::uint32_t size_;
+  hal::Flash* flash_ = nullptr;
+  std::uint32_t base_ = 0;
+  std::uint32_t size_ = 0;
 };
 static_assert(ByteSource<FlashSource>);
+
+template <typename L>
+class ImageSlots;
+
+// An update's verify as a job of bounded steps (ImageSlots::start_seal, step() until
+// true, ImageSlots::finish_seal): the full validator over the slot (validate.hpp's
+// Validator, the same steps as seal_update runs in one call), the model loaded into the
+// caller's scratch model on the way. It holds its own flash window and a copy of the
+// board's policy, so nothing it points to moves while it runs; it reads only. Not
+// copyable (the validator points into it). State: sizeof(SealJob), ≈ 3.5 KB.
+template <typename L = DefaultLimits>
+class SealJob {
+ public:
+  SealJob() noexcept = default;
+  SealJob(const SealJob&) = delete;
+  SealJob& operator=(const SealJob&) = delete;
+
+  // One validator step; true once the verdict is in (ImageSlots::finish_seal).
+  bool step() noexcept { return validator_.step(); }
+  bool done() const noexcept { return validator_.done(); }
+  bool started() const noexcept { return slot_ >= 0; }
+
+ private:
+  friend class ImageSlots<L>;
+  FlashSource source_{};
+  ImagePolicy policy_{};
+  detail::Validator<L, FlashSource> validator_{};
+  int slot_ = -1;
+};
 
 template <typename L = DefaultLimits>
 class ImageSlots {
@@ -432,22 +462,44 @@ class ImageSlots {
   // exactly `total_size` bytes and newer than the running image. On ok `record` holds
   // the commit record to program at area.commit_address (a trial when an image runs) and
   // `sequence` the image's; with `loaded` the model is loaded into it on the way (a
-  // scratch model, never the running one). Reads only.
+  // scratch model, never the running one). Reads only. start_seal, then the job's
+  // steps to the end, then finish_seal.
   UpdateResult seal_update(const UpdateArea& area, std::uint32_t total_size,
                            std::array<std::uint8_t, kCommitRecordBytes>& record, std::uint32_t& sequence,
                            ImageModel<L>* loaded = nullptr) noexcept {
+    SealJob<L> job;
+    if (const UpdateResult r = start_seal(area, total_size, job, loaded); !r.ok()) return r;
+    while (!job.step()) {
+    }
+    return finish_seal(job, record, sequence);
+  }
+
+  // seal_update in steps: sets `job` up to validate `area` (a slot that is not running);
+  // the caller runs job.step() until it returns true (each step bounded, validate.hpp),
+  // then finish_seal gives seal_update's result. `job` and `loaded` must stay put until then.
+  UpdateResult start_seal(const UpdateArea& area, std::uint32_t total_size, SealJob<L>& job,
+                          ImageModel<L>* loaded = nullptr) noexcept {
+    job.slot_ = -1;
     if (area.slot < 0 || area.slot > 1 || area.slot == running_) return {UpdateStatus::no_update};
-    const FlashSource source(flash_, area.base, total_size);
-    const ImageCheck check = loaded != nullptr ? load_image<L>(source, *loaded, LengthRule::exact, policy_)
-                                               : check_image<L>(source, LengthRule::exact, policy_);
-    if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, area.slot};
+    job.source_ = FlashSource(flash_, area.base, total_size);
+    job.policy_ = policy_;
+    job.validator_.reset(job.source_, LengthRule::exact, loaded, job.policy_);
+    job.slot_ = area.slot;
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, area.slot};
+  }
+
+  UpdateResult finish_seal(const SealJob<L>& job, std::array<std::uint8_t, kCommitRecordBytes>& record,
+                           std::uint32_t& sequence) const noexcept {
+    if (!job.started() || !job.done() || job.slot_ == running_) return {UpdateStatus::no_update};
+    const ImageCheck& check = job.validator_.result();
+    if (!check.ok()) return {UpdateStatus::invalid_image, hal::FlashStatus::ok, check.error, job.slot_};
     sequence = check.header.sequence;
     if (running_ >= 0 && !(check.header.sequence > running_sequence_)) {
-      return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, area.slot};
+      return {UpdateStatus::not_newer, hal::FlashStatus::ok, {}, job.slot_};
     }
     wire::encode(commit_record_for(check, kCommitMagic, running_ >= 0 ? kCommitFlagTrial : 0u),
                  std::span<std::uint8_t>(record));
-    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, area.slot};
+    return {UpdateStatus::ok, hal::FlashStatus::ok, {}, job.slot_};
   }
 
   // Hot swap (pvg/app/guide_swap.hpp): the chain and params sections (robot, joint limits,

@@ -59,6 +59,8 @@ static_assert(kHeaderBytes <= kMaxRecordBytes && kChainHeadBytes <= kMaxRecordBy
               kJointBytes <= kMaxRecordBytes && kParamsBytes <= kMaxRecordBytes &&
               kGuideHeadBytes <= kMaxRecordBytes && kGaussianBytes <= kMaxRecordBytes);
 inline constexpr std::size_t kHashChunkBytes = 64;
+// The bytes one step of the validator hashes (SHA-256, or the signature's SHA-512).
+inline constexpr std::uint32_t kValidateStepBytes = 512;
 
 template <std::size_t N>
 bool all_finite(const std::array<float, N>& a) noexcept {
@@ -113,23 +115,80 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
   return true;
 }
 
+// The validator as a job of bounded steps, so that an update's commit can run it in a
+// control loop's idle time (ImageSlots::start_seal, the app's UpdateSession): step()
+// does one of
+//   - the framing checks (header, sizes);
+//   - kValidateStepBytes of the SHA-256 (then the trailer's compare);
+//   - the signature section's checks and the verifier's begin;
+//   - kValidateStepBytes of the signed bytes into the verifier's SHA-512;
+//   - one Ed25519Verifier::step (a bounded part of the signature equation);
+//   - the header content and section table; the chain; the params;
+//   - one guide (its Gaussians checked and loaded);
+// and returns true once the verdict is in result(). run() — check_image, load_image, boot,
+// `pvg inspect`, `pvg pack` — is the same steps run to the end: one definition of the
+// rules. The job reads the source through a pointer and keeps it and the policy by
+// address: both must outlive it. State: sizeof(Validator), dominated by the verifier
+// (3.3 KB, crypto/ed25519.hpp).
 template <typename L, ByteSource Src>
 class Validator {
  public:
-  Validator(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept
-      : src_(src), rule_(rule), out_(out), policy_(policy) {}
+  Validator() noexcept = default;
+  Validator(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept {
+    reset(src, rule, out, policy);
+  }
+  Validator(const Validator&) = delete;
+  Validator& operator=(const Validator&) = delete;
+
+  void reset(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept {
+    src_ = &src;
+    rule_ = rule;
+    out_ = out;
+    policy_ = &policy;
+    result_ = {};
+    stage_ = Stage::framing;
+  }
+
+  // One bounded step; true once the verdict is in result() (further calls do nothing).
+  bool step() noexcept {
+    switch (stage_) {
+      case Stage::framing: next_if(framing(), Stage::hashing); break;
+      case Stage::hashing: step_hash(); break;
+      case Stage::trust: next_if(trust(), result_.signed_image ? Stage::signed_bytes : Stage::content); break;
+      case Stage::signed_bytes: step_signed_bytes(); break;
+      case Stage::signature: step_signature(); break;
+      case Stage::content: next_if(header_content(), Stage::chain); break;
+      case Stage::chain: next_if(chain(), Stage::params); break;
+      case Stage::params:
+        if (next_if(params(), Stage::guides)) start_guides();
+        break;
+      case Stage::guides: step_guide(); break;
+      case Stage::done: break;
+    }
+    return stage_ == Stage::done;
+  }
+
+  bool done() const noexcept { return stage_ == Stage::done; }
+  const ImageCheck& result() const noexcept { return result_; }
 
   ImageCheck run() noexcept {
-    if (framing() && trust() && header_content() && chain() && params() && guides() && out_ != nullptr) {
-      out_->header = result_.header;
+    while (!step()) {
     }
     return result_;
   }
 
  private:
+  enum class Stage : std::uint8_t { framing, hashing, trust, signed_bytes, signature, content, chain, params, guides, done };
+
+  bool next_if(bool passed, Stage next) noexcept {
+    if (passed) stage_ = next;
+    return passed;
+  }
+
   bool fail(Reason r, std::uint64_t offset, int guide = -1, int item = -1) noexcept {
     result_.error = {r, static_cast<std::uint32_t>(offset), static_cast<std::int16_t>(guide),
                      static_cast<std::int16_t>(item)};
+    stage_ = Stage::done;
     return false;
   }
 
@@ -137,17 +196,34 @@ class Validator {
   bool read_record(std::uint64_t offset, R& r) noexcept {
     constexpr std::size_t n = wire::size_of<R>();
     std::array<std::uint8_t, kMaxRecordBytes> buf{};
-    if (!src_.read(static_cast<std::uint32_t>(offset), std::span<std::uint8_t>(buf.data(), n))) {
+    if (!src_->read(static_cast<std::uint32_t>(offset), std::span<std::uint8_t>(buf.data(), n))) {
       return fail(Reason::read_failed, offset);
     }
     wire::decode(std::span<const std::uint8_t>(buf.data(), n), r);
     return true;
   }
 
+  // Feeds [at_, end) to `sink` by 64-byte chunks, at most kValidateStepBytes per call;
+  // false on a read failure (failed), else whether it reached `end`.
+  template <typename Sink>
+  bool feed(std::uint32_t end, Sink&& sink, bool& finished) noexcept {
+    std::array<std::uint8_t, kHashChunkBytes> chunk{};
+    const std::uint32_t stop = end - at_ > kValidateStepBytes ? at_ + kValidateStepBytes : end;
+    while (at_ < stop) {
+      const std::uint32_t n = std::min<std::uint32_t>(static_cast<std::uint32_t>(chunk.size()), stop - at_);
+      const std::span<std::uint8_t> part(chunk.data(), n);
+      if (!src_->read(at_, part)) return fail(Reason::read_failed, at_);
+      sink(std::span<const std::uint8_t>(part));
+      at_ += n;
+    }
+    finished = at_ == end;
+    return true;
+  }
+
   // ---- 1. framing and hash ----
   bool framing() noexcept {
     Header& h = result_.header;
-    if (src_.size() < kHeaderBytes) return fail(Reason::truncated_header, src_.size());
+    if (src_->size() < kHeaderBytes) return fail(Reason::truncated_header, src_->size());
     if (!read_record(0, h)) return false;
     result_.header_read = true;
     if (h.magic != kMagic) return fail(Reason::bad_magic, wire::offset_of(&Header::magic));
@@ -158,26 +234,27 @@ class Validator {
     constexpr auto total_at = wire::offset_of(&Header::total_size);
     if (h.total_size < kHeaderBytes + tail_bytes(h.format_version)) return fail(Reason::total_size_too_small, total_at);
     if (h.total_size > max_image_bytes<L>(h.format_version)) return fail(Reason::image_too_large, total_at);
-    if (h.total_size > src_.size()) return fail(Reason::truncated, src_.size());
-    if (rule_ == LengthRule::exact && h.total_size < src_.size()) {
+    if (h.total_size > src_->size()) return fail(Reason::truncated, src_->size());
+    if (rule_ == LengthRule::exact && h.total_size < src_->size()) {
       return fail(Reason::trailing_bytes, h.total_size);
     }
-
-    const std::uint32_t hashed = h.total_size - static_cast<std::uint32_t>(kTrailerBytes);
-    crypto::Sha256 sha;
-    std::array<std::uint8_t, kHashChunkBytes> chunk{};
-    for (std::uint32_t at = 0; at < hashed;) {
-      const std::uint32_t n = std::min<std::uint32_t>(static_cast<std::uint32_t>(chunk.size()), hashed - at);
-      const std::span<std::uint8_t> part(chunk.data(), n);
-      if (!src_.read(at, part)) return fail(Reason::read_failed, at);
-      sha.update(part);
-      at += n;
-    }
-    result_.digest = sha.finish();
-    Trailer trailer;
-    if (!read_record(hashed, trailer)) return false;
-    if (trailer.sha256 != result_.digest) return fail(Reason::hash_mismatch, hashed);
+    sha_.reset();
+    at_ = 0;
     return true;
+  }
+
+  void step_hash() noexcept {
+    const std::uint32_t hashed = result_.header.total_size - static_cast<std::uint32_t>(kTrailerBytes);
+    bool finished = false;
+    if (!feed(hashed, [this](std::span<const std::uint8_t> part) { sha_.update(part); }, finished) || !finished) return;
+    result_.digest = sha_.finish();
+    Trailer trailer;
+    if (!read_record(hashed, trailer)) return;
+    if (trailer.sha256 != result_.digest) {
+      fail(Reason::hash_mismatch, hashed);
+      return;
+    }
+    stage_ = Stage::trust;
   }
 
   // ---- 1b. trust: signature and security version ----
@@ -185,21 +262,31 @@ class Validator {
     const Header& h = result_.header;
     constexpr auto version_at = wire::offset_of(&Header::format_version);
     if (h.format_version != kSignedFormatVersion) {
-      if (policy_.require_signature()) return fail(Reason::unsigned_image, version_at);
-    } else if (!signature()) {
-      return false;
+      if (policy_->require_signature()) return fail(Reason::unsigned_image, version_at);
+      return security_version();
     }
-    // A version-2 image's security version bytes are reserved: zero, checked with the header.
+    return begin_signature();
+  }
+
+  // A version-2 image's security version bytes are reserved: zero, checked with the header.
+  bool security_version() noexcept {
+    const Header& h = result_.header;
     const std::uint32_t version = h.format_version == kSignedFormatVersion ? h.security_version : 0;
-    if (version < policy_.min_security_version) {
+    if (version < policy_->min_security_version) {
       return fail(Reason::security_version_too_low, wire::offset_of(&Header::security_version));
     }
     return true;
   }
 
-  bool signature() noexcept {
-    const Header& h = result_.header;
-    const std::uint32_t at = h.total_size - static_cast<std::uint32_t>(kTrailerBytes + kSignatureBytes);
+  std::uint32_t signature_at() const noexcept {
+    return result_.header.total_size - static_cast<std::uint32_t>(kTrailerBytes + kSignatureBytes);
+  }
+  std::uint64_t signature_bytes_at() const noexcept {
+    return signature_at() + wire::offset_of(&SignatureSection::signature);
+  }
+
+  bool begin_signature() noexcept {
+    const std::uint32_t at = signature_at();
     SignatureSection& sig = result_.signature;
     if (!read_record(at, sig)) return false;
     result_.signed_image = true;
@@ -212,23 +299,31 @@ class Validator {
     }
     // The board's own copy of the key when it has keys; else the image's (self-consistency).
     const keys::PublicKey* key = &sig.public_key;
-    if (policy_.require_signature()) {
-      key = policy_.keys->find(sig.public_key);
+    if (policy_->require_signature()) {
+      key = policy_->keys->find(sig.public_key);
       if (key == nullptr) return fail(Reason::unknown_signing_key, at + wire::offset_of(&SignatureSection::key_id));
     }
-    const auto sig_at = at + wire::offset_of(&SignatureSection::signature);
-    crypto::Ed25519Verifier verifier;
-    if (verifier.start(*key, sig.signature) != crypto::Ed25519Status::ok) return fail(Reason::bad_signature, sig_at);
-    std::array<std::uint8_t, kHashChunkBytes> chunk{};
-    for (std::uint32_t done = 0; done < at;) {
-      const std::uint32_t n = std::min<std::uint32_t>(static_cast<std::uint32_t>(chunk.size()), at - done);
-      const std::span<std::uint8_t> part(chunk.data(), n);
-      if (!src_.read(done, part)) return fail(Reason::read_failed, done);
-      verifier.update(part);
-      done += n;
+    if (verifier_.begin(*key, sig.signature) != crypto::Ed25519Status::ok) {
+      return fail(Reason::bad_signature, signature_bytes_at());
     }
-    if (verifier.finish() != crypto::Ed25519Status::ok) return fail(Reason::bad_signature, sig_at);
+    at_ = 0;
     return true;
+  }
+
+  void step_signed_bytes() noexcept {
+    bool finished = false;
+    if (!feed(signature_at(), [this](std::span<const std::uint8_t> part) { verifier_.update(part); }, finished)) return;
+    if (finished) stage_ = Stage::signature;
+  }
+
+  void step_signature() noexcept {
+    const crypto::Ed25519Status s = verifier_.step();
+    if (s == crypto::Ed25519Status::pending) return;
+    if (s != crypto::Ed25519Status::ok) {
+      fail(Reason::bad_signature, signature_bytes_at());
+      return;
+    }
+    if (security_version()) stage_ = Stage::content;
   }
 
   // ---- 2. header content and section table ----
@@ -389,62 +484,84 @@ class Validator {
     return true;
   }
 
-  // ---- 3c. guides ----
-  bool guides() noexcept {
+  // ---- 3c. guides, one per step ----
+  void start_guides() noexcept {
+    const SectionEntry& section = result_.header.sections[static_cast<std::size_t>(Section::guides)];
+    cursor_ = section.offset;
+    guide_ = 0;
+    most_gaussians_ = 0;
+  }
+
+  void step_guide() noexcept {
+    const Header& h = result_.header;
+    if (guide_ < h.guide_count) {
+      if (guide()) ++guide_;
+      return;
+    }
+    const SectionEntry& section = h.sections[static_cast<std::size_t>(Section::guides)];
+    const std::uint64_t end = std::uint64_t{section.offset} + section.size;
+    if (cursor_ != end) {
+      fail(Reason::section_size_mismatch, cursor_);
+      return;
+    }
+    if (most_gaussians_ != h.max_gaussians) {
+      fail(Reason::max_gaussians_mismatch, wire::offset_of(&Header::max_gaussians));
+      return;
+    }
+    if (out_ != nullptr) {
+      out_->guide_count = h.guide_count;
+      out_->header = h;
+    }
+    stage_ = Stage::done;
+  }
+
+  // Guide number guide_ at cursor_.
+  bool guide() noexcept {
     const Header& h = result_.header;
     const SectionEntry& section = h.sections[static_cast<std::size_t>(Section::guides)];
     const std::uint64_t end = std::uint64_t{section.offset} + section.size;
-    std::uint64_t cursor = section.offset;
-    std::array<std::uint16_t, static_cast<std::size_t>(L::kMaxGuides)> ids{};
-    int most_gaussians = 0;
-    for (int g = 0; g < h.guide_count; ++g) {
-      if (cursor + kGuideHeadBytes > end) return fail(Reason::guide_overruns_section, cursor, g);
-      GuideHead head;
-      if (!read_record(cursor, head)) return false;
-      const int n = head.gaussian_count;
-      if (n == 0) return fail(Reason::empty_guide, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
-      if (n > h.max_gaussians) {
-        return fail(Reason::gaussian_count_over_header, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
-      }
-      if (!name_is_clean(head)) return fail(Reason::bad_guide_name, cursor + wire::offset_of(&GuideHead::name_length), g);
-      for (int k = 0; k < g; ++k) {
-        if (ids[static_cast<std::size_t>(k)] == head.id) return fail(Reason::duplicate_guide_id, cursor, g);
-      }
-      ids[static_cast<std::size_t>(g)] = head.id;
-      if (cursor + guide_record_bytes(static_cast<std::size_t>(n)) > end) {
-        return fail(Reason::guide_overruns_section, cursor, g);
-      }
+    const std::uint64_t cursor = cursor_;
+    const int g = guide_;
+    if (cursor + kGuideHeadBytes > end) return fail(Reason::guide_overruns_section, cursor, g);
+    GuideHead head;
+    if (!read_record(cursor, head)) return false;
+    const int n = head.gaussian_count;
+    if (n == 0) return fail(Reason::empty_guide, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
+    if (n > h.max_gaussians) {
+      return fail(Reason::gaussian_count_over_header, cursor + wire::offset_of(&GuideHead::gaussian_count), g);
+    }
+    if (!name_is_clean(head)) return fail(Reason::bad_guide_name, cursor + wire::offset_of(&GuideHead::name_length), g);
+    for (int k = 0; k < g; ++k) {
+      if (ids_[static_cast<std::size_t>(k)] == head.id) return fail(Reason::duplicate_guide_id, cursor, g);
+    }
+    ids_[static_cast<std::size_t>(g)] = head.id;
+    if (cursor + guide_record_bytes(static_cast<std::size_t>(n)) > end) {
+      return fail(Reason::guide_overruns_section, cursor, g);
+    }
 
-      float prior_sum = 0.0f;
-      for (int e = 0; e < n; ++e) {
-        const std::uint64_t at = cursor + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes;
-        Gaussian rec;
-        if (!read_record(at, rec)) return false;
-        if (const Reason r = check_gaussian(rec); r != Reason::ok) return fail(r, at, g, e);
-        prior_sum += math::exp(rec.log_prior);
-        if (out_ != nullptr) {
-          out_->guides[static_cast<std::size_t>(g)].gmr.components[static_cast<std::size_t>(e)] =
-              gaussian_from_record(rec);
-        }
-      }
-      if (!(math::abs(prior_sum - 1.0f) <= math::cst<float>(ImageRanges::kPriorSumTolerance))) {
-        return fail(Reason::priors_do_not_sum_to_one, cursor, g);
-      }
-      most_gaussians = std::max(most_gaussians, n);
+    float prior_sum = 0.0f;
+    for (int e = 0; e < n; ++e) {
+      const std::uint64_t at = cursor + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes;
+      Gaussian rec;
+      if (!read_record(at, rec)) return false;
+      if (const Reason r = check_gaussian(rec); r != Reason::ok) return fail(r, at, g, e);
+      prior_sum += math::exp(rec.log_prior);
       if (out_ != nullptr) {
-        auto& guide = out_->guides[static_cast<std::size_t>(g)];
-        guide.id = head.id;
-        guide.name.fill('\0');
-        for (std::size_t k = 0; k < head.name_length; ++k) guide.name[k] = static_cast<char>(head.name[k]);
-        guide.gmr.count = n;
+        out_->guides[static_cast<std::size_t>(g)].gmr.components[static_cast<std::size_t>(e)] = gaussian_from_record(rec);
       }
-      cursor += guide_record_bytes(static_cast<std::size_t>(n));
     }
-    if (cursor != end) return fail(Reason::section_size_mismatch, cursor);
-    if (most_gaussians != h.max_gaussians) {
-      return fail(Reason::max_gaussians_mismatch, wire::offset_of(&Header::max_gaussians));
+    if (!(math::abs(prior_sum - 1.0f) <= math::cst<float>(ImageRanges::kPriorSumTolerance))) {
+      return fail(Reason::priors_do_not_sum_to_one, cursor, g);
     }
-    if (out_ != nullptr) out_->guide_count = h.guide_count;
+    most_gaussians_ = std::max(most_gaussians_, n);
+    if (out_ != nullptr) {
+      auto& guide = out_->guides[static_cast<std::size_t>(g)];
+      guide.id = head.id;
+      guide.name.fill('\0');
+      for (std::size_t k = 0; k < head.name_length; ++k) guide.name[k] = static_cast<char>(head.name[k]);
+      guide.gmr.count = n;
+    }
+    cursor_ = cursor + guide_record_bytes(static_cast<std::size_t>(n));
     return true;
   }
 
@@ -486,11 +603,19 @@ class Validator {
     return m;
   }
 
-  const Src& src_;
-  LengthRule rule_;
-  ImageModel<L>* out_;
-  const ImagePolicy& policy_;
+  const Src* src_ = nullptr;
+  LengthRule rule_ = LengthRule::exact;
+  ImageModel<L>* out_ = nullptr;
+  const ImagePolicy* policy_ = nullptr;
   ImageCheck result_{};
+  Stage stage_ = Stage::done;
+  std::uint32_t at_ = 0;  // hashing: the next byte to feed
+  crypto::Sha256 sha_{};
+  crypto::Ed25519Verifier verifier_{};
+  std::uint64_t cursor_ = 0;  // guides: the next guide record
+  int guide_ = 0;
+  int most_gaussians_ = 0;
+  std::array<std::uint16_t, static_cast<std::size_t>(L::kMaxGuides)> ids_{};
 };
 
 }  // namespace detail
