@@ -21,8 +21,9 @@ pvg_add_gtest(app_parts_test SOURCES parts/drive_bus_test.cpp parts/host_link_se
 # segment, the validator's refusal, and the control cycle's misses during an upload (FD
 # and classic; the measured numbers are printed). The session alone: a power cut after
 # every flash operation of an upload, and no allocation in its poll.
+find_package(OpenSSL REQUIRED)
 pvg_add_gtest(app_update_test HOT SOURCES update_test.cpp
-  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host)
+  LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host OpenSSL::Crypto)
 pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
   LIBS pvg::host_drives pvg::host_image pvg::target_host pvg_test_allocation_counter)
 # Hot swap of a committed image's guides between two ticks (app/guide_swap.hpp): phases kept,

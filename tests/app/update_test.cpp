@@ -14,8 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "../trust/test_keys.hpp"
 #include "pvg/can/bit_timing.hpp"
 #include "pvg/can/sync.hpp"
+#include "pvg/image/encode.hpp"
 #include "update_board.hpp"
 
 namespace pvg::test {
@@ -195,6 +197,126 @@ TEST_F(UploadOverTheBus, AnImageThisBoardWouldRefuseIsRefusedAtCommitWithItsReas
   EXPECT_EQ(up.last_reply()->detail, static_cast<std::uint8_t>(image::Reason::board_bus_load)) << up.error();
   EXPECT_NE(up.error().find(image::to_string(image::Reason::board_bus_load)), std::string::npos) << up.error();
   expect_old_image_survives(b);
+}
+
+// The bundled two guides packed and signed (Ed25519, OpenSSL's signer as `pvg pack --sign`).
+// A board without a key area still checks a signed image's signature (against the key it
+// carries), so its commit pays the whole verification.
+std::vector<std::uint8_t> signed_packed(std::uint32_t sequence, GuideMode mode) {
+  const TestKey key(0x11);
+  host::PackOptions o;
+  o.sequence = sequence;
+  o.created_unix_s = 1'700'000'000;
+  o.params.default_mode = mode;
+  o.board_check = false;
+  o.signer = host::SigningKey{key.public_key(), {}};
+  o.signer->seed.fill(0x11);
+  o.security_version = 1;
+  std::vector<std::uint8_t> img;
+  EXPECT_EQ(host::build_image(two_guides(), host::RobotSource{std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"}, o, img),
+            "");
+  return img;
+}
+
+// Runs the upload to its end, counting the polls spent verifying the commit.
+struct VerifyWatch {
+  std::uint32_t polls = 0;  // rig steps (app polls) with the session verifying
+};
+bool upload_watching_verify(Board& b, host::ImageUploader& up, VerifyWatch& w, std::uint64_t timeout_us,
+                            const std::function<bool()>& done) {
+  b.rig.before_drives([&] { up.poll(b.rig.now_us()); });
+  const std::uint64_t end = b.rig.now_us() + timeout_us;
+  while (!done() && b.rig.now_us() < end) {
+    b.rig.step();
+    if (b.session.state() == can::UpdateState::verifying) ++w.polls;
+  }
+  b.rig.before_drives({});
+  return done();
+}
+
+TEST_F(UploadOverTheBus, ASignedImageVerifiesInBoundedStepsOverIdlePollsAndMissesNothing) {
+  Board b(*flash);
+  ASSERT_TRUE(b.rig.run_to_running());
+  const std::uint32_t missing0 = b.app.counter(app::Counter::feedback_missing);
+  const std::uint32_t late0 = b.app.counter(app::Counter::feedback_late);
+  const std::uint32_t overrun0 = b.app.counter(app::Counter::overrun);
+  const std::uint32_t hold0 = b.app.counter(app::Counter::hold_ticks);
+  const std::vector<std::uint8_t> img = signed_packed(11, GuideMode::soft);
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(img);
+  VerifyWatch w;
+  ASSERT_TRUE(upload_watching_verify(b, up, w, 5'000'000, [&] { return up.finished(); }));
+  ASSERT_TRUE(up.ok()) << up.error();
+  EXPECT_EQ(b.session.commits(), 1u);
+  // The verification is spread: the SHA-256 by 512 bytes, the signed bytes' SHA-512 by
+  // 512, ~40 steps of the Ed25519 equation, one per guide; never more than one a poll.
+  std::printf("[signed commit] %zu bytes: %u validator steps over %u polls\n", img.size(), b.session.verify_steps(), w.polls);
+  EXPECT_GE(b.session.verify_steps(), 40u);
+  EXPECT_GE(w.polls, b.session.verify_steps());
+  EXPECT_EQ(b.app.counter(app::Counter::feedback_missing) - missing0, 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::feedback_late) - late0, 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::overrun) - overrun0, 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::hold_ticks) - hold0, 0u);
+  EXPECT_EQ(b.sequence(), 10u) << "the running guides are untouched";
+  const image::SlotReport r = b.inactive();
+  EXPECT_EQ(r.state, image::SlotState::valid);
+  EXPECT_EQ(r.sequence, 11u);
+}
+
+TEST_F(UploadOverTheBus, ATamperedSignatureIsRefusedAtCommitWithItsReason) {
+  Board b(*flash);
+  ASSERT_TRUE(b.rig.run_to_running());
+  std::vector<std::uint8_t> img = signed_packed(11, GuideMode::soft);
+  img[img.size() - 32 - 1] ^= 0x01;  // the signature's last byte (S), the SHA-256 resealed
+  image::seal_image(img);
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(img);
+  ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000));
+  EXPECT_FALSE(up.ok());
+  ASSERT_TRUE(up.last_reply().has_value());
+  EXPECT_EQ(up.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::invalid_image));
+  EXPECT_EQ(up.last_reply()->detail, static_cast<std::uint8_t>(image::Reason::bad_signature)) << up.error();
+  EXPECT_GE(b.session.verify_steps(), 40u) << "refused by the equation, after the steps";
+  expect_old_image_survives(b);
+}
+
+// An abort from the bus, or a power cut, while the commit is half verified: nothing is
+// committed, the running guides never change, a restart runs the old image.
+TEST_F(UploadOverTheBus, AnAbortOrAPowerCutDuringTheSteppedVerifyLeavesTheOldImage) {
+  const std::vector<std::uint8_t> img = signed_packed(11, GuideMode::soft);
+  {
+    Board b(*flash);
+    ASSERT_TRUE(b.rig.run_to_running());
+    host::ImageUploader up(b.uploader_port, {});
+    up.start(img);
+    VerifyWatch w;
+    ASSERT_TRUE(upload_watching_verify(b, up, w, 5'000'000, [&] { return b.session.verify_steps() >= 20; }));
+    host::ImageUploader second(b.rig.bus().attach("second uploader"), {});
+    second.send_request(can::UpdateKind::abort);
+    ASSERT_TRUE(upload_until(b, second, [&] { return second.finished(); }, 1'000'000));
+    ASSERT_TRUE(second.last_reply().has_value());
+    EXPECT_EQ(second.last_reply()->kind, static_cast<std::uint8_t>(can::UpdateKind::abort));
+    EXPECT_EQ(second.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::ok));
+    EXPECT_FALSE(b.session.open());
+    EXPECT_EQ(b.session.commits(), 0u);
+    expect_old_image_survives(b);
+  }
+  {
+    Board b(*flash);  // the power cut: this board stops mid-verify, the next one boots
+    ASSERT_TRUE(b.rig.run_to_running());
+    host::ImageUploader up(b.uploader_port, {});
+    up.start(img);
+    VerifyWatch w;
+    ASSERT_TRUE(upload_watching_verify(b, up, w, 5'000'000, [&] { return b.session.verify_steps() >= 20; }));
+    EXPECT_EQ(b.session.state(), can::UpdateState::verifying);
+    EXPECT_EQ(b.sequence(), 10u);
+    EXPECT_NE(b.inactive().state, image::SlotState::valid) << image::to_string(b.inactive().state);
+  }  // the power goes: nothing more of that session runs
+  Board again(*flash);
+  ASSERT_TRUE(again.rig.run_to_running()) << app::to_string(again.app.fault_cause());
+  EXPECT_EQ(again.sequence(), 10u);
+  EXPECT_FALSE(again.app.on_trial());
+  EXPECT_NE(again.inactive().state, image::SlotState::valid);
 }
 
 TEST_F(UploadOverTheBus, AnOlderImageIsRefusedAtBegin) {

@@ -165,6 +165,7 @@ void UpdateSession::commit() noexcept {
   if (programmed_ != size_) return reply(UpdateKind::commit, UpdateCode::incomplete);
   sealed_ = false;
   job_running_ = false;
+  verify_steps_ = 0;
   state_ = UpdateState::verifying;
   // Its reply comes when the verify ends; the link takes the next request meanwhile (an
   // abort during the verify is acted on: verify_request).
@@ -256,6 +257,7 @@ void UpdateSession::step_verify(hal::Micros now) noexcept {
     }
     if (!job_.done()) {
       (void)job_.step();
+      ++verify_steps_;
       return;
     }
     return judge_sealed();

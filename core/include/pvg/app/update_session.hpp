@@ -116,6 +116,8 @@ class UpdateSession {
   // What ended the last session (ok: committed or aborted, or none ended yet).
   can::UpdateCode last_end() const noexcept { return last_end_; }
   std::uint32_t commits() const noexcept { return commits_; }
+  // The validator steps the last (or current) commit's verify ran, one per idle poll.
+  std::uint32_t verify_steps() const noexcept { return verify_steps_; }
   int target_slot() const noexcept { return area_.slot; }
   const can::IsoTpLink& link() const noexcept { return link_; }
   // The image the last commit wrote, validated, in target_slot(): its model, until the next
@@ -169,6 +171,7 @@ class UpdateSession {
   image::ImageModel<DefaultLimits> scratch_{};  // commit: the uploaded image's model, for the board rules
   image::SealJob<DefaultLimits> job_{};          // commit: the validator, in steps
   bool job_running_ = false;  // commit: job_ started, its verdict not judged yet
+  std::uint32_t verify_steps_ = 0;
   CommandAuth* auth_ = nullptr;
   BoardRule board_rule_ = nullptr;
   const void* board_context_ = nullptr;

@@ -154,7 +154,9 @@ class Validator {
     switch (stage_) {
       case Stage::framing: next_if(framing(), Stage::hashing); break;
       case Stage::hashing: step_hash(); break;
-      case Stage::trust: next_if(trust(), result_.signed_image ? Stage::signed_bytes : Stage::content); break;
+      case Stage::trust:
+        if (trust()) stage_ = result_.signed_image ? Stage::signed_bytes : Stage::content;
+        break;
       case Stage::signed_bytes: step_signed_bytes(); break;
       case Stage::signature: step_signature(); break;
       case Stage::content: next_if(header_content(), Stage::chain); break;
