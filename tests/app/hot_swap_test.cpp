@@ -172,6 +172,97 @@ TEST_F(HotSwap, WhileTheHandIsOnAGuideTheCartsKeepTheirPhaseAndTheTorqueStaysCon
   EXPECT_EQ(again.app.engine().guide_count(), 3);
 }
 
+// Eight guides, six of them new (the two running ids kept, and copies of both under new
+// ids): the new carts' phase searches (6 × 23 rail evaluations, ≈ 2.8 ms in one poll on
+// the M4F before) are spread over idle polls, at most kSwapEvaluationsPerPoll each, and
+// the set installs between two ticks: nothing missed, kept carts continuous, the torque
+// within its step limit.
+TEST_F(HotSwap, ASetOfManyNewGuidesIsSearchedOverIdlePollsAndInstalledBetweenTwoTicks) {
+  Board b(*flash, options);
+  std::vector<Tick> ticks;
+  record(b, ticks);
+  ASSERT_TRUE(b.rig.run_to_running());
+  hand_along_guide_1(b.rig);
+  b.rig.run_cycles(1500);
+  ASSERT_GT(ticks.back().weight[0], 0.99f) << "the hand is on guide 1";
+
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(packed(11, GuideMode::hard, 1000, 4));  // ids 1, 2, 11, 12, 21, 22, 31, 32
+  while (!up.finished() && b.rig.now_us() < 10'000'000) {
+    up.poll(b.rig.now_us());
+    b.rig.step();
+  }
+  ASSERT_TRUE(up.ok()) << up.error();
+  std::uint64_t polls_searching = 0;
+  std::size_t ticks_at_search_start = 0;
+  bool seen = false;
+  ASSERT_TRUE(b.rig.run_until(
+      [&] {
+        if (b.app.swap_searching()) {
+          if (!seen) ticks_at_search_start = ticks.size();
+          seen = true;
+          ++polls_searching;
+        }
+        return b.app.swaps() == 1;
+      },
+      100'000))
+      << app::to_string(b.app.last_swap());
+  b.rig.run_cycles(50);
+  EXPECT_EQ(b.app.last_swap(), app::SwapCheck::ok);
+  EXPECT_EQ(b.app.engine().guide_count(), 8);
+  EXPECT_TRUE(b.rig.log().contains("app: hot swap: 8 guides (2 kept their phase)"));
+  EXPECT_EQ(b.app.counter(app::Counter::feedback_missing), 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::feedback_late), 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::overrun), 0u);
+  EXPECT_EQ(b.app.counter(app::Counter::hold_ticks), 0u);
+  // 1 step for the hand, then per new guide 1 load and ⌈23 / 8⌉ = 3 search steps.
+  const std::uint32_t steps = b.app.swap_search_steps();
+  const auto first = std::find_if(ticks.begin(), ticks.end(), [](const Tick& t) { return t.guides == 8; });
+  ASSERT_NE(first, ticks.end());
+  const std::size_t search_ticks = static_cast<std::size_t>(first - ticks.begin()) - ticks_at_search_start;
+  std::printf("[swap, 6 new guides] %u search steps over %llu polls, %zu ticks ran during the search\n", steps,
+              static_cast<unsigned long long>(polls_searching), search_ticks);
+  EXPECT_EQ(steps, 1u + 6u * (1u + 3u));
+  EXPECT_GE(search_ticks, 1u) << "the loop ticked while the search ran";
+
+  const Tick& last2 = *(first - 1);
+  const Tick& first8 = *first;
+  ASSERT_TRUE(last2.ticked && first8.ticked) << "a tick on each side of the install";
+  const float max_phase_step = b.app.engine().params().max_phase_rate_per_s * b.app.engine().tick_period_s();
+  for (int n = 0; n < 2; ++n) {  // kept carts: one tick of cart motion across the install
+    EXPECT_LE(std::fabs(first8.phase[static_cast<std::size_t>(n)] - last2.phase[static_cast<std::size_t>(n)]),
+              max_phase_step * 1.0001f)
+        << "guide " << n;
+  }
+  // Guide 1's copies (ids 11, 21, 31) start at the phase nearest the hand where it was when
+  // the search began: within the search's 1/64 and the ticks guide 1's cart moved since.
+  for (const std::size_t n : {2U, 4U, 6U}) {
+    EXPECT_NEAR(first8.phase[n], first8.phase[0], 1.0f / 64 + static_cast<float>(search_ticks + 2) * max_phase_step)
+        << "guide " << n;
+  }
+  const float cap = b.app.engine().params().torque_step_cap_nm;
+  float worst = 0;
+  for (std::size_t k = 1; k < ticks.size(); ++k) {
+    if (!ticks[k].ticked || !ticks[k - 1].ticked) continue;
+    for (std::size_t j = 0; j < 7; ++j) worst = std::max(worst, std::fabs(ticks[k].torque_nm[j] - ticks[k - 1].torque_nm[j]));
+  }
+  EXPECT_LE(worst, cap * 1.0001f);
+}
+
+// A new upload that begins during the phase search cancels the swap; the running set stays.
+TEST_F(HotSwap, AnUploadBeginningDuringThePhaseSearchCancelsTheSwap) {
+  Board b(*flash, options);
+  ASSERT_TRUE(b.rig.run_to_running());
+  ASSERT_TRUE(upload(b, packed(11, GuideMode::hard, 1000, 4)));
+  ASSERT_TRUE(b.rig.run_until([&] { return b.app.swap_searching(); }, 100'000));
+  host::ImageUploader again(b.uploader_port, {});
+  again.start(packed(12, GuideMode::hard));  // its begin opens a session at once
+  ASSERT_TRUE(upload_until(b, again, [&] { return !b.app.swap_searching(); }, 100'000));
+  EXPECT_EQ(b.app.swaps(), 0u);
+  EXPECT_EQ(b.app.engine().guide_count(), 2);
+  EXPECT_EQ(b.app.last_swap(), app::SwapCheck::superseded);
+}
+
 // The guide under the hand is replaced by one 10 cm away (a new id: a new cart near the
 // hand): the wanted force jumps, and the torque goes there at the step limit, no faster.
 TEST_F(HotSwap, ReplacingTheGuideUnderTheHandMovesTheTorqueAtTheStepLimit) {

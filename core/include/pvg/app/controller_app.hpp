@@ -106,7 +106,11 @@ class ControllerApp {
     host_.continue_counter_dump();
     if (update_ != nullptr && !cycle_ran_) {  // idle time: not in a control cycle's poll
       update_->poll(now, port_);
-      if (config_.hot_swap && update_->committed() != nullptr) swap_in_committed(now);
+      if (swap_search_.active()) {
+        continue_swap(now);
+      } else if (config_.hot_swap && update_->committed() != nullptr) {
+        start_swap(now);
+      }
     }
     cycle_ran_ = false;
     if (revert_pending_) revert_trial(now);
@@ -153,6 +157,9 @@ class ControllerApp {
   // Hot swaps done since start, and the result of the last attempt (guide_swap.hpp).
   std::uint32_t swaps() const noexcept { return swaps_; }
   SwapCheck last_swap() const noexcept { return last_swap_; }
+  // The idle-poll steps of the last swap's phase search (guide_swap.hpp), and whether one runs.
+  std::uint32_t swap_search_steps() const noexcept { return swap_search_.steps(); }
+  bool swap_searching() const noexcept { return swap_search_.active(); }
   GuideMode mode() const noexcept { return engine_.mode(); }
   bool cyclic_running() const noexcept { return bus_.cyclic_running(); }
   std::uint32_t period_us() const noexcept { return bus_.period_us(); }
@@ -183,12 +190,42 @@ class ControllerApp {
     status_.set(AppState::booting, now);
   }
 
-  // Hot swap (guide_swap.hpp), between two ticks: the committed image's guides replace the
-  // running ones, and that image is the trial from now on.
-  void swap_in_committed(hal::Micros now) noexcept {
+  // Hot swap (guide_swap.hpp), part 1: the checks, then the new guides' phase searches in
+  // the idle polls that follow (continue_swap); part 2 installs the set between two ticks.
+  void start_swap(hal::Micros now) noexcept {
     const image::ImageModel<DefaultLimits>& next = *update_->committed();
-    const int slot = update_->target_slot();
     update_->take_committed();  // one attempt per commit
+    if (const SwapCheck c = swap_ready(); c != SwapCheck::ok) return swap_refused(c);
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      swap_next_ = &next;
+      swap_slot_ = update_->target_slot();
+      swap_search_.start(next, carts_kept_by(next), stage_.measured(false));
+      continue_swap(now);
+    }
+  }
+
+  void continue_swap(hal::Micros now) noexcept {
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      if (update_->open()) {  // its begin erased the slot, and its commit will reuse the model
+        swap_search_.cancel();
+        return swap_refused(SwapCheck::superseded);
+      }
+      if (!swap_search_.step(engine_)) return;
+      swap_search_.cancel();
+      install_swap(*swap_next_, swap_slot_, now);
+    } else {
+      (void)now;
+    }
+  }
+
+  void swap_refused(SwapCheck c) noexcept {
+    last_swap_ = c;
+    status_.log(hal::LogLevel::warning, LogLine() << "app: hot swap " << to_string(c));
+  }
+
+  // Part 2, between two ticks: the committed image's guides replace the running ones, and
+  // that image is the trial from now on.
+  void install_swap(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now) noexcept {
     int kept = 0;
     last_swap_ = swap_guides(next, slot, now, kept);
     if (last_swap_ != SwapCheck::ok) {
@@ -201,31 +238,45 @@ class ControllerApp {
                                                << " kept their phase), image " << next.header.sequence << " on trial");
   }
 
-  SwapCheck swap_guides(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now, int& kept) noexcept {
+  SwapCheck swap_ready() const noexcept {
     const AppState state = status_.state();
     if (state == AppState::fault || revert_pending_ || report_.missing_run > 0) return SwapCheck::fault_hold;
     if (state != AppState::running && state != AppState::disabled) return SwapCheck::not_ready;
     if (trial_) return SwapCheck::on_trial;
+    if constexpr (!std::is_same_v<L, DefaultLimits>) return SwapCheck::not_supported;
+    return SwapCheck::ok;
+  }
+
+  // For each guide of `next`, the running guide with its id (its cart is kept), else −1.
+  std::array<int, L::kMaxGuides> carts_kept_by(const image::ImageModel<L>& next) const noexcept {
+    std::array<int, L::kMaxGuides> from{};
+    from.fill(-1);
+    for (int n = 0; n < next.guide_count; ++n) {
+      for (int o = 0; o < engine_.guide_count(); ++o) {
+        if (next.guides[idx(n)].id == source_->guide_id(o)) from[idx(n)] = o;
+      }
+    }
+    return from;
+  }
+
+  // The checks again (things may have changed during the search), the attempt mark, the
+  // set installed with the phases the search found.
+  SwapCheck swap_guides(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now, int& kept) noexcept {
+    if (const SwapCheck c = swap_ready(); c != SwapCheck::ok) return c;
     if constexpr (!std::is_same_v<L, DefaultLimits>) {
       (void)next, (void)slot, (void)now, (void)kept;
       return SwapCheck::not_supported;
     } else {
-      std::array<int, L::kMaxGuides> from{};  // the running guide whose cart guide n takes over
-      from.fill(-1);
-      for (int n = 0; n < next.guide_count; ++n) {
-        for (int o = 0; o < engine_.guide_count(); ++o) {
-          if (next.guides[idx(n)].id == source_->guide_id(o)) from[idx(n)] = o;
-        }
-        kept += from[idx(n)] >= 0 ? 1 : 0;
-      }
+      const std::array<int, L::kMaxGuides> from = carts_kept_by(next);
+      for (int n = 0; n < next.guide_count; ++n) kept += from[idx(n)] >= 0 ? 1 : 0;
       if (const SwapCheck a = source_->adopt(next, slot); a != SwapCheck::ok) return a;
       trial_ = true;  // from here on as if booted on trial
       healthy_cycles_ = 0;
       confirm_failed_ = false;
-      const Status s = engine_.swap_guides(
+      const Status s = engine_.install_guides(
           next.guide_count,
           [&next](int n, typename Engine::Model& out) noexcept { return load_swap_guide<S, L>(next, n, out); }, from,
-          stage_.measured(false));
+          swap_search_.phases());
       if (s != Status::ok) {
         status_.log(hal::LogLevel::error, LogLine() << "app: hot swap: guide refused: " << to_string(s));
         latch(FaultCause::boot_failed, now);  // torque off; the trial reverts to the previous image
@@ -524,6 +575,9 @@ class ControllerApp {
   bool cycle_ran_ = false;  // this poll processed a control cycle
   std::uint32_t swaps_ = 0;
   SwapCheck last_swap_ = SwapCheck::ok;
+  SwapSearch<S, L> swap_search_{};  // a hot swap's phase searches (guide_swap.hpp)
+  const image::ImageModel<DefaultLimits>* swap_next_ = nullptr;  // the committed model they search
+  int swap_slot_ = -1;
 };
 
 // Compiled once, in core/src/instances (PVG_CORE_SCALARS), not in every file that runs an

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <type_traits>
+#include <utility>
 
 #include "pvg/gmr/evaluate.hpp"
 #include "pvg/guide/blend.hpp"
@@ -76,39 +77,89 @@ class GuideEngine {
     return Status::ok;
   }
 
+  using Phase = typename Numerics::Phase;  // the carts' state s_n (S, or finer)
+  using Arm = typename Numerics::Arm;
+  using Distance = decltype(Numerics::rail_distance_sq(std::declval<const typename Numerics::Rail&>(),
+                                                       std::declval<const Arm&>()));
+
+  // The search for the phase whose rail point is nearest the hand (a new guide's cart at a
+  // hot swap), coarse to fine: the 17 phases k/16, then the 1/64 steps within ±3/64 of the
+  // best — 23 rail evaluations instead of 65 for the same 1/64 resolution, the rail's
+  // nearest point being unique near the hand. As a job of bounded steps (search_phase) so
+  // that a swap of many new guides can spread its searches over idle polls (the app's
+  // GuideSwap, guide_swap.hpp); nearest_phase runs it to the end.
+  static constexpr int kPhaseSearchEvaluations = 23;
+  struct PhaseSearch {
+    S best = S(0);
+    S at = S(0);  // the coarse pass's last phase
+    S below = S(0), above = S(0);  // the fine pass's last phases on either side
+    Distance best_distance{};
+    int evaluated = 0;  // of kPhaseSearchEvaluations
+    bool done() const noexcept { return evaluated == kPhaseSearchEvaluations; }
+    Phase phase() const noexcept { return Numerics::to_phase(best); }
+  };
+
+  // The hand for a search: the arm at q_rad (the chain's forward kinematics).
+  Arm hand_at(const JointVector& q_rad) const noexcept { return Numerics::arm_state(chain_, q_rad, JointVector::Zero()); }
+
+  // At most `evaluations` (≥ 1) more of the search's rail evaluations of `model` against
+  // `arm`; true once `search` is done (its phase()).
+  bool search_phase(PhaseSearch& search, const Model& model, const Arm& arm, int evaluations) const noexcept {
+    constexpr S kCoarse = math::cst<S>(1.0 / 16);
+    constexpr S kFine = math::cst<S>(1.0 / 64);
+    const auto distance = [&](S phase) noexcept {
+      return Numerics::rail_distance_sq(Numerics::rail(model, Numerics::to_phase(phase), params_), arm);
+    };
+    const auto consider = [&](S phase) noexcept {
+      const auto d = distance(phase);
+      if (d < search.best_distance) {
+        search.best_distance = d;
+        search.best = phase;
+      }
+    };
+    for (int n = 0; n < (evaluations < 1 ? 1 : evaluations) && !search.done(); ++n) {
+      const int i = search.evaluated++;
+      if (i == 0) {
+        search.best = S(0);
+        search.at = S(0);
+        search.best_distance = distance(S(0));
+      } else if (i <= 16) {
+        consider(search.at = search.at + kCoarse);
+        if (i == 16) search.below = search.above = search.best;  // the fine pass's centre
+      } else if ((i - 17) % 2 == 0) {
+        search.below = search.below - kFine;
+        search.above = search.above + kFine;
+        if (S(0) <= search.below) consider(search.below);
+      } else if (search.above <= S(1)) {
+        consider(search.above);
+      }
+    }
+    return search.done();
+  }
+
   // A hot swap between two ticks (the app's guide_swap.hpp): the guide set becomes `count`
   // guides, guide n written in place by `load(n, Model&)` (a Status; no copy of the set is
   // held anywhere). Guide n's cart keeps the phase old guide phase_from[n] had (−1: a new
   // guide, its cart starts at the phase, to 1/64, whose rail point is nearest the hand at
-  // q_rad: nearest_phase, 23 rail evaluations per new guide). The torque command is not touched: the next
-  // tick's torque-step limit starts from the last one, so the torque stays continuous.
+  // q_rad: the PhaseSearch run to the end, 23 rail evaluations per new guide). The torque
+  // command is not touched: the next tick's torque-step limit starts from the last one, so
+  // the torque stays continuous.
   // A load or model refusal returns its Status and leaves the engine without guides (the
   // caller stops the arm and loads a whole model again).
   template <typename LoadGuide>
   Status swap_guides(int count, LoadGuide&& load, const std::array<int, kMaxGuides>& phase_from,
                      const JointVector& q_rad) noexcept {
-    if (count < 1) return Status::empty_guide;  // (the app refuses such an image before)
-    if (count > kMaxGuides) return Status::too_many_guides;
-    const std::array<Phase, kMaxGuides> old = phase_;
-    const int old_count = guide_count_;
-    guide_count_ = 0;
-    const typename Numerics::Arm arm = Numerics::arm_state(chain_, q_rad, JointVector::Zero());
-    for (int n = 0; n < count; ++n) {
-      const auto i = static_cast<std::size_t>(n);
-      if (const Status s = load(n, guides_[i]); s != Status::ok) return s;
-      if (const Status s = Numerics::check_model(guides_[i]); s != Status::ok) return s;
-      const int from = phase_from[i];
-      phase_[i] = from >= 0 && from < old_count ? old[static_cast<std::size_t>(from)] : nearest_phase(guides_[i], arm);
-    }
-    for (int n = count; n < kMaxGuides; ++n) {
-      const auto i = static_cast<std::size_t>(n);
-      phase_[i] = Phase{};
-      out_.phase[i] = S(0);
-      out_.weight[i] = S(0);
-      out_.guide_force_n[i] = Vec3<S>::Zero();
-    }
-    guide_count_ = count;
-    return Status::ok;
+    const Arm arm = hand_at(q_rad);
+    return install_guides(count, load, phase_from, nullptr, &arm);
+  }
+
+  // The same swap with the new guides' phases searched before (PhaseSearch, over idle
+  // polls): guide n with phase_from[n] = −1 starts at new_phase[n]. Nothing is searched
+  // here, so the install costs the loads only.
+  template <typename LoadGuide>
+  Status install_guides(int count, LoadGuide&& load, const std::array<int, kMaxGuides>& phase_from,
+                        const std::array<Phase, kMaxGuides>& new_phase) noexcept {
+    return install_guides(count, load, phase_from, &new_phase, nullptr);
   }
 
   // Takes effect at the next tick. The torque-step limit keeps the change smooth.
@@ -150,33 +201,41 @@ class GuideEngine {
   const Output& tick(const JointVector& q_rad, const JointVector& qd_radps) noexcept;
 
  private:
-  using Phase = typename Numerics::Phase;  // the carts' state s_n (S, or finer)
-  // Coarse to fine: the 17 phases k/16, then the 1/64 steps within ±3/64 of the best (23
-  // rail evaluations instead of 65 for the same 1/64 resolution, the rail's nearest point
-  // being unique near the hand).
-  Phase nearest_phase(const Model& model, const typename Numerics::Arm& arm) const noexcept {
-    constexpr S kCoarse = math::cst<S>(1.0 / 16);
-    constexpr S kFine = math::cst<S>(1.0 / 64);
-    S best = S(0);
-    auto best_distance = Numerics::rail_distance_sq(Numerics::rail(model, Numerics::to_phase(best), params_), arm);
-    const auto consider = [&](S at) noexcept {
-      const auto d = Numerics::rail_distance_sq(Numerics::rail(model, Numerics::to_phase(at), params_), arm);
-      if (d < best_distance) {
-        best_distance = d;
-        best = at;
-      }
-    };
-    S at = S(0);
-    for (int k = 1; k <= 16; ++k) consider(at = at + kCoarse);
-    const S centre = best;
-    S below = centre, above = centre;
-    for (int k = 1; k <= 3; ++k) {
-      below = below - kFine;
-      above = above + kFine;
-      if (S(0) <= below) consider(below);
-      if (above <= S(1)) consider(above);
+  Phase nearest_phase(const Model& model, const Arm& arm) const noexcept {
+    PhaseSearch search;
+    while (!search_phase(search, model, arm, kPhaseSearchEvaluations)) {
     }
-    return Numerics::to_phase(best);
+    return search.phase();
+  }
+
+  template <typename LoadGuide>
+  Status install_guides(int count, LoadGuide& load, const std::array<int, kMaxGuides>& phase_from,
+                        const std::array<Phase, kMaxGuides>* new_phase, const Arm* arm) noexcept {
+    if (count < 1) return Status::empty_guide;  // (the app refuses such an image before)
+    if (count > kMaxGuides) return Status::too_many_guides;
+    const std::array<Phase, kMaxGuides> old = phase_;
+    const int old_count = guide_count_;
+    guide_count_ = 0;
+    for (int n = 0; n < count; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      if (const Status s = load(n, guides_[i]); s != Status::ok) return s;
+      if (const Status s = Numerics::check_model(guides_[i]); s != Status::ok) return s;
+      const int from = phase_from[i];
+      if (from >= 0 && from < old_count) {
+        phase_[i] = old[static_cast<std::size_t>(from)];
+      } else {
+        phase_[i] = new_phase != nullptr ? (*new_phase)[i] : nearest_phase(guides_[i], *arm);
+      }
+    }
+    for (int n = count; n < kMaxGuides; ++n) {
+      const auto i = static_cast<std::size_t>(n);
+      phase_[i] = Phase{};
+      out_.phase[i] = S(0);
+      out_.weight[i] = S(0);
+      out_.guide_force_n[i] = Vec3<S>::Zero();
+    }
+    guide_count_ = count;
+    return Status::ok;
   }
 
   std::array<Model, kMaxGuides> guides_{};

@@ -9,7 +9,8 @@
 //   swap SCENARIO           instructions of a hot swap of the scenario's guide set
 //                           (GuideEngine::swap_guides, app/guide_swap.hpp) after 100 ticks:
 //                           every cart kept, then every cart new (its nearest-phase search),
-//                           and the tick after each
+//                           and the tick after each; then the all-new swap in the app's
+//                           steps (the largest step, the install, the tick after)
 //   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
 //                           if a worst_* tick takes expf's fast paths more than once per
 //                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
@@ -24,6 +25,7 @@
 #include "breakdown.hpp"
 #endif
 #include "census.hpp"
+#include "pvg/app/guide_swap.hpp"
 #include "checks.hpp"
 #include "distribution.hpp"
 #include "pvg/board/board.hpp"
@@ -191,6 +193,53 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
 // The guide set a swap writes back (the engine's own, copied out before the swap).
 std::array<Engine::Model, Engine::kMaxGuides> g_swap_models;
 
+Engine::Model g_search_model;  // the app's SwapSearch holds the guide it searches
+
+// The same all-new swap as the app runs it (app/guide_swap.hpp): over idle polls, one
+// bounded step each — the hand's kinematics; per new guide its model loaded (a copy, as
+// load_swap_guide for float) and its nearest-phase search by kSwapEvaluationsPerPoll rail
+// evaluations — then the install between two ticks (install_guides: no search in it).
+// Prints the largest step and the install.
+void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::JointVector& qd,
+                      const image_test::TickCounter& counter, image_test::Checks& checks) noexcept {
+  auto& c = console();
+  std::array<Engine::Phase, Engine::kMaxGuides> phase{};
+  std::uint32_t steps = 0, largest = 0;
+  const auto timed = [&](auto&& step) noexcept {
+    const std::uint32_t mark = counter.begin();
+    step();
+    const std::uint32_t n = counter.instructions_since(mark);
+    largest = n > largest ? n : largest;
+    ++steps;
+  };
+  Engine::Arm hand{};
+  timed([&] { hand = g_engine.hand_at(q); });
+  for (int n = 0; n < guides; ++n) {
+    timed([&] { g_search_model = g_swap_models[static_cast<std::size_t>(n)]; });
+    Engine::PhaseSearch search;
+    bool done = false;
+    while (!done) timed([&] { done = g_engine.search_phase(search, g_search_model, hand, app::kSwapEvaluationsPerPoll); });
+    phase[static_cast<std::size_t>(n)] = search.phase();
+  }
+  std::array<int, Engine::kMaxGuides> from{};
+  from.fill(-1);
+  const auto load = [](int n, Engine::Model& out) noexcept {
+    out = g_swap_models[static_cast<std::size_t>(n)];
+    return Status::ok;
+  };
+  asm volatile("" ::"r"(&phase), "r"(&from) : "memory");
+  std::uint32_t mark = counter.begin();
+  const Status s = g_engine.install_guides(guides, load, from, phase);
+  const std::uint32_t install = counter.instructions_since(mark);
+  mark = counter.begin();
+  g_engine.tick(q, qd);
+  const std::uint32_t tick = counter.instructions_since(mark);
+  checks.check(s == Status::ok && g_engine.guide_count() == guides, "stepped swap installs");
+  c.text("swap stepped guides=").dec(guides).text(" steps=").udec(steps).text(" largest_step=").udec(largest)
+      .text(" install=").udec(install).text(" tick_after=").udec(tick).text(" (").dec(app::kSwapEvaluationsPerPoll)
+      .text(" rail evaluations a step)").endl();
+}
+
 // A hot swap of the scenario's guide set after 100 ticks, counted: every cart kept, then
 // every cart new; each followed by one counted tick.
 void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter, image_test::Checks& checks) noexcept {
@@ -223,6 +272,7 @@ void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter
     c.text("swap ").text(sc.name).text(keep ? " kept" : " new").text(" guides=").dec(guides).text(" swap=")
         .udec(swap).text(" tick_after=").udec(tick).endl();
   }
+  run_stepped_swap(guides, q, qd, counter, checks);
 }
 
 }  // namespace

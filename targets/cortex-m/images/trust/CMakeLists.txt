@@ -33,5 +33,8 @@ pvg_add_firmware(pvg_trust_test SOURCES main.cpp ../timing/tick_counter.cpp ${_d
   LIBS pvg::core pvg::cortexm_hal ${_soft})
 add_dependencies(pvg_trust_test pvg_trust_images)
 target_include_directories(pvg_trust_test PRIVATE ../common ../timing)
-target_compile_definitions(pvg_trust_test PRIVATE PVG_TRUST_FIXED=${_fixed})
+# The largest step of a signed commit's stepped verify [instructions], about 4 % above the
+# measured (docs/timing.md, "A signed commit in steps").
+set(PVG_TRUST_STEP_BUDGET 200000 CACHE STRING "budget of the largest commit-verify step [instructions]")
+target_compile_definitions(pvg_trust_test PRIVATE PVG_TRUST_FIXED=${_fixed} PVG_TRUST_STEP_BUDGET=${PVG_TRUST_STEP_BUDGET})
 pvg_add_qemu_test(trust IMAGE pvg_trust_test ICOUNT 6 TIMEOUT 120)

@@ -88,6 +88,11 @@ void fresh_board(std::span<const std::uint8_t> image, std::uint32_t counter) noe
   }
 }
 
+void sizes_line(cortexm::Console& out, std::size_t job, std::size_t verifier) noexcept {
+  out.text("state: image::SealJob ").udec(static_cast<std::uint32_t>(job)).text(" B, of it Ed25519Verifier ")
+      .udec(static_cast<std::uint32_t>(verifier)).text(" B").endl();
+}
+
 image::Reason slot0_reason() noexcept { return g_boot.last_boot().slots[0].image.reason; }
 
 }  // namespace
@@ -111,6 +116,43 @@ int main() {
   checks.check(g_boot.security_version() == 2 && g_counter.value() == 2, "the counter follows its security version");
   out.text("boot of a signed image (slot 0 judged twice, scanned then loaded: 2 signature checks): ").udec(boot_instructions)
       .text(" instructions").endl();
+
+  // An update's commit of a signed image, verified in steps (image::SealJob, as the app's
+  // update session runs it: one step per idle poll): image A programmed into slot 1, the
+  // steps counted and the largest timed. Its sequence equals the running image's, so the
+  // verdict is not_newer, which finish_seal gives only once the validator passed.
+  {
+    const auto img = bytes(pvg_trust_signed_a, pvg_trust_signed_a_end);
+    image::UpdateArea area;
+    const bool area_ok = g_boot.slots().update_area(static_cast<std::uint32_t>(img.size()), area).ok();
+    std::memcpy(g_copy.data(), img.data(), img.size());
+    (void)g_flash.program(area.base, std::span<const std::uint8_t>(g_copy.data(), (img.size() + 7) / 8 * 8));
+    static image::SealJob<> job;  // the session's job: static storage, as on the board
+    const bool started = area_ok && g_boot.slots().start_seal(area, static_cast<std::uint32_t>(img.size()), job, &g_scratch).ok();
+    std::uint32_t steps = 0, largest = 0, largest_at = 0, total = 0;
+    bool finished = false;
+    while (started && !finished && steps < 1000) {
+      mark = counter.begin();
+      finished = job.step();
+      const std::uint32_t n = counter.instructions_since(mark);
+      total += n;
+      if (n > largest) {
+        largest = n;
+        largest_at = steps;
+      }
+      ++steps;
+    }
+    std::array<std::uint8_t, image::kCommitRecordBytes> record{};
+    std::uint32_t sequence = 0;
+    const image::UpdateResult r = g_boot.slots().finish_seal(job, record, sequence);
+    checks.check(finished && r.status == image::UpdateStatus::not_newer && sequence == 5,
+                 "the stepped commit verify passes the signed image (then: not newer than the running one)");
+    checks.check(g_scratch.guide_count == 2, "the stepped verify loads its model");
+    checks.check(largest <= PVG_TRUST_STEP_BUDGET, "the largest verify step is within its budget");
+    out.text("commit verify in steps: ").udec(steps).text(" steps, ").udec(total).text(" instructions in all, largest step ")
+        .udec(largest).text(" (step ").udec(largest_at).text("; budget ").udec(PVG_TRUST_STEP_BUDGET).text(")").endl();
+    sizes_line(out, sizeof(image::SealJob<>), sizeof(crypto::Ed25519Verifier));
+  }
 
   // Refusals, each with its reason.
   fresh_board(bytes(pvg_trust_unsigned, pvg_trust_unsigned_end), 0);
