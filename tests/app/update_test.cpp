@@ -248,8 +248,8 @@ TEST_F(UploadOverTheBus, ASignedImageVerifiesInBoundedStepsOverIdlePollsAndMisse
   ASSERT_TRUE(upload_watching_verify(b, up, w, 5'000'000, [&] { return up.finished(); }));
   ASSERT_TRUE(up.ok()) << up.error();
   EXPECT_EQ(b.session.commits(), 1u);
-  // The verification is spread: the SHA-256 by 512 bytes, the signed bytes' SHA-512 by
-  // 512, ~40 steps of the Ed25519 equation, one per guide; never more than one a poll.
+  // The verification is spread: the SHA-256 by 384 bytes, the signed bytes' SHA-512 by
+  // 384, ~40 steps of the Ed25519 equation, one per guide; never more than one a poll.
   std::printf("[signed commit] %zu bytes: %u validator steps over %u polls\n", img.size(), b.session.verify_steps(), w.polls);
   EXPECT_GE(b.session.verify_steps(), 40u);
   EXPECT_GE(w.polls, b.session.verify_steps());

@@ -120,10 +120,10 @@ TEST(Ed25519, SteppedVerificationTakesBoundedStepsAndGivesTheOneShotVerdict) {
     const Bytes pub = from_hex(v.public_key), sig = from_hex(v.signature);
     int steps = 0;
     EXPECT_EQ(stepped_verify(pub, v.message, sig, &steps), Ed25519Status::ok) << v.name;
-    // 4 for the key's root (251 squarings by 64) + reduce + A's table + ≤ 32 of 8
-    // positions (≤ 253) + 4 for the inversion (254 squarings by 64): never more than 42.
+    // 4 for the key's root (251 squarings by 64) + reduce + recode + A's table + ≤ 32
+    // of 8 positions (≤ 253) + 4 for the inversion (254 squarings by 64): at most 43.
     EXPECT_GE(steps, 30) << v.name << ": the work is spread";
-    EXPECT_LE(steps, 42) << v.name;
+    EXPECT_LE(steps, 43) << v.name;
     Bytes flipped = sig;
     flipped[5] ^= 1;
     EXPECT_EQ(stepped_verify(pub, v.message, flipped), Ed25519Status::bad_signature) << v.name;

@@ -162,23 +162,30 @@ FieldBytes encode_point(const ExtendedPoint& p, const Fe& z_inverse) noexcept {
 }
 
 void DoubleScalarMul::start(const ScalarBytes& s, const ScalarBytes& k, const ExtendedPoint& a) noexcept {
-  s_digits_ = scalar_wnaf(s, kWindowBase);
-  k_digits_ = scalar_wnaf(k, kWindowA);
+  s_ = s;
+  k_ = k;
   a_ = a;
-  std::size_t top = s_digits_.size();
-  while (top > 0 && s_digits_[top - 1] == 0 && k_digits_[top - 1] == 0) --top;
-  next_ = static_cast<std::uint16_t>(top);
   r_ = {Fe{}, kOne, kOne, Fe{}};  // the identity (0, 1)
-  table_built_ = false;
+  next_ = 0;
+  stage_ = Stage::recode;
   done_ = false;
 }
 
 bool DoubleScalarMul::step(unsigned digits) noexcept {
   static_assert(kTableEntries == (1U << (kWindowA - 2)));
   if (done_) return true;
-  if (!table_built_) {
+  if (stage_ == Stage::recode) {
+    s_digits_ = scalar_wnaf(s_, kWindowBase);
+    k_digits_ = scalar_wnaf(k_, kWindowA);
+    std::size_t top = s_digits_.size();
+    while (top > 0 && s_digits_[top - 1] == 0 && k_digits_[top - 1] == 0) --top;
+    next_ = static_cast<std::uint16_t>(top);
+    stage_ = Stage::table;
+    return false;
+  }
+  if (stage_ == Stage::table) {
     a_table_ = odd_multiples<kTableEntries>(a_);
-    table_built_ = true;
+    stage_ = Stage::chain;
     done_ = next_ == 0;
     return done_;
   }

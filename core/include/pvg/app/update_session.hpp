@@ -19,7 +19,7 @@
 //
 // Per-poll budget (the app polls it only in polls that ran no control cycle): at most one
 // flash operation started or finished, at most `program_chunk_bytes` hashed and programmed,
-// at most one step of commit's validator (512 bytes hashed, or one bounded part of the
+// at most one step of commit's validator (384 bytes hashed, or one bounded part of the
 // Ed25519 equation, or one guide checked: validate.hpp), at most kMaxFramesPerPoll ISO-TP
 // frames sent. docs/can-protocol.md, "Image update", and docs/timing.md, "A signed
 // commit in steps", measure the largest step.

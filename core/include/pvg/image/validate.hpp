@@ -60,7 +60,9 @@ static_assert(kHeaderBytes <= kMaxRecordBytes && kChainHeadBytes <= kMaxRecordBy
               kGuideHeadBytes <= kMaxRecordBytes && kGaussianBytes <= kMaxRecordBytes);
 inline constexpr std::size_t kHashChunkBytes = 64;
 // The bytes one step of the validator hashes (SHA-256, or the signature's SHA-512).
-inline constexpr std::uint32_t kValidateStepBytes = 512;
+// 384: three SHA-512 blocks (≈ 31 000 instructions on the M4F), below the largest
+// Ed25519 step (docs/timing.md, "A signed commit in steps").
+inline constexpr std::uint32_t kValidateStepBytes = 384;
 
 template <std::size_t N>
 bool all_finite(const std::array<float, N>& a) noexcept {
@@ -119,7 +121,7 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
 // control loop's idle time (ImageSlots::start_seal, the app's UpdateSession): step()
 // does one of
 //   - the framing checks (header, sizes);
-//   - kValidateStepBytes of the SHA-256 (then the trailer's compare);
+//   - kValidateStepBytes (384) of the SHA-256 (then the trailer's compare);
 //   - the signature section's checks and the verifier's begin;
 //   - kValidateStepBytes of the signed bytes into the verifier's SHA-512;
 //   - one Ed25519Verifier::step (a bounded part of the signature equation);

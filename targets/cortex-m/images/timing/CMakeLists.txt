@@ -61,8 +61,17 @@ pvg_add_qemu_test(timing.worst_soft_absurd_angles IMAGE pvg_timing ICOUNT 6
   ARGS "worst_soft_absurd_angles ${_ticks} ${PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS}" TIMEOUT 300 LABELS timing)
 
 # The instructions of a hot swap of the worst case's guide set (every cart kept, every cart
-# new) and of the tick after it (docs/can-protocol.md, "Hot swap"); no budget, printed.
-pvg_add_qemu_test(timing.swap IMAGE pvg_timing ICOUNT 6 ARGS "swap worst_soft" TIMEOUT 120 LABELS timing)
+# new) and of the tick after it, printed; then the all-new swap as the app runs it, in
+# idle-poll steps, whose largest poll (a search step or the install) is held to a budget
+# about 5 % above the measured on the M4F (docs/can-protocol.md, "Hot swap"; none on the
+# fixed-point M3, not measured there yet).
+if(PVG_BOARD_HAS_FPU)
+  set(PVG_SWAP_STEP_BUDGET 21000 CACHE STRING "budget of the stepped swap's largest poll [instructions]")
+else()
+  set(PVG_SWAP_STEP_BUDGET 0 CACHE STRING "budget of the stepped swap's largest poll [instructions] (0: none)")
+endif()
+pvg_add_qemu_test(timing.swap IMAGE pvg_timing ICOUNT 6 ARGS "swap worst_soft ${PVG_SWAP_STEP_BUDGET}" TIMEOUT 120
+  LABELS timing)
 
 # Two independent counts must agree: the image's SysTick count and the insn_mix plugin's
 # exact count (QEMU TCG plugin), on the worst case.

@@ -6,11 +6,12 @@
 //   all TICKS               time every scenario, no budget (the table in docs/timing.md)
 //   breakdown SCENARIO      instructions per stage of the tick, and libm costs by path
 //                           (float core only)
-//   swap SCENARIO           instructions of a hot swap of the scenario's guide set
+//   swap SCENARIO [BUDGET]  instructions of a hot swap of the scenario's guide set
 //                           (GuideEngine::swap_guides, app/guide_swap.hpp) after 100 ticks:
 //                           every cart kept, then every cart new (its nearest-phase search),
 //                           and the tick after each; then the all-new swap in the app's
-//                           steps (the largest step, the install, the tick after)
+//                           steps (the largest step, the install, the tick after; BUDGET
+//                           bounds the larger of the two)
 //   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
 //                           if a worst_* tick takes expf's fast paths more than once per
 //                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
@@ -85,6 +86,7 @@ Args parse(char* line) noexcept {
   }
   if (name != nullptr && std::strcmp(name, "swap") == 0 && ticks != nullptr) {
     std::strncpy(a.scenario, ticks, sizeof a.scenario - 1);
+    a.budget = budget != nullptr ? to_number(budget) : 0;  // of the stepped swap's largest poll
     a.swap = true;
     a.ok = true;
     return a;
@@ -201,7 +203,7 @@ Engine::Model g_search_model;  // the app's SwapSearch holds the guide it search
 // evaluations — then the install between two ticks (install_guides: no search in it).
 // Prints the largest step and the install.
 void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::JointVector& qd,
-                      const image_test::TickCounter& counter, image_test::Checks& checks) noexcept {
+                      const image_test::TickCounter& counter, image_test::Checks& checks, std::uint32_t budget) noexcept {
   auto& c = console();
   std::array<Engine::Phase, Engine::kMaxGuides> phase{};
   std::uint32_t steps = 0, largest = 0;
@@ -235,6 +237,9 @@ void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::Jo
   g_engine.tick(q, qd);
   const std::uint32_t tick = counter.instructions_since(mark);
   checks.check(s == Status::ok && g_engine.guide_count() == guides, "stepped swap installs");
+  if (budget != 0) {
+    checks.check(largest <= budget && install <= budget, "the stepped swap's largest poll (a step or the install) within its budget");
+  }
   c.text("swap stepped guides=").dec(guides).text(" steps=").udec(steps).text(" largest_step=").udec(largest)
       .text(" install=").udec(install).text(" tick_after=").udec(tick).text(" (").dec(app::kSwapEvaluationsPerPoll)
       .text(" rail evaluations a step)").endl();
@@ -242,7 +247,8 @@ void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::Jo
 
 // A hot swap of the scenario's guide set after 100 ticks, counted: every cart kept, then
 // every cart new; each followed by one counted tick.
-void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter, image_test::Checks& checks) noexcept {
+void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter, image_test::Checks& checks,
+              std::uint32_t budget) noexcept {
   auto& c = console();
   const int guides = g_engine.guide_count();
   for (int k = 0; k < 100; ++k) {
@@ -272,7 +278,7 @@ void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter
     c.text("swap ").text(sc.name).text(keep ? " kept" : " new").text(" guides=").dec(guides).text(" swap=")
         .udec(swap).text(" tick_after=").udec(tick).endl();
   }
-  run_stepped_swap(guides, q, qd, counter, checks);
+  run_stepped_swap(guides, q, qd, counter, checks, budget);
 }
 
 }  // namespace
@@ -310,7 +316,7 @@ int main() {
       continue;
     }
     if (args.swap) {
-      run_swap(*sc, counter, checks);
+      run_swap(*sc, counter, checks, args.budget);
       continue;
     }
     if (args.breakdown) {

@@ -34,7 +34,12 @@ pvg_add_firmware(pvg_trust_test SOURCES main.cpp ../timing/tick_counter.cpp ${_d
 add_dependencies(pvg_trust_test pvg_trust_images)
 target_include_directories(pvg_trust_test PRIVATE ../common ../timing)
 # The largest step of a signed commit's stepped verify [instructions], about 4 % above the
-# measured (docs/timing.md, "A signed commit in steps").
-set(PVG_TRUST_STEP_BUDGET 200000 CACHE STRING "budget of the largest commit-verify step [instructions]")
+# measured on the M4F (docs/timing.md, "A signed commit in steps"); none on the M3 (its
+# validator's float checks run in soft float: not measured yet).
+if(PVG_BOARD_HAS_FPU)
+  set(PVG_TRUST_STEP_BUDGET 43000 CACHE STRING "budget of the largest commit-verify step [instructions]")
+else()
+  set(PVG_TRUST_STEP_BUDGET 0 CACHE STRING "budget of the largest commit-verify step [instructions] (0: none)")
+endif()
 target_compile_definitions(pvg_trust_test PRIVATE PVG_TRUST_FIXED=${_fixed} PVG_TRUST_STEP_BUDGET=${PVG_TRUST_STEP_BUDGET})
 pvg_add_qemu_test(trust IMAGE pvg_trust_test ICOUNT 6 TIMEOUT 120)

@@ -148,7 +148,7 @@ int main() {
     checks.check(finished && r.status == image::UpdateStatus::not_newer && sequence == 5,
                  "the stepped commit verify passes the signed image (then: not newer than the running one)");
     checks.check(g_scratch.guide_count == 2, "the stepped verify loads its model");
-    checks.check(largest <= PVG_TRUST_STEP_BUDGET, "the largest verify step is within its budget");
+    checks.check(PVG_TRUST_STEP_BUDGET == 0 || largest <= PVG_TRUST_STEP_BUDGET, "the largest verify step is within its budget");
     out.text("commit verify in steps: ").udec(steps).text(" steps, ").udec(total).text(" instructions in all, largest step ")
         .udec(largest).text(" (step ").udec(largest_at).text("; budget ").udec(PVG_TRUST_STEP_BUDGET).text(")").endl();
     sizes_line(out, sizeof(image::SealJob<>), sizeof(crypto::Ed25519Verifier));

@@ -56,12 +56,13 @@ struct CachedPoint {
   Fe y_plus_x, y_minus_x, z2, t2d;
 };
 
-// The same multiplication, resumable: start() recodes both scalars (wNAF), the first
-// step() builds A's table, every step after it runs at most `digits` positions of the
-// shared chain (one doubling each, plus the additions the digits ask for). A window of
-// w positions holds at most one non-zero wNAF digit, so 8 positions cost at most 8
-// doublings, 1 addition of B and 2 of A. State: A's table (8 cached points, 1 280 B),
-// both recodings (512 B) and the accumulator (160 B): 1 960 bytes.
+// The same multiplication, resumable: start() takes the scalars and the point, the first
+// step() recodes both scalars (wNAF), the second builds A's table, every step after them
+// runs at most `digits` positions of the shared chain (one doubling each, plus the
+// additions the digits ask for). A window of w positions holds at most one non-zero wNAF
+// digit, so 8 positions cost at most 8 doublings, 1 addition of B and 2 of A. State: A's
+// table (8 cached points, 1 280 B), both recodings (512 B), the scalars (64 B), A and
+// the accumulator (320 B).
 class DoubleScalarMul {
  public:
   static constexpr std::size_t kTableEntries = 8;  // A's odd multiples, width 5
@@ -76,10 +77,11 @@ class DoubleScalarMul {
   std::array<CachedPoint, kTableEntries> a_table_{};
   std::array<std::int8_t, 256> s_digits_{};
   std::array<std::int8_t, 256> k_digits_{};
+  ScalarBytes s_{}, k_{};
   ExtendedPoint a_{};
   ExtendedPoint r_{};
   std::uint16_t next_ = 0;  // positions still to run (the chain goes from the top down)
-  bool table_built_ = false;
+  enum class Stage : std::uint8_t { recode, table, chain } stage_ = Stage::recode;
   bool done_ = false;
 };
 
