@@ -188,25 +188,17 @@ TEST_F(HotSwap, ASetOfManyNewGuidesIsSearchedOverIdlePollsAndInstalledBetweenTwo
 
   host::ImageUploader up(b.uploader_port, {});
   up.start(packed(11, GuideMode::hard, 1000, 4));  // ids 1, 2, 11, 12, 21, 22, 31, 32
-  while (!up.finished() && b.rig.now_us() < 10'000'000) {
+  std::uint64_t polls_searching = 0;  // app polls after which a search is under way
+  std::size_t ticks_at_search_start = 0;
+  while (b.app.swaps() == 0 && b.rig.now_us() < 10'000'000) {  // the hand goes on pushing meanwhile
     up.poll(b.rig.now_us());
     b.rig.step();
+    if (b.app.swap_searching()) {
+      if (polls_searching++ == 0) ticks_at_search_start = ticks.size();
+    }
   }
   ASSERT_TRUE(up.ok()) << up.error();
-  std::uint64_t polls_searching = 0;
-  std::size_t ticks_at_search_start = 0;
-  bool seen = false;
-  ASSERT_TRUE(b.rig.run_until(
-      [&] {
-        if (b.app.swap_searching()) {
-          if (!seen) ticks_at_search_start = ticks.size();
-          seen = true;
-          ++polls_searching;
-        }
-        return b.app.swaps() == 1;
-      },
-      100'000))
-      << app::to_string(b.app.last_swap());
+  ASSERT_EQ(b.app.swaps(), 1u) << app::to_string(b.app.last_swap());
   b.rig.run_cycles(50);
   EXPECT_EQ(b.app.last_swap(), app::SwapCheck::ok);
   EXPECT_EQ(b.app.engine().guide_count(), 8);
@@ -215,15 +207,16 @@ TEST_F(HotSwap, ASetOfManyNewGuidesIsSearchedOverIdlePollsAndInstalledBetweenTwo
   EXPECT_EQ(b.app.counter(app::Counter::feedback_late), 0u);
   EXPECT_EQ(b.app.counter(app::Counter::overrun), 0u);
   EXPECT_EQ(b.app.counter(app::Counter::hold_ticks), 0u);
-  // 1 step for the hand, then per new guide 1 load and ⌈23 / 8⌉ = 3 search steps.
+  // 1 step for the hand, then per new guide 1 load and ⌈23 / 8⌉ = 3 search steps; one step
+  // a poll at most (the last step's poll installs and ends the search).
   const std::uint32_t steps = b.app.swap_search_steps();
   const auto first = std::find_if(ticks.begin(), ticks.end(), [](const Tick& t) { return t.guides == 8; });
   ASSERT_NE(first, ticks.end());
   const std::size_t search_ticks = static_cast<std::size_t>(first - ticks.begin()) - ticks_at_search_start;
-  std::printf("[swap, 6 new guides] %u search steps over %llu polls, %zu ticks ran during the search\n", steps,
-              static_cast<unsigned long long>(polls_searching), search_ticks);
+  std::printf("[swap, 6 new guides] %u search steps over %llu polls (10 us each), %zu ticks ran during the search\n",
+              steps, static_cast<unsigned long long>(polls_searching + 1), search_ticks);
   EXPECT_EQ(steps, 1u + 6u * (1u + 3u));
-  EXPECT_GE(search_ticks, 1u) << "the loop ticked while the search ran";
+  EXPECT_GE(polls_searching + 1, steps) << "at most one search step a poll";
 
   const Tick& last2 = *(first - 1);
   const Tick& first8 = *first;
@@ -253,14 +246,25 @@ TEST_F(HotSwap, ASetOfManyNewGuidesIsSearchedOverIdlePollsAndInstalledBetweenTwo
 TEST_F(HotSwap, AnUploadBeginningDuringThePhaseSearchCancelsTheSwap) {
   Board b(*flash, options);
   ASSERT_TRUE(b.rig.run_to_running());
-  ASSERT_TRUE(upload(b, packed(11, GuideMode::hard, 1000, 4)));
-  ASSERT_TRUE(b.rig.run_until([&] { return b.app.swap_searching(); }, 100'000));
-  host::ImageUploader again(b.uploader_port, {});
-  again.start(packed(12, GuideMode::hard));  // its begin opens a session at once
-  ASSERT_TRUE(upload_until(b, again, [&] { return !b.app.swap_searching(); }, 100'000));
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(packed(11, GuideMode::hard, 1000, 4));
+  host::ImageUploader again(b.rig.bus().attach("second uploader"), {});
+  bool began = false;  // the second upload's begin is sent as the search starts
+  while (b.rig.now_us() < 10'000'000 && b.app.swaps() == 0 && !(began && !b.app.swap_searching())) {
+    up.poll(b.rig.now_us());
+    if (began) again.poll(b.rig.now_us());
+    b.rig.step();
+    if (!began && b.app.swap_searching()) {
+      again.start(packed(12, GuideMode::hard));
+      began = true;
+    }
+  }
+  ASSERT_TRUE(began);
   EXPECT_EQ(b.app.swaps(), 0u);
   EXPECT_EQ(b.app.engine().guide_count(), 2);
-  EXPECT_EQ(b.app.last_swap(), app::SwapCheck::superseded);
+  EXPECT_EQ(b.app.last_swap(), app::SwapCheck::superseded) << app::to_string(b.app.last_swap());
+  EXPECT_TRUE(b.rig.log().contains("app: hot swap cancelled: a new upload began during the phase search"));
+  EXPECT_EQ(b.app.counter(app::Counter::overrun), 0u);
 }
 
 // The guide under the hand is replaced by one 10 cm away (a new id: a new cart near the

@@ -24,7 +24,7 @@
 // frames sent. docs/can-protocol.md, "Image update", and docs/timing.md, "A signed
 // commit in steps", measure the largest step.
 // RAM: the session holds one image model (scratch_, 11 KB at the default limits) for the
-// board rules and the validator job (job_, sizeof(image::SealJob<>), 3.5 KB); boards
+// board rules and the validator job (job_, sizeof(image::SealJob<>), 4 016 B on the M4F); boards
 // without uploads attach no session and pay nothing.
 // Rate limit: the app's receiver asks the uploader for `st_min_us` between consecutive
 // frames and a flow control every `block_size` frames. No heap, never blocks.

@@ -86,7 +86,7 @@ constexpr const char* to_string(Ed25519Status s) noexcept {
 // to the end, so both forms give the same verdict on every input. docs/timing.md,
 // "Ed25519 in steps", counts the steps on the boards.
 //
-// State: sizeof(Ed25519Verifier), 3 312 bytes on the boards (the key's decoder with its
+// State: sizeof(Ed25519Verifier), 3 592 bytes on the M4F (the key's decoder with its
 // chain, A's table and both recodings, the inversion's chain, the decoded key, the
 // signature and the SHA-512 state), so that no step needs more than a few hundred bytes
 // of stack beyond it.

@@ -228,7 +228,7 @@ class ImageSlots;
 // Validator, the same steps as seal_update runs in one call), the model loaded into the
 // caller's scratch model on the way. It holds its own flash window and a copy of the
 // board's policy, so nothing it points to moves while it runs; it reads only. Not
-// copyable (the validator points into it). State: sizeof(SealJob), ≈ 3.5 KB.
+// copyable (the validator points into it). State: sizeof(SealJob), 4 016 bytes on the M4F.
 template <typename L = DefaultLimits>
 class SealJob {
  public:

@@ -15,9 +15,9 @@
 //     ≤ 1e6 (in float32), unique guide ids, clean names.
 //
 // The first failed check is returned with its reason and place. No heap, no exceptions;
-// the stack holds one record (≤ 112 bytes) and the hash state at a time, and for a
-// signed image the Ed25519 verifier (≈ 5.6 KiB at its deepest, docs/timing.md); the
-// work is bounded by the Limits' largest image. See docs/image-format.md.
+// the one-shot forms hold the stepped Validator below on the stack (≈ 3.9 KB with the
+// Ed25519 verifier's state, signed image or not) and one record (≤ 112 bytes) at a time;
+// the work is bounded by the Limits' largest image. See docs/image-format.md.
 #pragma once
 
 #include <algorithm>
@@ -131,7 +131,8 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
 // `pvg inspect`, `pvg pack` — is the same steps run to the end: one definition of the
 // rules. The job reads the source through a pointer and keeps it and the policy by
 // address: both must outlive it. State: sizeof(Validator), dominated by the verifier
-// (3.3 KB, crypto/ed25519.hpp).
+// (3.6 KB, crypto/ed25519.hpp); image::SealJob, the validator with its flash window and
+// policy, is 4 016 bytes on the M4F.
 template <typename L, ByteSource Src>
 class Validator {
  public:

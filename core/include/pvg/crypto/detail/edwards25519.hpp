@@ -62,7 +62,7 @@ struct CachedPoint {
 // additions the digits ask for). A window of w positions holds at most one non-zero wNAF
 // digit, so 8 positions cost at most 8 doublings, 1 addition of B and 2 of A. State: A's
 // table (8 cached points, 1 280 B), both recodings (512 B), the scalars (64 B), A and
-// the accumulator (320 B).
+// the accumulator (320 B): ≈ 2 180 bytes.
 class DoubleScalarMul {
  public:
   static constexpr std::size_t kTableEntries = 8;  // A's odd multiples, width 5
@@ -87,7 +87,8 @@ class DoubleScalarMul {
 
 // Point decoding (decode_point, RFC 8032 §5.1.3) in steps: start() checks y's form and
 // sets up the root's power, step() runs the power (FieldChain) by `squarings` and
-// finishes with the root's fix-ups. State: 4 field elements and the chain, 488 bytes.
+// finishes with the root's fix-ups. State: the chain, 4 field elements and the point,
+// ≈ 650 bytes.
 class PointDecoder {
  public:
   // False when y is not canonical (≥ p): no step is needed to refuse it.

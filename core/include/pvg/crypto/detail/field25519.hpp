@@ -223,7 +223,7 @@ Fe fe_pow_p58(const Fe& f) noexcept;
 // 11 or 12 multiplies) that can stop between any two squarings and resume: how a
 // verification spread over many short steps (Ed25519Verifier::step) takes its square
 // root and its inversion. fe_invert and fe_pow_p58 run it to the end in one call.
-// State: 8 field elements and 3 counters, 328 bytes.
+// State: 8 field elements and 4 bytes of counters, 324 bytes.
 enum class FieldPower : std::uint8_t { invert, pow_p58 };
 class FieldChain {
  public:
