@@ -18,8 +18,9 @@ pvg_add_gtest(app_parts_test SOURCES parts/drive_bus_test.cpp parts/host_link_se
   parts/fault_reaction_test.cpp parts/torque_output_test.cpp parts/command_stage_test.cpp
   LIBS pvg::core pvg::target_host)
 # The image upload over the bus: good upload + trial boot, busy, abort, timeout, corrupted
-# segment, the validator's refusal, and the control cycle's misses during an upload (FD
-# and classic; the measured numbers are printed). The session alone: a power cut after
+# segment, the validator's refusal, a signed image's commit verified in idle-poll steps
+# (tampered, aborted, power cut mid-verify; OpenSSL signs), and the control cycle's misses
+# during an upload (FD and classic; the measured numbers are printed). The session alone: a power cut after
 # every flash operation of an upload, and no allocation in its poll.
 find_package(OpenSSL REQUIRED)
 pvg_add_gtest(app_update_test HOT SOURCES update_test.cpp
@@ -27,7 +28,8 @@ pvg_add_gtest(app_update_test HOT SOURCES update_test.cpp
 pvg_add_gtest(app_update_power_cut_test SOURCES update_power_cut_test.cpp
   LIBS pvg::host_drives pvg::host_image pvg::target_host pvg_test_allocation_counter)
 # Hot swap of a committed image's guides between two ticks (app/guide_swap.hpp): phases kept,
-# torque continuous, trial confirm and revert, refusals, and no allocation over 2·10⁴ ticks.
+# torque continuous, trial confirm and revert, refusals, six new guides searched over idle
+# polls, a new upload cancelling the search, and no allocation over 2·10⁴ ticks.
 pvg_add_gtest(app_hot_swap_test HOT SOURCES hot_swap_test.cpp
   LIBS pvg::host_app_rig pvg::host_model pvg::host_robot pvg::host_image pvg::target_host pvg_test_allocation_counter)
 # Authenticated host commands (app/command_auth.hpp): unauthenticated, replayed, stale and

@@ -13,7 +13,7 @@
 // Kept carts take their phase at the install, so the ticks that passed during the search
 // moved them as usual and nothing needs advancing. A new cart starts at the phase nearest
 // the hand where it was when the search started: the search takes a few ms (8 new
-// guides: 23 polls of 8 evaluations, docs/can-protocol.md "Hot swap"), during which a
+// guides: 33 steps, one per idle poll, docs/can-protocol.md "Hot swap"), during which a
 // hand at 1 m/s moves a few mm, less than the search's own 1/64 resolution along a rail;
 // searching against the hand at install time instead would need the whole search in the
 // install poll, which is what this avoids. A new upload that begins during the search
