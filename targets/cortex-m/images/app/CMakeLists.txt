@@ -59,8 +59,9 @@ pvg_app_test_image(pvg_app_upload_test UPLOAD
 # the image prints (tick_counter.hpp).
 pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 6 TIMEOUT 300)
 pvg_add_qemu_test(app.corrupt_image IMAGE pvg_app_test ICOUNT 4 ARGS corrupt TIMEOUT 60)
-# On the M3 the commit's one-poll validation (soft float) outlasts the watchdog: the image is
-# built there, its test registered once the commit is stepped across polls (issue 18).
+# On the M3 the swap's install poll converts every guide to fixed point in soft double, which
+# at -icount shift=6 outlasts the app's 20 ms watchdog: the image is built there, its test
+# not registered until that conversion is spread over idle polls (docs/can-protocol.md).
 if(PVG_BOARD_HAS_FPU)
   pvg_add_qemu_test(app.upload IMAGE pvg_app_upload_test ICOUNT 6 TIMEOUT 300)
 endif()
