@@ -306,7 +306,9 @@ def main():
 
     frames, calls, names = read_call_graphs(linked_call_graphs(args.elf, args.build_dir))
     if not frames:
-        sys.exit(f"stack-usage.py: no .ci files for {args.elf} under {args.build_dir} (build with -fcallgraph-info=su)")
+        # Every object came from ccache (which keeps no .ci) or the build has no call-graph
+        # flags: the whole graph from the disassembly, each frame an upper bound (above).
+        print(f"stack-usage.py: no .ci files for {os.path.basename(args.elf)}: every function from the disassembly")
     image = Image(args.elf)
     analysis = Analysis(frames, calls, names, image)
 

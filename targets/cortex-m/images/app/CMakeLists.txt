@@ -15,14 +15,17 @@ else()
   set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
 endif()
 
-# Main stack: tools/stack-usage.py's worst chain (M4F 7 404 B: the signed boot's Ed25519
-# check; M3 8 972 B: configure_fixed's conversion; the upload scenario's) + the 1 KiB
-# margin, in whole KiB with ≥ 512 B to spare.
-if(PVG_BOARD_HAS_FPU)
-  set(_stack 9216)
-else()
-  set(_stack 11264)
-endif()
+# Main stack: tools/stack-usage.py's worst chain + the 1 KiB margin, in whole KiB with
+# >= 512 B to spare. Since the update session's commit is stepped, the slot check at boot
+# (ImageSlots::judge → check_image) holds the validator with its Ed25519 verifier on the
+# stack (≈ 4 KB), and the chain runs through its double scalar multiplication. With the .ci
+# call graphs (a fresh compile): app 11 260 / 11 132 B, upload 13 564 / 13 444 B (M4F / M3);
+# from the disassembly alone (objects ccache restored keep no .ci) the app is 5 256 / 5 348 B.
+# The analysis charges the update session's indirect calls every vtable slot they may
+# reach, the boot path among them, so the figures are upper bounds; the painted high-water
+# marks are far below (docs/timing.md, "Stacks").
+set(_stack 16384)
+set(_upload_stack 16384)
 
 # One app test image per scenario: its trace header and image flash generated into its own
 # folder. `app`: boot, drive set-up, running, a mode change. `app_upload`: the same, and an
@@ -30,6 +33,10 @@ endif()
 # swapped in, then confirmed (pvg-fwdata app --upload-guides).
 function(pvg_app_test_image name)
   cmake_parse_arguments(ARG "UPLOAD" "" "FWDATA_ARGS" ${ARGN})
+  set(_image_stack ${_stack})
+  if(ARG_UPLOAD)
+    set(_image_stack ${_upload_stack})
+  endif()
   set(_gen ${CMAKE_CURRENT_BINARY_DIR}/${name}-generated)
   set(PVG_IMAGE_FLASH_BIN ${_gen}/image_flash.bin)
   add_custom_command(OUTPUT ${_gen}/pvg_fwapp.hpp ${PVG_IMAGE_FLASH_BIN}
@@ -44,7 +51,7 @@ function(pvg_app_test_image name)
   configure_file(image_flash.S.in ${_gen}/image_flash.S @ONLY)
   set_source_files_properties(${_gen}/image_flash.S PROPERTIES OBJECT_DEPENDS ${PVG_IMAGE_FLASH_BIN})
   pvg_add_firmware(${name} SOURCES main.cpp ../timing/tick_counter.cpp ${_gen}/image_flash.S
-    LIBS pvg::core pvg::cortexm_hal ${_soft} MAIN_STACK_BYTES ${_stack})
+    LIBS pvg::core pvg::cortexm_hal ${_soft} MAIN_STACK_BYTES ${_image_stack})
   add_dependencies(${name} ${name}_data)
   target_include_directories(${name} PRIVATE ../common ../timing ${_gen})
   target_compile_definitions(${name} PRIVATE PVG_APP_FIXED=${_fixed} PVG_APP_UPLOAD=$<BOOL:${ARG_UPLOAD}>)
