@@ -88,21 +88,27 @@ void UpdateSession::poll(hal::Micros now, BusPort& port) noexcept {
   send_frames(now, port);
 }
 
+bool UpdateSession::authentic(std::span<const std::uint8_t>& m, UpdateKind& kind) noexcept {
+  kind = static_cast<UpdateKind>(m[0]);
+  if (auth_ == nullptr) return true;
+  const bool secured = (m[0] & can::kSecuredKind) != 0;
+  kind = static_cast<UpdateKind>(m[0] & ~can::kSecuredKind);
+  can::SecOcVerdict v = can::SecOcVerdict::ok;
+  if (secured) {
+    v = auth_->check_update_request(m, m);
+  } else if (can::needs_mac(kind)) {
+    v = auth_->refuse_unauthenticated();
+  }
+  if (v == can::SecOcVerdict::ok) return true;
+  reply(kind, UpdateCode::not_authentic, static_cast<std::uint8_t>(v));
+  return false;
+}
+
 void UpdateSession::on_request(hal::Micros now) noexcept {
   request_held_ = true;
   std::span<const std::uint8_t> m = link_.message();
-  auto kind = static_cast<UpdateKind>(m[0]);
-  if (auth_ != nullptr) {  // only authentic, fresh requests change anything (not even the idle timer)
-    const bool secured = (m[0] & can::kSecuredKind) != 0;
-    kind = static_cast<UpdateKind>(m[0] & ~can::kSecuredKind);
-    can::SecOcVerdict v = can::SecOcVerdict::ok;
-    if (secured) {
-      v = auth_->check_update_request(m, m);
-    } else if (can::needs_mac(kind)) {
-      v = auth_->refuse_unauthenticated();
-    }
-    if (v != can::SecOcVerdict::ok) return reply(kind, UpdateCode::not_authentic, static_cast<std::uint8_t>(v));
-  }
+  UpdateKind kind{};
+  if (!authentic(m, kind)) return;  // only authentic, fresh requests change anything (not even the idle timer)
   last_request_us_ = now;
   const bool open = state_ != UpdateState::idle;
   switch (kind) {
@@ -224,18 +230,8 @@ void UpdateSession::step_program(hal::Micros now) noexcept {
 void UpdateSession::verify_request() noexcept {
   request_held_ = true;
   std::span<const std::uint8_t> m = link_.message();
-  auto kind = static_cast<UpdateKind>(m[0]);
-  if (auth_ != nullptr) {
-    const bool secured = (m[0] & can::kSecuredKind) != 0;
-    kind = static_cast<UpdateKind>(m[0] & ~can::kSecuredKind);
-    can::SecOcVerdict v = can::SecOcVerdict::ok;
-    if (secured) {
-      v = auth_->check_update_request(m, m);
-    } else if (can::needs_mac(kind)) {
-      v = auth_->refuse_unauthenticated();
-    }
-    if (v != can::SecOcVerdict::ok) return reply(kind, UpdateCode::not_authentic, static_cast<std::uint8_t>(v));
-  }
+  UpdateKind kind{};
+  if (!authentic(m, kind)) return;
   if (kind == UpdateKind::abort && m.size() == 1) {
     job_running_ = false;
     return end(kind, UpdateCode::ok);

@@ -127,6 +127,10 @@ class UpdateSession {
   const UpdateConfig& config() const noexcept { return config_; }
 
  private:
+  // The request's kind, its security bit cleared, and `m` narrowed to the request inside
+  // its authentication. With a MAC key, false (and answered not_authentic) unless the
+  // request is authentic and fresh.
+  bool authentic(std::span<const std::uint8_t>& m, can::UpdateKind& kind) noexcept;
   void on_request(hal::Micros now) noexcept;
   void begin(std::span<const std::uint8_t> m) noexcept;
   void data(std::span<const std::uint8_t> m) noexcept;

@@ -196,6 +196,12 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
 
 // The guide set a swap writes back (the engine's own, copied out before the swap).
 std::array<Engine::Model, Engine::kMaxGuides> g_swap_models;
+// The swaps' model source: the guide set copied out of the engine before the swap (a
+// lambda, so that the engine's loop calls it inline, as it did in place).
+constexpr auto load_swap_model = [](int n, Engine::Model& out) noexcept {
+  out = g_swap_models[static_cast<std::size_t>(n)];
+  return Status::ok;
+};
 
 Engine::Model g_search_model;  // the app's SwapSearch holds the guide it searches
 
@@ -227,13 +233,9 @@ void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::Jo
   }
   std::array<int, Engine::kMaxGuides> from{};
   from.fill(-1);
-  const auto load = [](int n, Engine::Model& out) noexcept {
-    out = g_swap_models[static_cast<std::size_t>(n)];
-    return Status::ok;
-  };
   asm volatile("" ::"r"(&phase), "r"(&from) : "memory");
   std::uint32_t mark = counter.begin();
-  const Status s = g_engine.install_guides(guides, load, from, phase);
+  const Status s = g_engine.install_guides(guides, load_swap_model, from, phase);
   const std::uint32_t install = counter.instructions_since(mark);
   mark = counter.begin();
   g_engine.tick(q, qd);
@@ -262,16 +264,12 @@ void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter
   const fwdata::Input& in = sc.inputs[100 % sc.step_count];
   const Engine::JointVector q = image_test::joint_positions(in);
   const Engine::JointVector qd = image_test::joint_velocities(in);
-  const auto load = [](int n, Engine::Model& out) noexcept {
-    out = g_swap_models[static_cast<std::size_t>(n)];
-    return Status::ok;
-  };
   for (const bool keep : {true, false}) {
     std::array<int, Engine::kMaxGuides> from{};
     for (int n = 0; n < Engine::kMaxGuides; ++n) from[static_cast<std::size_t>(n)] = keep ? n : -1;
     asm volatile("" ::"r"(&q), "r"(&from) : "memory");
     std::uint32_t mark = counter.begin();
-    const Status s = g_engine.swap_guides(guides, load, from, q);
+    const Status s = g_engine.swap_guides(guides, load_swap_model, from, q);
     const std::uint32_t swap = counter.instructions_since(mark);
     mark = counter.begin();
     g_engine.tick(q, qd);
