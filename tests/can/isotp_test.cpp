@@ -722,6 +722,54 @@ TEST(IsoTp, NextDueIsWhenPollHasWork) {
   EXPECT_EQ(b.next_due_us(), 0u);
 }
 
+// A port that sends some frames 150 µs after poll handed them out (a full queue, a
+// process preempted between its clock and its send: tests/vm/isotp_peer.cpp on a loaded
+// machine). With the transmit confirmation STmin counts from when a CF left, and the
+// CFs leave at least STmin apart; without it STmin counts from poll, and a CF that left
+// late is followed too soon. N_Cr, likewise, runs from the FC's confirmation.
+TEST(IsoTp, TimersCountFromTheTransmitConfirmation) {
+  constexpr hal::Micros kLateUs = 150;
+  for (const bool confirm : {true, false}) {
+    SCOPED_TRACE(confirm ? "confirmed" : "not confirmed");
+    IsoTpConfig cb = app_side(false);
+    cb.st_min = 0xF5;  // 500 µs
+    cb.n_cr_us = 10'000;
+    IsoTpEndpoint<256> a(host_side(false));
+    IsoTpEndpoint<256> b(cb);
+    const auto payload = pattern(100);  // FF + 14 CFs
+    ASSERT_EQ(a.start_send(payload), IsoTpStartError::ok);
+    hal::CanFrame f;
+    std::vector<hal::Micros> cf_left;
+    for (hal::Micros now = 0; a.sending() && now < 100'000; now += 10) {
+      if (a.poll(now, f)) {
+        if (cf_left.size() % 2 == 0) now += kLateUs;  // every other CF: preempted before the send
+        if (confirm) a.confirm_sent(now);
+        if (isotp::pci_type(f.data[0]) == isotp::PciType::consecutive) cf_left.push_back(now);
+        b.on_frame(f);
+      }
+      if (b.poll(now, f)) a.on_frame(f);
+    }
+    ASSERT_EQ(a.tx_state(), IsoTpTxState::done);
+    ASSERT_EQ(cf_left.size(), 14u);
+    hal::Micros min_gap = ~hal::Micros{0};
+    for (std::size_t i = 1; i < cf_left.size(); ++i) min_gap = std::min(min_gap, cf_left[i] - cf_left[i - 1]);
+    EXPECT_EQ(min_gap, confirm ? 500u : 500u - kLateUs);
+
+    IsoTpEndpoint<256> c(cb);
+    IsoTpEndpoint<256> d(host_side(false));
+    ASSERT_EQ(d.start_send(payload), IsoTpStartError::ok);
+    ASSERT_TRUE(d.poll(0, f));
+    c.on_frame(f);  // the FF: c owes its FC
+    ASSERT_TRUE(c.poll(1000, f));
+    if (confirm) c.confirm_sent(1000 + kLateUs);
+    EXPECT_EQ(c.next_due_us(), 1000 + (confirm ? kLateUs : 0) + cb.n_cr_us);
+    // A poll whose clock is behind the confirmation (read before it) sees no time elapsed.
+    EXPECT_FALSE(c.poll(1010, f));
+    EXPECT_EQ(c.rx_state(), IsoTpRxState::receiving);
+    EXPECT_EQ(c.rx_error(), IsoTpError::none);
+  }
+}
+
 // ---- No heap ----
 
 TEST(IsoTp, NeverAllocates) {

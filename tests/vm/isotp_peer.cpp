@@ -140,6 +140,7 @@ bool run(target_host::SocketCanPort& port, Endpoint& ep, int timeout_ms, Done do
         std::fprintf(stderr, "isotp_peer: send failed: %s\n", hal::to_string(r));
         return false;
       }
+      ep.confirm_sent(now_us());  // STmin counts from here: this process may have been preempted since poll
       while (port.receive(f)) ep.on_frame(f);
     }
     if (done()) break;

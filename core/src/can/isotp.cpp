@@ -17,6 +17,12 @@ constexpr bool is_fd_length(std::uint8_t n) noexcept {
   return false;
 }
 
+// Time since `since_us`; 0 when it lies ahead (a transmit confirmation later than the
+// poll that follows it), so that no timer expires by an unsigned wrap.
+constexpr hal::Micros elapsed_us(hal::Micros now_us, hal::Micros since_us) noexcept {
+  return now_us > since_us ? now_us - since_us : 0;
+}
+
 constexpr bool id_fits(std::uint32_t id, bool extended) noexcept {
   return id <= (extended ? hal::kMaxExtendedId : hal::kMaxStandardId);
 }
@@ -110,7 +116,29 @@ void IsoTpLink::fail_tx(IsoTpError e) noexcept {
 
 bool IsoTpLink::poll(hal::Micros now_us, hal::CanFrame& out) noexcept {
   // The receiver's FC first: the peer's sender is waiting for it.
-  return poll_receiver(now_us, out) || poll_sender(now_us, out);
+  if (poll_receiver(now_us, out)) {
+    last_out_ = LastOut::receiver;
+    return true;
+  }
+  const bool sent = poll_sender(now_us, out);
+  last_out_ = sent ? LastOut::sender : LastOut::none;
+  return sent;
+}
+
+void IsoTpLink::confirm_sent(hal::Micros now_us) noexcept {
+  // Each timer the frame started was set to poll's time; only move it later. A timer
+  // that a received frame restarted since (tx_/rx_timer_restart_) starts anew anyway.
+  switch (last_out_) {
+    case LastOut::sender:
+      if (now_us > tx_since_us_) tx_since_us_ = now_us;
+      break;
+    case LastOut::receiver:
+      if (now_us > rx_since_us_) rx_since_us_ = now_us;
+      break;
+    case LastOut::none:
+      break;
+  }
+  last_out_ = LastOut::none;
 }
 
 bool IsoTpLink::poll_sender(hal::Micros now_us, hal::CanFrame& out) noexcept {
@@ -163,10 +191,10 @@ bool IsoTpLink::poll_sender(hal::Micros now_us, hal::CanFrame& out) noexcept {
       return true;
     }
     case TxStep::await_fc:
-      if (now_us - tx_since_us_ >= config_.n_bs_us) fail_tx(IsoTpError::timeout_bs);
+      if (elapsed_us(now_us, tx_since_us_) >= config_.n_bs_us) fail_tx(IsoTpError::timeout_bs);
       return false;
     case TxStep::consecutive: {
-      if (!tx_cf_immediate_ && now_us - tx_since_us_ < tx_gap_us_) return false;
+      if (!tx_cf_immediate_ && elapsed_us(now_us, tx_since_us_) < tx_gap_us_) return false;
       out = new_frame();
       out.data[0] = static_cast<std::uint8_t>(kPciConsecutive | tx_sn_);
       const std::size_t n = std::min<std::size_t>(size - tx_pos_, config_.tx_dl - 1U);
@@ -203,7 +231,7 @@ bool IsoTpLink::poll_receiver(hal::Micros now_us, hal::CanFrame& out) noexcept {
       } else {
         fc_due_ = FcDue::cts;
       }
-    } else if (now_us - rx_since_us_ >= config_.wait_period_us) {
+    } else if (elapsed_us(now_us, rx_since_us_) >= config_.wait_period_us) {
       if (rx_waits_ >= config_.max_wait_frames) {
         fail_rx(IsoTpError::wait_limit);  // the sender ends on its N_Bs
       } else {
@@ -240,7 +268,7 @@ bool IsoTpLink::poll_receiver(hal::Micros now_us, hal::CanFrame& out) noexcept {
     rx_since_us_ = now_us;  // N_Cr, or the next WAIT, from this FC
     return true;
   }
-  if (rx_awaiting_cf_ && now_us - rx_since_us_ >= config_.n_cr_us) fail_rx(IsoTpError::timeout_cr);
+  if (rx_awaiting_cf_ && elapsed_us(now_us, rx_since_us_) >= config_.n_cr_us) fail_rx(IsoTpError::timeout_cr);
   return false;
 }
 

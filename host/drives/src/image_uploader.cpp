@@ -226,6 +226,7 @@ void ImageUploader::poll(std::uint64_t now_us) {
       held_ = out;
     }
     if (port_->send(*held_) != hal::SendResult::ok) break;  // queue full: again at the next poll
+    link_.confirm_sent(now_us);  // a frame held from an earlier poll left only now
     held_.reset();
   }
 }

@@ -7,7 +7,8 @@
 //   message()           the message received, until release_message()
 //   next_due_us()       when poll next has work (for a caller that sleeps)
 // A frame poll returns counts as sent: when the port's queue is full the caller keeps it
-// and sends it again before polling on (tests/vm/isotp_peer.cpp does).
+// and sends it again before polling on, then may say when it left with confirm_sent
+// (tests/vm/isotp_peer.cpp and host ImageUploader do).
 // Frames: isotp_frame.hpp. Normal addressing only. Messages of 1..2^32 − 1 bytes (the
 // 32-bit FF_DL escape above 4095); the receiver holds at most `RxCapacity` bytes.
 //
@@ -16,7 +17,9 @@
 //         after a WAIT) to the FC                    → IsoTpError::timeout_bs
 //   N_Cr  receiver: from its FC or the last CF to the next CF  → IsoTpError::timeout_cr
 //   N_As, N_Ar (transmit confirmation): not supervised here — poll hands the frame to the
-//         caller, whose non-blocking port says at once whether it was queued.
+//         caller, whose non-blocking port says at once whether it was queued. A caller
+//         whose frame leaves later than poll's clock (a full queue, a preempted process)
+//         reports when with confirm_sent, and the timers below count from then.
 //   STmin the sender never sends two CFs closer than the receiver's STmin (and the local
 //         `min_cf_gap_us`); the receiver asks for its own `st_min`.
 // A receiver that is not ready (set_receive_ready(false), or a message not yet released)
@@ -111,6 +114,12 @@ class IsoTpLink {
   void cancel_send() noexcept;
 
   bool poll(hal::Micros now_us, hal::CanFrame& out) noexcept;
+  // Transmit confirmation: the frame poll last handed out left at `now_us` (≥ the poll's
+  // time). ISO 15765-2 counts STmin from the end of the previous CF, and N_Bs / N_Cr from
+  // the frame that starts them, so the sender's or receiver's timer moves to this time.
+  // Optional: without it the timers count from poll's time, which is exact for a caller
+  // whose port queues the frame in that same instant.
+  void confirm_sent(hal::Micros now_us) noexcept;
   void on_frame(const hal::CanFrame& frame) noexcept;
   // When poll next has something to do unless a frame arrives first: a frame due, the
   // next CF after STmin, a timeout, the next WAIT; kNothingDue when idle. A caller that
@@ -146,6 +155,7 @@ class IsoTpLink {
     consecutive,   // CFs are due, STmin apart
   };
   enum class FcDue : std::uint8_t { none, cts, wait, overflow };
+  enum class LastOut : std::uint8_t { none, sender, receiver };  // whose frame poll last handed out
 
   bool poll_receiver(hal::Micros now_us, hal::CanFrame& out) noexcept;
   bool poll_sender(hal::Micros now_us, hal::CanFrame& out) noexcept;
@@ -164,6 +174,7 @@ class IsoTpLink {
   IsoTpConfig config_;
   std::span<std::uint8_t> rx_buffer_;
   IsoTpCounters counters_{};
+  LastOut last_out_ = LastOut::none;
 
   // Sender.
   IsoTpTxState tx_state_ = IsoTpTxState::idle;
