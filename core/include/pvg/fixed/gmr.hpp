@@ -42,8 +42,8 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   const int n = model.count;
   const std::int64_t s_q30 = phase.raw();
 
-  std::array<std::int64_t, MaxGaussians> log_w{};  // Q.32
-  std::array<std::int32_t, MaxGaussians> ds{};     // s − μ_S, Q.30 (|ds| ≤ 1.5 for s ∈ [0, 1])
+  std::array<std::int64_t, MaxGaussians> log_w;  // Q.32; written for e < n before use
+  std::array<std::int32_t, MaxGaussians> ds;     // s − μ_S, Q.30 (|ds| ≤ 1.5 for s ∈ [0, 1])
   std::int64_t log_w_max = std::numeric_limits<std::int64_t>::min();
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
@@ -58,8 +58,9 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     if (log_w[i] > log_w_max) log_w_max = log_w[i];
   }
 
-  // β_e = exp(log w_e − max) / Σ: every exp argument is ≤ 0, the largest term is 2^30.
-  std::array<std::int64_t, MaxGaussians> beta{};  // Q.30
+  // β_e = exp(log w_e − max) / Σ: every exp argument is ≤ 0, the largest term is 2^30,
+  // so each β_e fits 32 bits and every product below is one 32×32 → 64 multiply.
+  std::array<std::int32_t, MaxGaussians> beta;  // Q.30; written for e < n before use
   std::int64_t sum = 0;
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
@@ -67,23 +68,24 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     sum += beta[i];
   }
   const fixed_fn::Reciprocal inv_sum = fixed_fn::reciprocal_u64(static_cast<std::uint64_t>(sum));
-  for (int e = 0; e < n; ++e) {
-    const auto i = static_cast<std::size_t>(e);
-    beta[i] = static_cast<std::int64_t>((static_cast<std::uint64_t>(beta[i]) * inv_sum.y +
-                                         (std::uint64_t{1} << (inv_sum.shift - 31))) >>
-                                        (inv_sum.shift - 30));
-  }
+  const auto inv_y = static_cast<std::uint32_t>(inv_sum.y);  // < 2^31
+  const int norm_shift = inv_sum.shift - 30;
+  const std::uint64_t norm_half = std::uint64_t{1} << (norm_shift - 1);
 
-  // Conditional means and μ_vm.
-  std::array<Vec3<Pose>, MaxGaussians> local{};
+  // β_e normalised, the conditional means (local_e = μ_X + a_e (s − μ_S), within Pose by
+  // the model's bounds) and μ_vm.
+  std::array<Vec3<Pose>, MaxGaussians> local;  // written for e < n before use
   std::array<std::int64_t, 3> mean_acc{};  // Q.56
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
-    const Unit d = Unit::from_raw(ds[i]);
+    beta[i] = static_cast<std::int32_t>(
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(beta[i])) * inv_y + norm_half) >> norm_shift);
+    const std::int64_t b = beta[i];
     for (int a = 0; a < 3; ++a) {
-      local[i](a) = g.mean_x(a) + fixed_mul<kPoseFracBits>(g.slope(a), d);
-      mean_acc[static_cast<std::size_t>(a)] += beta[i] * local[i](a).raw();
+      const std::int64_t moved = round_shift(static_cast<std::int64_t>(g.slope(a).raw()) * ds[i], kUnitFracBits);
+      local[i](a) = Pose::from_wide(g.mean_x(a).raw() + moved);
+      mean_acc[static_cast<std::size_t>(a)] += b * local[i](a).raw();
     }
   }
   Rail out;
@@ -91,34 +93,32 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     out.mean_m(a) = Pose::from_raw(fixed_detail::shift_to_raw(mean_acc[static_cast<std::size_t>(a)], 30));
   }
 
-  // J_vm = Σ β_e (γ_e (local_e − μ) + a_e), γ_e = −(s − μ_S)/σ_S² (|γ| < 1.5 · 2^15).
+  // J_vm = Σ β_e (γ_e (local_e − μ) + a_e), γ_e = −(s − μ_S)/σ_S² (|γ| < 1.5 · 2^15), and
+  // Σ β_e² C_e in Q.60 of the model's guide unit, in one pass.
   std::array<std::int64_t, 3> jac_acc{};  // Q.36
+  std::array<std::int64_t, 9> cov_acc{};
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
+    const std::int64_t b = beta[i];
     const std::int64_t gamma_q16 =
         -round_shift(static_cast<std::int64_t>(ds[i]) * g.inv_var_mantissa.raw(), 60 - 16 - g.inv_var_exponent);
-    const std::int64_t beta_gamma_q16 = round_shift(beta[i] * gamma_q16, 30);
+    const std::int64_t beta_gamma_q16 = round_shift(b * gamma_q16, 30);
     for (int a = 0; a < 3; ++a) {
       const std::int64_t offset_q26 = static_cast<std::int64_t>(local[i](a).raw()) - out.mean_m(a).raw();
       jac_acc[static_cast<std::size_t>(a)] += round_shift(beta_gamma_q16 * offset_q26, 16 + 26 - 36) +
-                                              round_shift(beta[i] * g.slope(a).raw(), 30 + 26 - 36);
+                                              round_shift(b * g.slope(a).raw(), 30 + 26 - 36);
+    }
+    const std::int64_t b2 = round_shift(b * b, 30);  // ≤ 2^30
+    const Mat3<Unit>& c = g.cond_cov;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = r; k < 3; ++k) cov_acc[static_cast<std::size_t>(3 * r + k)] += b2 * c(r, k).raw();
     }
   }
   for (int a = 0; a < 3; ++a) {
     out.d_mean_ds(a) = Scalar::from_raw(fixed_detail::shift_to_raw(jac_acc[static_cast<std::size_t>(a)], 36 - kScalarFracBits));
   }
 
-  // Σ β_e² C_e in Q.60 of the model's guide unit, then the floor, in a common unit.
-  std::array<std::int64_t, 9> cov_acc{};
-  for (int e = 0; e < n; ++e) {
-    const auto i = static_cast<std::size_t>(e);
-    const std::int64_t b2 = round_shift(beta[i] * beta[i], 30);
-    const Mat3<Unit>& c = model.components[i].cond_cov;
-    for (int r = 0; r < 3; ++r) {
-      for (int k = r; k < 3; ++k) cov_acc[static_cast<std::size_t>(3 * r + k)] += b2 * c(r, k).raw();
-    }
-  }
   // A floor large against the guide's covariances moves both to a coarser unit (2^−k m
   // with floor·4^k ≤ ½), so nothing overflows; the sum is then dominated by the floor
   // and keeps its relative precision.

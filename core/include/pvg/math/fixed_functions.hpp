@@ -32,8 +32,10 @@ constexpr int leading_zeros(std::uint32_t v) noexcept {  // v ≠ 0; one CLZ ins
 
 // exp(x) for x ≤ 0 given in Q.32; result in Q.30, within [0, 2^30].
 // Outside the domain (x > 0) it returns exp(0) = 2^30: callers pass x − max ≤ 0.
-// x = −(n + j/128 + δ): exp(−n) and exp(−j/128) from tables, exp(−δ) (δ < 1/128) by
-// a cubic whose truncation error is < δ⁴/24 < 1.6e−10.
+// x = −(n + j/128 + δ): a = exp(−n)·exp(−j/128) from two tables (one multiply), then
+// exp(−δ) = 1 − q with q = δ − δ²/2 + δ³/6 (δ < 1/128, truncation < δ⁴/24 < 1.6e−10),
+// applied as a − a·q (one multiply). Every step is a 32×32 → 64 multiply whose high word
+// is kept (UMULL on ARMv7-M): no 64×64 product.
 inline std::int32_t exp_q30(std::int64_t x_q32) noexcept {
   if (x_q32 >= 0) return std::int32_t{1} << 30;
   const std::uint64_t m = 0 - static_cast<std::uint64_t>(x_q32);
@@ -41,16 +43,20 @@ inline std::int32_t exp_q30(std::int64_t x_q32) noexcept {
   if (n >= static_cast<std::uint64_t>(fixed_tables::kExpIntCount)) return 0;
   const auto f = static_cast<std::uint32_t>(m);
   const std::uint32_t j = f >> 25;
-  const std::uint64_t d = f & ((std::uint32_t{1} << 25) - 1);  // δ in Q.32, < 2^25
-  constexpr std::uint64_t kOneQ32 = std::uint64_t{1} << 32;
-  constexpr std::uint64_t kSixthQ32 = 715827883;  // 2^32 / 6
-  // exp(−δ) = 1 − δ(1 − δ(1/2 − δ/6)), Horner in Q.32.
-  std::uint64_t p = (std::uint64_t{1} << 31) - detail::mul_round(d, kSixthQ32, 32);
-  p = kOneQ32 - detail::mul_round(d, p, 32);
-  p = kOneQ32 - detail::mul_round(d, p, 32);
-  const std::uint64_t a =
-      detail::mul_round(fixed_tables::kExpIntQ31[static_cast<std::size_t>(n)], fixed_tables::kExpFracQ31[j], 31);
-  return static_cast<std::int32_t>(detail::mul_round(a, p, 33));  // Q.31·Q.32 → Q.30
+  const std::uint32_t d = f & ((std::uint32_t{1} << 25) - 1);  // δ in Q.32, < 2^25
+  const auto high = [](std::uint32_t a, std::uint32_t b, std::uint32_t round) {
+    return static_cast<std::uint32_t>((static_cast<std::uint64_t>(a) * b + round) >> 32);
+  };
+  constexpr std::uint32_t kSixthQ32 = 715827883;  // 2^32 / 6
+  const std::uint32_t d2 = high(d, d, 1u << 31);       // δ², Q.32, < 2^18
+  const std::uint32_t d3_6 = high(high(d2, d, 0), kSixthQ32, 1u << 31);  // δ³/6, Q.32, < 2^9
+  const std::uint32_t q = d - (d2 >> 1) + d3_6;        // 1 − exp(−δ), Q.32, < 2^25
+  // a ≤ 2^31 (Q.31): exp(−n)·exp(−j/128), rounded.
+  const auto a = static_cast<std::uint32_t>(
+      (static_cast<std::uint64_t>(fixed_tables::kExpIntQ31[static_cast<std::size_t>(n)]) *
+           fixed_tables::kExpFracQ31[j] + (std::uint64_t{1} << 30)) >> 31);
+  const std::uint32_t r = a - high(a, q, 1u << 31);  // a·exp(−δ), Q.31
+  return static_cast<std::int32_t>((r + 1) >> 1);  // Q.31 → Q.30, rounded
 }
 
 // log(x_raw · 2^−frac_bits) for x_raw > 0, in Q.32.
@@ -75,22 +81,38 @@ inline std::int64_t log_q32(std::uint32_t x_raw, int frac_bits) noexcept {
   return e_part + static_cast<std::int64_t>(fixed_tables::kLogQ32[j]) + static_cast<std::int64_t>(p);
 }
 
-// round(√n) for n < 2^62, digit by digit: always 31 steps, two result bits per step.
+// round(√n) for n < 2^62. The top 32 bits of n (shifted by an even count) get a 16-bit
+// root digit by digit in 32-bit registers (16 steps), one Newton step with the 32-bit
+// divide refines it to within a few units, and an exact remainder check on n itself
+// makes it round(√n) (the same result as the 31-step 64-bit digit loop, a third of the
+// instructions on ARMv7-M).
 inline std::uint32_t isqrt(std::uint64_t n) noexcept {
-  std::uint64_t root = 0;
-  std::uint64_t bit = std::uint64_t{1} << 60;
-  for (int i = 0; i < 31; ++i) {
-    if (n >= root + bit) {
-      n -= root + bit;
-      root = (root >> 1) + bit;
+  if (n == 0) return 0;
+  const int half_shift = __builtin_clzll(n) >> 1;        // n · 4^half_shift ∈ [2^62, 2^64)
+  const std::uint64_t big = n << (2 * half_shift);
+  auto top = static_cast<std::uint32_t>(big >> 32);      // ≥ 2^30
+  std::uint32_t s = 0;                                   // ⌊√top⌋ < 2^16
+  for (std::uint32_t bit = std::uint32_t{1} << 30; bit != 0; bit >>= 2) {
+    if (top >= s + bit) {
+      top -= s + bit;
+      s = (s >> 1) + bit;
     } else {
-      root >>= 1;
+      s >>= 1;
     }
-    bit >>= 2;
   }
-  // Now n = n₀ − root²; (root + ½)² = root² + root + ¼, so round up iff n > root.
-  if (n > root) ++root;
-  return static_cast<std::uint32_t>(root);
+  // √big ≈ s·2^16 + (big − s²·2^32) / (s·2^17); the remainder is < (2s + 1)·2^32.
+  const std::uint64_t rem = big - (static_cast<std::uint64_t>(s * s) << 32);
+  const auto step = static_cast<std::uint32_t>(rem >> 17) / s;  // < 2^17
+  std::uint64_t r = ((static_cast<std::uint64_t>(s) << 16) + step) >> half_shift;
+  // Newton from below overshoots by at most a few units (and the shift truncates): make
+  // r² − r < n ≤ r² + r, the condition for r = round(√n).
+  for (int k = 0; k < 3; ++k) {
+    if (r * r + r < n) ++r;
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (r * r - r >= n) --r;
+  }
+  return static_cast<std::uint32_t>(r);
 }
 
 // y ≈ 2^62 / m for a mantissa m ∈ [2^31, 2^32) (a Q.31 number in [1, 2)), i.e. 1/m in
