@@ -1,12 +1,17 @@
 // The robot chain for the fixed-point engine. Kinematics (x_r, J_r, ẋ_r) run in Pose
 // (Q5.26): the hand position is what the likelihoods compare with 5 mm-wide guides, so it
 // needs ~1e−7 m, and Q13.18 alone gives ~1.5e−5 m after seven joints. Gravity torques
-// need range (tens of Nm, Σ m·c up to ~25 kg·m), so g(q) runs in the engine's Scalar on
-// the same pose rounded into it (error ~1e−4 Nm). Both are the generic chain code of
-// pvg/robot/chain.hpp, instantiated at the two formats.
+// need range (tens of Nm, Σ m·c up to ~25 kg·m), so g(q) sums its moments in 64 bits
+// from the Pose positions and the Scalar masses and comes out in the engine's Scalar.
+// arm_state() is the equations of pvg/robot/chain.hpp written for integers (each sum of
+// products exact, rounded once), not the generic code instantiated at Fixed.
 #pragma once
 
+#include <array>
+#include <cstdint>
+
 #include "pvg/fixed/formats.hpp"
+#include "pvg/math/fixed_functions.hpp"
 #include "pvg/guide/numerics.hpp"
 #include "pvg/robot/chain.hpp"
 
@@ -26,42 +31,162 @@ struct Arm : ArmState<Scalar, MaxDof> {
   Vec3<Pose> hand_velocity_mps{Vec3<Pose>::Zero()};  // ẋ_r
 };
 
-// The angle q reduced to (−π, π] in Pose: Pose holds ±32 rad, Scalar ±8192 rad.
-inline Pose reduce_angle(Scalar q) noexcept {
-  constexpr std::int64_t kTwoPiQ40 = 6908435304715;  // 2π · 2^40
-  constexpr std::int32_t kPiRaw = Scalar::from_double(3.14159265358979323846).raw();  // picks k only
-  const std::int32_t raw = q.raw();
-  const std::int32_t turns = (raw >= 0 ? raw + kPiRaw : raw - kPiRaw) / (2 * kPiRaw);
-  const std::int64_t reduced_q40 =
-      (static_cast<std::int64_t>(raw) << (40 - kScalarFracBits)) - turns * kTwoPiQ40;
-  return Pose::from_raw(fixed_detail::shift_to_raw(reduced_q40, 40 - kPoseFracBits));
+// The chain's kinematics and gravity in integer arithmetic: the same equations as
+// pvg/robot/chain.hpp (forward_kinematics, geometric_jacobian, gravity_torques), with
+// every 3-term product sum accumulated exactly in 64 bits and rounded once, instead of
+// a rounded, saturated Fixed multiply and add per term. The ranges that make the exact
+// sums fit are to_fixed_chain()'s bounds (load.hpp): rotations have entries ≤ 1,
+// offsets ≤ 4 m, the reach ≤ 8 m, Σ m·reach·|g| ≤ 4096 Nm.
+namespace chain_detail {
+using fixed_detail::round_shift;
+constexpr int kP = kPoseFracBits;
+
+inline Pose pose_from_q52(std::int64_t v) noexcept { return Pose::from_wide(round_shift(v, kP)); }
+
+// A·B with |A| entries ≤ 1 (a rotation), B in Pose.
+inline Mat3<Pose> rot_mul(const Mat3<Pose>& a, const Mat3<Pose>& b) noexcept {
+  Mat3<Pose> out;
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      std::int64_t acc = 0;
+      for (int m = 0; m < 3; ++m) acc += static_cast<std::int64_t>(a(r, m).raw()) * b(m, c).raw();
+      out(r, c) = pose_from_q52(acc);
+    }
+  }
+  return out;
 }
+
+// A·v with |A| entries ≤ 1 (a rotation), v in Pose.
+inline Vec3<Pose> rot_vec(const Mat3<Pose>& a, const Vec3<Pose>& v) noexcept {
+  Vec3<Pose> out;
+  for (int r = 0; r < 3; ++r) {
+    std::int64_t acc = 0;
+    for (int m = 0; m < 3; ++m) acc += static_cast<std::int64_t>(a(r, m).raw()) * v(m).raw();
+    out(r) = pose_from_q52(acc);
+  }
+  return out;
+}
+
+inline Vec3<Pose> add(const Vec3<Pose>& a, const Vec3<Pose>& b) noexcept {
+  return Vec3<Pose>(a(0) + b(0), a(1) + b(1), a(2) + b(2));
+}
+
+// R = c·I + s·[k]× + (1 − c)·k kᵀ (Rodrigues) for a unit axis k, with s and c in Q.30:
+// each entry is one Q.56 sum rounded once into Pose.
+inline Mat3<Pose> axis_rotation(const Vec3<Pose>& k, const fixed_fn::SinCos& sc) noexcept {
+  const std::int64_t c = sc.cos_q30;
+  const std::int64_t s = sc.sin_q30;
+  const std::int64_t omc = (std::int64_t{1} << 30) - c;  // 1 − c, Q.30
+  std::int64_t kk[3][3];                                  // k_i k_j, Q.26
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      kk[i][j] = round_shift(static_cast<std::int64_t>(k(i).raw()) * k(j).raw(), kP);
+      kk[j][i] = kk[i][j];
+    }
+  }
+  std::int64_t sk[3];  // s·k_i, Q.56
+  for (int i = 0; i < 3; ++i) sk[i] = s * k(i).raw();
+  constexpr int kDrop = 30 + kP - kP;  // Q.56 → Q.26
+  Mat3<Pose> out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      std::int64_t v = omc * kk[i][j];
+      if (i == j) v += c << kP;
+      out(i, j) = Pose::from_wide(round_shift(v, kDrop));
+    }
+  }
+  // The skew part: s·[k]× = [[0, −s kz, s ky], [s kz, 0, −s kx], [−s ky, s kx, 0]].
+  const auto skew = [&](int i, int j, std::int64_t v) {
+    out(i, j) = Pose::from_wide(round_shift(omc * kk[i][j] + v, kDrop));
+  };
+  skew(0, 1, -sk[2]);
+  skew(0, 2, sk[1]);
+  skew(1, 0, sk[2]);
+  skew(1, 2, -sk[0]);
+  skew(2, 0, -sk[1]);
+  skew(2, 1, sk[0]);
+  return out;
+}
+
+// a × b in Pose (|a| ≤ 1: an axis).
+inline Vec3<Pose> axis_cross(const Vec3<Pose>& a, const Vec3<Pose>& b) noexcept {
+  const auto m = [](Pose x, Pose y) { return static_cast<std::int64_t>(x.raw()) * y.raw(); };
+  return Vec3<Pose>(pose_from_q52(m(a(1), b(2)) - m(a(2), b(1))), pose_from_q52(m(a(2), b(0)) - m(a(0), b(2))),
+                    pose_from_q52(m(a(0), b(1)) - m(a(1), b(0))));
+}
+}  // namespace chain_detail
 
 template <int MaxDof>
 Arm<MaxDof> arm_state(const Chain<MaxDof>& chain, const VecN<Scalar, MaxDof>& q_rad,
                       const VecN<Scalar, MaxDof>& qd_radps) noexcept {
-  VecN<Pose, MaxDof> q_pose = VecN<Pose, MaxDof>::Zero();
-  for (int i = 0; i < chain.dof; ++i) q_pose(i) = reduce_angle(q_rad(i));
-  const ChainPose<Pose, MaxDof> pose = forward_kinematics(chain.kinematics, q_pose);
-  const Eigen::Matrix<Pose, 6, MaxDof> jac = geometric_jacobian(chain.kinematics, pose);
-
-  Arm<MaxDof> arm;
-  arm.hand_position_m = pose.tool_position;
-  for (int r = 0; r < 3; ++r) {
-    arm.hand_velocity_mps(r) = dot<kPoseFracBits>(VecN<Pose, MaxDof>(jac.row(r).transpose()), qd_radps, chain.dof);
+  using namespace chain_detail;
+  const ChainModel<Pose, MaxDof>& kin = chain.kinematics;
+  const int dof = chain.dof;
+  // Forward kinematics (as pvg::forward_kinematics): one sin/cos pair per joint, from the
+  // angle as a fraction of a turn (exact modulo a turn for any q).
+  std::array<Vec3<Pose>, MaxDof> joint_position;  // written for i < dof
+  std::array<Vec3<Pose>, MaxDof> joint_axis;
+  std::array<Vec3<Pose>, MaxDof> link_com;
+  Mat3<Pose> r = Mat3<Pose>::Identity();
+  Vec3<Pose> p = Vec3<Pose>::Zero();
+  for (int i = 0; i < dof; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const JointSpec<Pose>& j = kin.joints[idx];
+    p = add(p, rot_vec(r, j.origin_position));
+    r = rot_mul(r, j.origin_rotation);
+    joint_position[idx] = p;
+    joint_axis[idx] = rot_vec(r, j.axis);
+    const fixed_fn::SinCos sc = fixed_fn::sincos_q30(fixed_fn::radians_to_turn(q_rad(i).raw(), kScalarFracBits));
+    r = rot_mul(r, axis_rotation(j.axis, sc));
+    link_com[idx] = add(p, rot_vec(r, j.link_com_m));
   }
-  arm.jac_lin = cast<kScalarFracBits>(Eigen::Matrix<Pose, 3, MaxDof>(jac.template topRows<3>()));
+  Arm<MaxDof> arm;
+  arm.hand_position_m = add(p, rot_vec(r, kin.tool_point_m));
+
+  // Jacobian columns z_i × (x_r − p_i) [m/rad] and ẋ_r = J q̇ (each row one dot()).
+  Eigen::Matrix<Pose, 3, MaxDof> jac = Eigen::Matrix<Pose, 3, MaxDof>::Zero();
+  for (int i = 0; i < dof; ++i) {
+    const auto idx = static_cast<std::size_t>(i);
+    const Vec3<Pose> lever(arm.hand_position_m(0) - joint_position[idx](0),
+                           arm.hand_position_m(1) - joint_position[idx](1),
+                           arm.hand_position_m(2) - joint_position[idx](2));
+    jac.col(i) = axis_cross(joint_axis[idx], lever);
+  }
+  for (int a = 0; a < 3; ++a) {
+    arm.hand_velocity_mps(a) = dot<kPoseFracBits>(VecN<Pose, MaxDof>(jac.row(a).transpose()), qd_radps, dof);
+  }
+  arm.jac_lin = cast<kScalarFracBits>(jac);
   arm.tool_position_m = cast<kScalarFracBits>(arm.hand_position_m);
   arm.tool_velocity_mps = cast<kScalarFracBits>(arm.hand_velocity_mps);
 
-  ChainPose<Scalar, MaxDof> pose_s;
-  for (int i = 0; i < chain.dof; ++i) {
+  // g(q) (as pvg::gravity_torques): τ_i = −z_iᵀ (lever_i × g), lever_i = Σ_{j≥i} m_j c_j −
+  // (Σ_{j≥i} m_j) p_i, with the moments summed exactly in Q.44 (m in Q.18, c in Q.26).
+  const ChainModel<Scalar, MaxDof>& dyn = chain.dynamics;
+  std::int64_t mass_beyond = 0;                    // Q.18 [kg]
+  std::array<std::int64_t, 3> moment_beyond{};     // Q.44 [kg m]
+  const Vec3<Scalar>& g = dyn.gravity_mps2;
+  for (int i = dof - 1; i >= 0; --i) {
     const auto idx = static_cast<std::size_t>(i);
-    pose_s.joint_position[idx] = cast<kScalarFracBits>(pose.joint_position[idx]);
-    pose_s.joint_axis[idx] = cast<kScalarFracBits>(pose.joint_axis[idx]);
-    pose_s.link_com[idx] = cast<kScalarFracBits>(pose.link_com[idx]);
+    const std::int64_t m = dyn.joints[idx].link_mass_kg.raw();
+    mass_beyond += m;
+    std::array<std::int64_t, 3> lever{};  // Q.26 [kg m]
+    for (int a = 0; a < 3; ++a) {
+      const auto ai = static_cast<std::size_t>(a);
+      moment_beyond[ai] += m * link_com[idx](a).raw();
+      lever[ai] = round_shift(moment_beyond[ai] - mass_beyond * joint_position[idx](a).raw(), kScalarFracBits);
+    }
+    // w = lever × g [N m] in Q.18 (lever Q.26 · g Q.18 = Q.44), then τ = −z · w.
+    std::int64_t w[3];
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      w[a] = round_shift(lever[static_cast<std::size_t>(b)] * g(c).raw() -
+                             lever[static_cast<std::size_t>(c)] * g(b).raw(), kPoseFracBits);
+      w[a] = fixed_detail::saturate(w[a]);
+    }
+    std::int64_t tau = 0;  // Q.44
+    for (int a = 0; a < 3; ++a) tau += static_cast<std::int64_t>(joint_axis[idx](a).raw()) * w[a];
+    arm.gravity_nm(i) = Scalar::from_wide(-round_shift(tau, kPoseFracBits));
   }
-  arm.gravity_nm = gravity_torques(chain.dynamics, pose_s);
   return arm;
 }
 
