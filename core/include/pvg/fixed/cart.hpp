@@ -28,36 +28,37 @@ struct CartStep {
 };
 
 namespace detail {
-// K·a + B·b with a, b in Pose (raw, clamped to the Pose range), as one 64-bit sum per
-// component rounded and saturated once: a sum of separately saturated terms could
-// cancel to the wrong sign; this keeps the sign of the exact result.
-inline Vec3<Scalar> gains_times(const Mat3<Scalar>& k, const std::array<std::int64_t, 3>& a,
-                                const Mat3<Scalar>& b, const std::array<std::int64_t, 3>& v) noexcept {
+// K·a + B·b with a, b in Pose, as one 64-bit sum per component rounded and saturated
+// once: a sum of separately saturated terms could cancel to the wrong sign; this keeps
+// the sign of the exact result. Each 32×32 product is truncated into Q.30 (12 bits below
+// the result's LSB) so the six always fit 64 bits; kBias re-centres the truncations.
+inline Vec3<Scalar> gains_times(const Mat3<Scalar>& k, const std::array<std::int32_t, 3>& a,
+                                const Mat3<Scalar>& b, const std::array<std::int32_t, 3>& v) noexcept {
   constexpr int kDrop = kScalarFracBits + kPoseFracBits - 30;  // products kept in Q.30
+  constexpr std::int64_t kBias = 3;                            // ½ LSB of Q.30 per product
   Vec3<Scalar> out;
   for (int r = 0; r < 3; ++r) {
-    std::int64_t acc = 0;
+    std::int64_t acc = kBias;
     for (int c = 0; c < 3; ++c) {
       const auto i = static_cast<std::size_t>(c);
-      acc += fixed_detail::round_shift(static_cast<std::int64_t>(k(r, c).raw()) * a[i], kDrop) +
-             fixed_detail::round_shift(static_cast<std::int64_t>(b(r, c).raw()) * v[i], kDrop);
+      acc += (mul_wide(k(r, c).raw(), a[i]) >> kDrop) + (mul_wide(b(r, c).raw(), v[i]) >> kDrop);
     }
     out(r) = Scalar::from_raw(fixed_detail::shift_to_raw(acc, 30 - kScalarFracBits));
   }
   return out;
 }
-inline std::int64_t clamp_pose(std::int64_t v) noexcept { return fixed_detail::saturate(v); }
+inline std::int32_t clamp_pose(std::int64_t v) noexcept { return fixed_detail::saturate(v); }
 }  // namespace detail
 
 inline CartStep step_cart(const Rail& rail, Unit phase, const Vec3<Pose>& hand_pos_m,
                           const Vec3<Pose>& hand_vel_mps, const Params& params) noexcept {
   using fixed_detail::round_shift;
   const Vec3<Scalar>& jac = rail.d_mean_ds;
-  std::array<std::int64_t, 3> offset{}, minus_offset{}, hand_vel{};  // x_r − μ, μ − x_r, ẋ_r (Pose raw)
+  std::array<std::int32_t, 3> offset{}, minus_offset{}, hand_vel{};  // x_r − μ, μ − x_r, ẋ_r (Pose raw)
   for (int a = 0; a < 3; ++a) {
     const auto i = static_cast<std::size_t>(a);
     offset[i] = detail::clamp_pose(static_cast<std::int64_t>(hand_pos_m(a).raw()) - rail.mean_m(a).raw());
-    minus_offset[i] = -offset[i];
+    minus_offset[i] = fixed_detail::saturate(-static_cast<std::int64_t>(offset[i]));
     hand_vel[i] = hand_vel_mps(a).raw();
   }
   const Vec3<Scalar> pull = detail::gains_times(params.stiffness_n_per_m, offset, params.damping_ns_per_m, hand_vel);
@@ -91,12 +92,12 @@ inline CartStep step_cart(const Rail& rail, Unit phase, const Vec3<Pose>& hand_p
   out.next_phase = Unit::from_wide(next);
   out.phase_rate_per_s = Scalar::from_wide(rate);
   // ẋ_vm = J ṡ (eq. 2) in Pose, then F = K(μ − x) + B(ẋ_vm − ẋ_r) (eq. 7).
-  std::array<std::int64_t, 3> relative_vel{};
+  std::array<std::int32_t, 3> relative_vel{};
   for (int a = 0; a < 3; ++a) {
     const auto i = static_cast<std::size_t>(a);
-    const std::int64_t cart_vel = detail::clamp_pose(round_shift(
-        static_cast<std::int64_t>(jac(a).raw()) * out.phase_rate_per_s.raw(), 2 * kScalarFracBits - kPoseFracBits));
-    relative_vel[i] = detail::clamp_pose(cart_vel - hand_vel[i]);
+    const std::int32_t cart_vel = detail::clamp_pose(
+        round_shift(mul_wide(jac(a).raw(), out.phase_rate_per_s.raw()), 2 * kScalarFracBits - kPoseFracBits));
+    relative_vel[i] = detail::clamp_pose(static_cast<std::int64_t>(cart_vel) - hand_vel[i]);
   }
   out.force_n = detail::gains_times(params.stiffness_n_per_m, minus_offset, params.damping_ns_per_m, relative_vel);
   return out;

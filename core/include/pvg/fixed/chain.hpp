@@ -49,7 +49,7 @@ inline Mat3<Pose> rot_mul(const Mat3<Pose>& a, const Mat3<Pose>& b) noexcept {
   for (int c = 0; c < 3; ++c) {
     for (int r = 0; r < 3; ++r) {
       std::int64_t acc = 0;
-      for (int m = 0; m < 3; ++m) acc += static_cast<std::int64_t>(a(r, m).raw()) * b(m, c).raw();
+      for (int m = 0; m < 3; ++m) mac_wide(acc, a(r, m).raw(), b(m, c).raw());
       out(r, c) = pose_from_q52(acc);
     }
   }
@@ -61,7 +61,7 @@ inline Vec3<Pose> rot_vec(const Mat3<Pose>& a, const Vec3<Pose>& v) noexcept {
   Vec3<Pose> out;
   for (int r = 0; r < 3; ++r) {
     std::int64_t acc = 0;
-    for (int m = 0; m < 3; ++m) acc += static_cast<std::int64_t>(a(r, m).raw()) * v(m).raw();
+    for (int m = 0; m < 3; ++m) mac_wide(acc, a(r, m).raw(), v(m).raw());
     out(r) = pose_from_q52(acc);
   }
   return out;
@@ -72,45 +72,40 @@ inline Vec3<Pose> add(const Vec3<Pose>& a, const Vec3<Pose>& b) noexcept {
 }
 
 // R = c·I + s·[k]× + (1 − c)·k kᵀ (Rodrigues) for a unit axis k, with s and c in Q.30:
-// each entry is one Q.56 sum rounded once into Pose.
+// each entry is one Q.56 sum rounded once into Pose ((1 − c)·kk as kk·2^30 − c·kk, so
+// every product is 32 × 32 bits).
 inline Mat3<Pose> axis_rotation(const Vec3<Pose>& k, const fixed_fn::SinCos& sc) noexcept {
-  const std::int64_t c = sc.cos_q30;
-  const std::int64_t s = sc.sin_q30;
-  const std::int64_t omc = (std::int64_t{1} << 30) - c;  // 1 − c, Q.30
-  std::int64_t kk[3][3];                                  // k_i k_j, Q.26
+  std::int32_t kk[3][3];  // k_i k_j, Q.26 (|k| ≤ 1)
   for (int i = 0; i < 3; ++i) {
     for (int j = i; j < 3; ++j) {
-      kk[i][j] = round_shift(static_cast<std::int64_t>(k(i).raw()) * k(j).raw(), kP);
+      kk[i][j] = static_cast<std::int32_t>(round_shift(mul_wide(k(i).raw(), k(j).raw()), kP));
       kk[j][i] = kk[i][j];
     }
   }
   std::int64_t sk[3];  // s·k_i, Q.56
-  for (int i = 0; i < 3; ++i) sk[i] = s * k(i).raw();
-  constexpr int kDrop = 30 + kP - kP;  // Q.56 → Q.26
-  Mat3<Pose> out;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      std::int64_t v = omc * kk[i][j];
-      if (i == j) v += c << kP;
-      out(i, j) = Pose::from_wide(round_shift(v, kDrop));
-    }
-  }
-  // The skew part: s·[k]× = [[0, −s kz, s ky], [s kz, 0, −s kx], [−s ky, s kx, 0]].
-  const auto skew = [&](int i, int j, std::int64_t v) {
-    out(i, j) = Pose::from_wide(round_shift(omc * kk[i][j] + v, kDrop));
+  for (int i = 0; i < 3; ++i) sk[i] = mul_wide(sc.sin_q30, k(i).raw());
+  const std::int64_t c_q56 = static_cast<std::int64_t>(sc.cos_q30) << kP;
+  const auto entry = [&](int i, int j, std::int64_t extra) {
+    const std::int64_t omc_kk = (static_cast<std::int64_t>(kk[i][j]) << 30) - mul_wide(sc.cos_q30, kk[i][j]);
+    return Pose::from_wide(round_shift(omc_kk + extra, 30));  // Q.56 → Q.26
   };
-  skew(0, 1, -sk[2]);
-  skew(0, 2, sk[1]);
-  skew(1, 0, sk[2]);
-  skew(1, 2, -sk[0]);
-  skew(2, 0, -sk[1]);
-  skew(2, 1, sk[0]);
+  Mat3<Pose> out;
+  out(0, 0) = entry(0, 0, c_q56);
+  out(1, 1) = entry(1, 1, c_q56);
+  out(2, 2) = entry(2, 2, c_q56);
+  // The skew part: s·[k]× = [[0, −s kz, s ky], [s kz, 0, −s kx], [−s ky, s kx, 0]].
+  out(0, 1) = entry(0, 1, -sk[2]);
+  out(0, 2) = entry(0, 2, sk[1]);
+  out(1, 0) = entry(1, 0, sk[2]);
+  out(1, 2) = entry(1, 2, -sk[0]);
+  out(2, 0) = entry(2, 0, -sk[1]);
+  out(2, 1) = entry(2, 1, sk[0]);
   return out;
 }
 
 // a × b in Pose (|a| ≤ 1: an axis).
 inline Vec3<Pose> axis_cross(const Vec3<Pose>& a, const Vec3<Pose>& b) noexcept {
-  const auto m = [](Pose x, Pose y) { return static_cast<std::int64_t>(x.raw()) * y.raw(); };
+  const auto m = [](Pose x, Pose y) { return mul_wide(x.raw(), y.raw()); };
   return Vec3<Pose>(pose_from_q52(m(a(1), b(2)) - m(a(2), b(1))), pose_from_q52(m(a(2), b(0)) - m(a(0), b(2))),
                     pose_from_q52(m(a(0), b(1)) - m(a(1), b(0))));
 }
@@ -160,31 +155,31 @@ Arm<MaxDof> arm_state(const Chain<MaxDof>& chain, const VecN<Scalar, MaxDof>& q_
   arm.tool_velocity_mps = cast<kScalarFracBits>(arm.hand_velocity_mps);
 
   // g(q) (as pvg::gravity_torques): τ_i = −z_iᵀ (lever_i × g), lever_i = Σ_{j≥i} m_j c_j −
-  // (Σ_{j≥i} m_j) p_i, with the moments summed exactly in Q.44 (m in Q.18, c in Q.26).
+  // (Σ_{j≥i} m_j) p_i, with the moments summed exactly in Q.44 (m in Q.18, c in Q.26) and
+  // the lever rounded once into Scalar [kg m].
   const ChainModel<Scalar, MaxDof>& dyn = chain.dynamics;
-  std::int64_t mass_beyond = 0;                    // Q.18 [kg]
-  std::array<std::int64_t, 3> moment_beyond{};     // Q.44 [kg m]
+  Scalar mass_beyond{};                         // [kg]
+  std::array<std::int64_t, 3> moment_beyond{};  // Q.44 [kg m]
   const Vec3<Scalar>& g = dyn.gravity_mps2;
   for (int i = dof - 1; i >= 0; --i) {
     const auto idx = static_cast<std::size_t>(i);
-    const std::int64_t m = dyn.joints[idx].link_mass_kg.raw();
-    mass_beyond += m;
-    std::array<std::int64_t, 3> lever{};  // Q.26 [kg m]
+    const std::int32_t m = dyn.joints[idx].link_mass_kg.raw();
+    mass_beyond += dyn.joints[idx].link_mass_kg;
+    std::int32_t lever[3];  // Q.18 [kg m]
     for (int a = 0; a < 3; ++a) {
       const auto ai = static_cast<std::size_t>(a);
-      moment_beyond[ai] += m * link_com[idx](a).raw();
-      lever[ai] = round_shift(moment_beyond[ai] - mass_beyond * joint_position[idx](a).raw(), kScalarFracBits);
+      mac_wide(moment_beyond[ai], m, link_com[idx](a).raw());
+      lever[a] = fixed_detail::saturate(round_shift(
+          moment_beyond[ai] - mul_wide(mass_beyond.raw(), joint_position[idx](a).raw()), kPoseFracBits));
     }
-    // w = lever × g [N m] in Q.18 (lever Q.26 · g Q.18 = Q.44), then τ = −z · w.
-    std::int64_t w[3];
+    // w = lever × g [N m] (Q.18 · Q.18 → Q.18), then τ = −z · w (Q.26 · Q.18 → Q.18).
+    std::int64_t tau = 0;  // Q.44
     for (int a = 0; a < 3; ++a) {
       const int b = (a + 1) % 3, c = (a + 2) % 3;
-      w[a] = round_shift(lever[static_cast<std::size_t>(b)] * g(c).raw() -
-                             lever[static_cast<std::size_t>(c)] * g(b).raw(), kPoseFracBits);
-      w[a] = fixed_detail::saturate(w[a]);
+      const std::int32_t w = fixed_detail::saturate(
+          round_shift(mul_wide(lever[b], g(c).raw()) - mul_wide(lever[c], g(b).raw()), kScalarFracBits));
+      mac_wide(tau, joint_axis[idx](a).raw(), w);
     }
-    std::int64_t tau = 0;  // Q.44
-    for (int a = 0; a < 3; ++a) tau += static_cast<std::int64_t>(joint_axis[idx](a).raw()) * w[a];
     arm.gravity_nm(i) = Scalar::from_wide(-round_shift(tau, kPoseFracBits));
   }
   return arm;

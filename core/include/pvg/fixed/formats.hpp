@@ -27,6 +27,29 @@ using Scalar = Fixed<kScalarFracBits>;
 using Pose = Fixed<kPoseFracBits>;
 using Unit = Fixed<kUnitFracBits>;
 
+// a·b and acc + a·b for 32-bit operands: one SMULL / SMLAL on ARMv7-M. Written out
+// because GCC, having proved a saturated 64-bit value fits 32 bits, still multiplies its
+// 64-bit form (three multiplies and the carries) instead of the 32-bit one.
+inline std::int64_t mul_wide(std::int32_t a, std::int32_t b) noexcept {
+#if defined(__arm__) && defined(__thumb2__)
+  std::uint32_t lo, hi;
+  asm("smull %0, %1, %2, %3" : "=r"(lo), "=r"(hi) : "r"(a), "r"(b));
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(hi) << 32) | lo);
+#else
+  return static_cast<std::int64_t>(a) * b;
+#endif
+}
+inline void mac_wide(std::int64_t& acc, std::int32_t a, std::int32_t b) noexcept {
+#if defined(__arm__) && defined(__thumb2__)
+  auto lo = static_cast<std::uint32_t>(acc);
+  auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(acc) >> 32);
+  asm("smlal %0, %1, %2, %3" : "+r"(lo), "+r"(hi) : "r"(a), "r"(b));
+  acc = static_cast<std::int64_t>((static_cast<std::uint64_t>(hi) << 32) | lo);
+#else
+  acc += static_cast<std::int64_t>(a) * b;
+#endif
+}
+
 // Σ aᵢ·bᵢ rounded once into Fixed<To> (then saturated). Each product is kept with To+12
 // fractional bits (exact to far below To's LSB); the 64-bit sum cannot overflow while
 // Σ|aᵢ·bᵢ| stays below 2^20 times the range of Fixed<To>.

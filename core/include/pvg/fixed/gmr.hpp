@@ -81,11 +81,10 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     const Gaussian& g = model.components[i];
     beta[i] = static_cast<std::int32_t>(
         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(beta[i])) * inv_y + norm_half) >> norm_shift);
-    const std::int64_t b = beta[i];
     for (int a = 0; a < 3; ++a) {
-      const std::int64_t moved = round_shift(static_cast<std::int64_t>(g.slope(a).raw()) * ds[i], kUnitFracBits);
+      const std::int64_t moved = round_shift(mul_wide(g.slope(a).raw(), ds[i]), kUnitFracBits);
       local[i](a) = Pose::from_wide(g.mean_x(a).raw() + moved);
-      mean_acc[static_cast<std::size_t>(a)] += b * local[i](a).raw();
+      mac_wide(mean_acc[static_cast<std::size_t>(a)], beta[i], local[i](a).raw());
     }
   }
   Rail out;
@@ -100,23 +99,26 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
-    const std::int64_t b = beta[i];
     const std::int64_t gamma_q16 =
         -round_shift(static_cast<std::int64_t>(ds[i]) * g.inv_var_mantissa.raw(), 60 - 16 - g.inv_var_exponent);
-    const std::int64_t beta_gamma_q16 = round_shift(b * gamma_q16, 30);
+    const std::int64_t beta_gamma_q16 = round_shift(beta[i] * gamma_q16, 30);
+    // The terms are truncated into Q.36 (18 bits below the result's LSB): the sum of up
+    // to 16 truncations is corrected on average by jac_bias, far below the final rounding.
     for (int a = 0; a < 3; ++a) {
       const std::int64_t offset_q26 = static_cast<std::int64_t>(local[i](a).raw()) - out.mean_m(a).raw();
-      jac_acc[static_cast<std::size_t>(a)] += round_shift(beta_gamma_q16 * offset_q26, 16 + 26 - 36) +
-                                              round_shift(b * g.slope(a).raw(), 30 + 26 - 36);
+      jac_acc[static_cast<std::size_t>(a)] += ((beta_gamma_q16 * offset_q26) >> (16 + 26 - 36)) +
+                                              (mul_wide(beta[i], g.slope(a).raw()) >> (30 + 26 - 36));
     }
-    const std::int64_t b2 = round_shift(b * b, 30);  // ≤ 2^30
+    const auto b2 = static_cast<std::int32_t>(round_shift(mul_wide(beta[i], beta[i]), 30));  // ≤ 2^30
     const Mat3<Unit>& c = g.cond_cov;
     for (int r = 0; r < 3; ++r) {
-      for (int k = r; k < 3; ++k) cov_acc[static_cast<std::size_t>(3 * r + k)] += b2 * c(r, k).raw();
+      for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c(r, k).raw());
     }
   }
+  const std::int64_t jac_bias = n;  // ½ LSB of Q.36 per truncated term (two per Gaussian)
   for (int a = 0; a < 3; ++a) {
-    out.d_mean_ds(a) = Scalar::from_raw(fixed_detail::shift_to_raw(jac_acc[static_cast<std::size_t>(a)], 36 - kScalarFracBits));
+    out.d_mean_ds(a) = Scalar::from_raw(
+        fixed_detail::shift_to_raw(jac_acc[static_cast<std::size_t>(a)] + jac_bias, 36 - kScalarFracBits));
   }
 
   // A floor large against the guide's covariances moves both to a coarser unit (2^−k m
