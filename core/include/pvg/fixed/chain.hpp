@@ -38,10 +38,9 @@ struct Arm : ArmState<Scalar, MaxDof> {
 // sums fit are to_fixed_chain()'s bounds (load.hpp): rotations have entries ≤ 1,
 // offsets ≤ 4 m, the reach ≤ 8 m, Σ m·reach·|g| ≤ 4096 Nm.
 namespace chain_detail {
-using fixed_detail::round_shift;
 constexpr int kP = kPoseFracBits;
 
-inline Pose pose_from_q52(std::int64_t v) noexcept { return Pose::from_wide(round_shift(v, kP)); }
+inline Pose pose_from_q52(std::int64_t v) noexcept { return Pose::from_wide(round_half_up(v, kP)); }
 
 // A·B with |A| entries ≤ 1 (a rotation), B in Pose.
 inline Mat3<Pose> rot_mul(const Mat3<Pose>& a, const Mat3<Pose>& b) noexcept {
@@ -78,7 +77,7 @@ inline Mat3<Pose> axis_rotation(const Vec3<Pose>& k, const fixed_fn::SinCos& sc)
   std::int32_t kk[3][3];  // k_i k_j, Q.26 (|k| ≤ 1)
   for (int i = 0; i < 3; ++i) {
     for (int j = i; j < 3; ++j) {
-      kk[i][j] = static_cast<std::int32_t>(round_shift(mul_wide(k(i).raw(), k(j).raw()), kP));
+      kk[i][j] = static_cast<std::int32_t>(round_half_up(mul_wide(k(i).raw(), k(j).raw()), kP));
       kk[j][i] = kk[i][j];
     }
   }
@@ -87,7 +86,7 @@ inline Mat3<Pose> axis_rotation(const Vec3<Pose>& k, const fixed_fn::SinCos& sc)
   const std::int64_t c_q56 = static_cast<std::int64_t>(sc.cos_q30) << kP;
   const auto entry = [&](int i, int j, std::int64_t extra) {
     const std::int64_t omc_kk = (static_cast<std::int64_t>(kk[i][j]) << 30) - mul_wide(sc.cos_q30, kk[i][j]);
-    return Pose::from_wide(round_shift(omc_kk + extra, 30));  // Q.56 → Q.26
+    return Pose::from_wide(round_half_up(omc_kk + extra, 30));  // Q.56 → Q.26
   };
   Mat3<Pose> out;
   out(0, 0) = entry(0, 0, c_q56);
@@ -169,7 +168,7 @@ Arm<MaxDof> arm_state(const Chain<MaxDof>& chain, const VecN<Scalar, MaxDof>& q_
     for (int a = 0; a < 3; ++a) {
       const auto ai = static_cast<std::size_t>(a);
       mac_wide(moment_beyond[ai], m, link_com[idx](a).raw());
-      lever[a] = fixed_detail::saturate(round_shift(
+      lever[a] = fixed_detail::saturate(round_half_up(
           moment_beyond[ai] - mul_wide(mass_beyond.raw(), joint_position[idx](a).raw()), kPoseFracBits));
     }
     // w = lever × g [N m] (Q.18 · Q.18 → Q.18), then τ = −z · w (Q.26 · Q.18 → Q.18).
@@ -177,10 +176,10 @@ Arm<MaxDof> arm_state(const Chain<MaxDof>& chain, const VecN<Scalar, MaxDof>& q_
     for (int a = 0; a < 3; ++a) {
       const int b = (a + 1) % 3, c = (a + 2) % 3;
       const std::int32_t w = fixed_detail::saturate(
-          round_shift(mul_wide(lever[b], g(c).raw()) - mul_wide(lever[c], g(b).raw()), kScalarFracBits));
+          round_half_up(mul_wide(lever[b], g(c).raw()) - mul_wide(lever[c], g(b).raw()), kScalarFracBits));
       mac_wide(tau, joint_axis[idx](a).raw(), w);
     }
-    arm.gravity_nm(i) = Scalar::from_wide(-round_shift(tau, kPoseFracBits));
+    arm.gravity_nm(i) = Scalar::from_wide(-round_half_up(tau, kPoseFracBits));
   }
   return arm;
 }

@@ -50,6 +50,13 @@ inline void mac_wide(std::int64_t& acc, std::int32_t a, std::int32_t b) noexcept
 #endif
 }
 
+// v · 2^−shift rounded half up (shift ≥ 1, |v| < 2^62): two instructions fewer than
+// round_shift's ties away from zero, for the intermediate sums of the tick, where the
+// direction of an exact tie does not matter.
+constexpr std::int64_t round_half_up(std::int64_t v, int shift) noexcept {
+  return (v + (std::int64_t{1} << (shift - 1))) >> shift;
+}
+
 // Σ aᵢ·bᵢ rounded once into Fixed<To> (then saturated). Each product is kept with To+12
 // fractional bits (exact to far below To's LSB); the 64-bit sum cannot overflow while
 // Σ|aᵢ·bᵢ| stays below 2^20 times the range of Fixed<To>.

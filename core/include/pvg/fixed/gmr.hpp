@@ -82,7 +82,9 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     beta[i] = static_cast<std::int32_t>(
         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(beta[i])) * inv_y + norm_half) >> norm_shift);
     for (int a = 0; a < 3; ++a) {
-      const std::int64_t moved = round_shift(mul_wide(g.slope(a).raw(), ds[i]), kUnitFracBits);
+      // a_e (s − μ_S) rounded half up (a tie is one product in 2^30; two instructions less
+      // than round_shift's ties away from zero).
+      const std::int64_t moved = (mul_wide(g.slope(a).raw(), ds[i]) + (std::int64_t{1} << (kUnitFracBits - 1))) >> kUnitFracBits;
       local[i](a) = Pose::from_wide(g.mean_x(a).raw() + moved);
       mac_wide(mean_acc[static_cast<std::size_t>(a)], beta[i], local[i](a).raw());
     }
@@ -100,8 +102,8 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
     const std::int64_t gamma_q16 =
-        -round_shift(static_cast<std::int64_t>(ds[i]) * g.inv_var_mantissa.raw(), 60 - 16 - g.inv_var_exponent);
-    const std::int64_t beta_gamma_q16 = round_shift(beta[i] * gamma_q16, 30);
+        -round_half_up(mul_wide(ds[i], g.inv_var_mantissa.raw()), 60 - 16 - g.inv_var_exponent);
+    const std::int64_t beta_gamma_q16 = round_half_up(beta[i] * gamma_q16, 30);
     // The terms are truncated into Q.36 (18 bits below the result's LSB): the sum of up
     // to 16 truncations is corrected on average by jac_bias, far below the final rounding.
     for (int a = 0; a < 3; ++a) {
@@ -109,7 +111,7 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
       jac_acc[static_cast<std::size_t>(a)] += ((beta_gamma_q16 * offset_q26) >> (16 + 26 - 36)) +
                                               (mul_wide(beta[i], g.slope(a).raw()) >> (30 + 26 - 36));
     }
-    const auto b2 = static_cast<std::int32_t>(round_shift(mul_wide(beta[i], beta[i]), 30));  // ≤ 2^30
+    const auto b2 = static_cast<std::int32_t>(round_half_up(mul_wide(beta[i], beta[i]), 30));  // ≤ 2^30
     const Mat3<Unit>& c = g.cond_cov;
     for (int r = 0; r < 3; ++r) {
       for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c(r, k).raw());

@@ -31,6 +31,13 @@ inline bool pivot(std::int64_t d_q30, std::int64_t& l_q30, fixed_fn::Reciprocal&
   inv = fixed_fn::reciprocal_u64(static_cast<std::uint64_t>(l_q30));
   return true;
 }
+// The top 32 bits of v > 0 (truncated), adding the bits dropped to `exponent`.
+inline std::uint32_t normalise(std::uint64_t v, int& exponent) noexcept {
+  const int drop = 64 - __builtin_clzll(v) - 32;
+  if (drop <= 0) return static_cast<std::uint32_t>(v);
+  exponent += drop;
+  return static_cast<std::uint32_t>(v >> drop);
+}
 // y² in Q.32 for y in Q.20 (|y| < 2^33): exact rounding below 2048, then from y/16.
 inline std::int64_t square_q32(std::int64_t y) noexcept {
   const std::int64_t m = y < 0 ? -y : y;
@@ -71,10 +78,13 @@ inline Likelihood likelihood(const Rail& rail, const Vec3<Pose>& hand_m) noexcep
 
   Likelihood out;
   out.mahalanobis_sq_q32 = detail::square_q32(y0) + detail::square_q32(y1) + detail::square_q32(y2);
-  // log|Σ| = 2 Σ log L_ii − 6 k ln 2 (L in guide units 2^−k m).
-  const std::int64_t log_l = fixed_fn::log_q32(static_cast<std::uint32_t>(l00), 30) +
-                             fixed_fn::log_q32(static_cast<std::uint32_t>(l11), 30) +
-                             fixed_fn::log_q32(static_cast<std::uint32_t>(l22), 30);
+  // log|Σ| = 2 log(L00 L11 L22) − 6 k ln 2 (L in guide units 2^−k m), with one log of
+  // the product kept as a 32-bit mantissa and a power of two (each truncation to 32
+  // significant bits moves the log by < 2^−31, i.e. 2 LSB of Q.32).
+  int exponent = 0;  // the product is mantissa · 2^(exponent − 90)
+  std::uint32_t mantissa = detail::normalise(static_cast<std::uint64_t>(l00) * static_cast<std::uint64_t>(l11), exponent);
+  mantissa = detail::normalise(static_cast<std::uint64_t>(mantissa) * static_cast<std::uint64_t>(l22), exponent);
+  const std::int64_t log_l = fixed_fn::log_q32(mantissa, 0) + (exponent - 90) * detail::kLn2Q32;
   out.log_det_q32 = 2 * log_l - 6 * k * detail::kLn2Q32;
   out.valid = true;
   return out;
