@@ -68,9 +68,12 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     sum += beta[i];
   }
   const fixed_fn::Reciprocal inv_sum = fixed_fn::reciprocal_u64(static_cast<std::uint64_t>(sum));
-  const auto inv_y = static_cast<std::uint32_t>(inv_sum.y);  // < 2^31
-  const int norm_shift = inv_sum.shift - 30;
-  const std::uint64_t norm_half = std::uint64_t{1} << (norm_shift - 1);
+  // R = 2^62 / Σ (Σ ∈ [2^30, 2^34), so R ∈ (2^28, 2^32]; 2^32 itself is held at 2^32 − 1,
+  // which still rounds β = 2^30 exactly): then β_e = e_e · R / 2^32, one UMULL's high word.
+  const int up = 62 - inv_sum.shift;  // in [−2, 1]
+  std::uint64_t r_wide = up >= 0 ? inv_sum.y << up : (inv_sum.y + (std::uint64_t{1} << (-up - 1))) >> -up;
+  if (r_wide > 0xFFFFFFFFu) r_wide = 0xFFFFFFFFu;
+  const auto inv_sum_q62 = static_cast<std::uint32_t>(r_wide);
 
   // β_e normalised, the conditional means (local_e = μ_X + a_e (s − μ_S), within Pose by
   // the model's bounds) and μ_vm.
@@ -80,7 +83,7 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
     beta[i] = static_cast<std::int32_t>(
-        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(beta[i])) * inv_y + norm_half) >> norm_shift);
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(beta[i])) * inv_sum_q62 + (std::uint64_t{1} << 31)) >> 32);
     for (int a = 0; a < 3; ++a) {
       // a_e (s − μ_S) rounded half up (a tie is one product in 2^30; two instructions less
       // than round_shift's ties away from zero).
