@@ -50,6 +50,19 @@ inline void mac_wide(std::int64_t& acc, std::int32_t a, std::int32_t b) noexcept
 #endif
 }
 
+// a + b and a − b saturated to ±(2^31 − 1) (symmetric, so the result can be negated):
+// an add or subtract and a branch on overflow, where a 64-bit sum and two compares take six.
+inline std::int32_t add_sat32(std::int32_t a, std::int32_t b) noexcept {
+  std::int32_t r;
+  if (__builtin_add_overflow(a, b, &r)) return b < 0 ? -2147483647 : 2147483647;
+  return r == (-2147483647 - 1) ? -2147483647 : r;
+}
+inline std::int32_t sub_sat32(std::int32_t a, std::int32_t b) noexcept {
+  std::int32_t r;
+  if (__builtin_sub_overflow(a, b, &r)) return b > 0 ? -2147483647 : 2147483647;
+  return r == (-2147483647 - 1) ? -2147483647 : r;
+}
+
 // v · 2^−shift rounded half up (shift ≥ 1, |v| < 2^62): two instructions fewer than
 // round_shift's ties away from zero, for the intermediate sums of the tick, where the
 // direction of an exact tie does not matter.

@@ -40,7 +40,6 @@ template <int MaxGaussians>
 Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64_t cov_floor_q60) noexcept {
   using fixed_detail::round_shift;
   const int n = model.count;
-  const std::int64_t s_q30 = phase.raw();
 
   std::array<std::int64_t, MaxGaussians> log_w;  // Q.32; written for e < n before use
   std::array<std::int32_t, MaxGaussians> ds;     // s − μ_S, Q.30 (|ds| ≤ 1.5 for s ∈ [0, 1])
@@ -48,7 +47,7 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
-    ds[i] = fixed_detail::saturate(s_q30 - g.mean_s.raw());
+    ds[i] = sub_sat32(phase.raw(), g.mean_s.raw());  // |ds| < 2^31
     // ½ ds² / σ_S² = ½ ds² · m · 2^e from the exact ds² (Q.60) and m (Q.30): Q.90 → Q.32,
     // the extra bit is the ½. (Rounding ds² to Q.30 first would cost 2^−31 · 1/σ_S².)
     const auto ds2_q60 = static_cast<std::uint64_t>(static_cast<std::int64_t>(ds[i]) * ds[i]);
@@ -87,8 +86,11 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
     for (int a = 0; a < 3; ++a) {
       // a_e (s − μ_S) rounded half up (a tie is one product in 2^30; two instructions less
       // than round_shift's ties away from zero).
-      const std::int64_t moved = (mul_wide(g.slope(a).raw(), ds[i]) + (std::int64_t{1} << (kUnitFracBits - 1))) >> kUnitFracBits;
-      local[i](a) = Pose::from_wide(g.mean_x(a).raw() + moved);
+      // a_e (s − μ_S) rounded half up; |a_e| ≤ 16 m/phase (check_model) and |ds| < 2^31
+      // keep it below 2^31, so its low word is the value.
+      const auto moved = static_cast<std::int32_t>(
+          (mul_wide(g.slope(a).raw(), ds[i]) + (std::int64_t{1} << (kUnitFracBits - 1))) >> kUnitFracBits);
+      local[i](a) = Pose::from_raw(add_sat32(g.mean_x(a).raw(), moved));
       mac_wide(mean_acc[static_cast<std::size_t>(a)], beta[i], local[i](a).raw());
     }
   }

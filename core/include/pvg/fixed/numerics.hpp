@@ -74,6 +74,12 @@ struct GuideNumerics<fixed::Scalar, L> {
         return Status::invalid_parameter;
       }
       if (g.mean_s < kMinMean || kMaxMean < g.mean_s) return Status::invalid_parameter;
+      // The rail's 32-bit conditional means rely on |a_e| ≤ kMaxSlope and |μ_X| ≤ kMaxPosition.
+      constexpr auto kMaxSlope = fixed::Pose::from_double(fixed::ModelBounds::kMaxSlope);
+      constexpr auto kMaxPosition = fixed::Pose::from_double(fixed::ModelBounds::kMaxPosition);
+      for (int a = 0; a < 3; ++a) {
+        if (kMaxSlope < abs(g.slope(a)) || kMaxPosition < abs(g.mean_x(a))) return Status::invalid_parameter;
+      }
     }
     return Status::ok;
   }
