@@ -100,7 +100,7 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   }
 
   // J_vm = Σ β_e (γ_e (local_e − μ) + a_e), γ_e = −(s − μ_S)/σ_S² (|γ| < 1.5 · 2^15), and
-  // Σ β_e² C_e in Q.60 of the model's guide unit, in one pass.
+  // Σ β_e² C_e in Q.60 of the model's guide unit.
   std::array<std::int64_t, 3> jac_acc{};  // Q.36
   std::array<std::int64_t, 9> cov_acc{};
   for (int e = 0; e < n; ++e) {
@@ -116,8 +116,12 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
       jac_acc[static_cast<std::size_t>(a)] += ((beta_gamma_q16 * offset_q26) >> (16 + 26 - 36)) +
                                               (mul_wide(beta[i], g.slope(a).raw()) >> (30 + 26 - 36));
     }
+  }
+  // A pass of its own: with the J_vm sums in the same loop the twelve accumulators spill.
+  for (int e = 0; e < n; ++e) {
+    const auto i = static_cast<std::size_t>(e);
     const auto b2 = static_cast<std::int32_t>(round_half_up(mul_wide(beta[i], beta[i]), 30));  // ≤ 2^30
-    const Mat3<Unit>& c = g.cond_cov;
+    const Mat3<Unit>& c = model.components[i].cond_cov;
     for (int r = 0; r < 3; ++r) {
       for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c(r, k).raw());
     }
