@@ -46,8 +46,8 @@ if(PVG_BOARD STREQUAL "mps2-an386")
   set(_absurd_default 31500)         # worst_soft_absurd_angles measured 30 7xx since math/angle.hpp (53 319 before): the same budget
   set(_ticks 10000)
 else()
-  set(_worst_default 140000)         # worst_hard measured 134368 (GuideEngine<fixed::Scalar>, -O3)
-  set(_absurd_default 140000)        # worst_soft_absurd_angles measured 133891 (exact angle reduction)
+  set(_worst_default 76500)          # worst_hard measured 73597 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
+  set(_absurd_default 76500)         # worst_soft_absurd_angles measured 73110 (angles as turns: no extra cost)
   set(_ticks 10000)
 endif()
 # Not cached, so a new default here takes effect in existing build trees; -D overrides.
