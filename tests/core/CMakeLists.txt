@@ -12,3 +12,4 @@ target_include_directories(core_no_allocation_test PRIVATE ${PVG_TEST_SUPPORT})
 
 pvg_add_gtest(core_check_test SOURCES check_test.cpp LIBS pvg::core)
 pvg_add_gtest(core_angle_test SOURCES angle_test.cpp LIBS pvg::core)
+pvg_add_gtest(core_float_functions_test SOURCES float_functions_test.cpp LIBS pvg::core)

@@ -1,10 +1,13 @@
 // The one place where the core touches elementary functions. Algorithms call
 // pvg::math::exp(x) and friends; a scalar type plugs in by specialising Math<S>.
-// float and double forward to <cmath>; the fixed-point type brings its own.
+// double forwards to <cmath>; float takes its exp and log from float_functions.hpp
+// (inlinable, constant cost) and the rest from <cmath>; the fixed-point type brings its own.
 #pragma once
 
 #include <cmath>
 #include <limits>
+
+#include "pvg/math/float_functions.hpp"
 
 namespace pvg::math {
 
@@ -27,7 +30,10 @@ struct FloatingMath {
 };
 
 template <>
-struct Math<float> : FloatingMath<float> {};
+struct Math<float> : FloatingMath<float> {
+  static float exp(float x) noexcept { return exp_f32(x); }
+  static float log(float x) noexcept { return log_f32(x); }
+};
 template <>
 struct Math<double> : FloatingMath<double> {};
 

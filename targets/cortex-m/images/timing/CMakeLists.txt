@@ -23,16 +23,17 @@ target_include_directories(pvg_timing PRIVATE ../common)
 target_compile_definitions(pvg_timing PRIVATE PVG_CORE_FIXED=${_fixed})
 
 if(PVG_BOARD_HAS_FPU)
-# The same image with every libm call from the core routed through census.cpp, to show
-# which paths the scenarios drive (not used for counting: the wrappers cost instructions).
+# The same image with every sinf/cosf call from the core routed through census.cpp, to show
+# which paths the scenarios drive (not used for counting: the wrappers cost instructions),
+# and the core's exp checked for one cost over its range.
 pvg_add_firmware(pvg_timing_census SOURCES main.cpp tick_counter.cpp stages.cpp breakdown.cpp census.cpp
   ../common/test_content.cpp LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES ${_stack})
 target_include_directories(pvg_timing_census PRIVATE ../common)
 target_compile_definitions(pvg_timing_census PRIVATE PVG_TIMING_CENSUS PVG_CORE_FIXED=0)
 target_link_options(pvg_timing_census PRIVATE
-  -Wl,--wrap=expf -Wl,--wrap=logf -Wl,--wrap=sinf -Wl,--wrap=cosf)
+  -Wl,--wrap=sinf -Wl,--wrap=cosf)
 foreach(_scenario worst_soft worst_hard worst_soft_absurd_angles)
-  pvg_add_qemu_test(timing.paths.${_scenario} IMAGE pvg_timing_census ARGS "census ${_scenario} 1000"
+  pvg_add_qemu_test(timing.paths.${_scenario} IMAGE pvg_timing_census ICOUNT 6 ARGS "census ${_scenario} 1000"
     TIMEOUT 300 LABELS timing)
 endforeach()
 endif()
@@ -42,8 +43,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 31500)          # worst_soft measured 30421 (GuideEngine<float>, VFP, -O3)
-  set(_absurd_default 31500)         # worst_soft_absurd_angles measured 30 7xx since math/angle.hpp (53 319 before): the same budget
+  set(_worst_default 25900)          # worst_soft measured 24745 (GuideEngine<float>, VFP, -O3; the core's exp_f32/log_f32)
+  set(_absurd_default 25900)         # worst_soft_absurd_angles measured 24858 since math/angle.hpp (53 319 before): the same budget
   set(_ticks 10000)
 else()
   set(_worst_default 140000)         # worst_hard measured 134368 (GuideEngine<fixed::Scalar>, -O3)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pvg/cortexm/console.hpp"
+#include "pvg/math/float_functions.hpp"
 #include "stage_tally.hpp"
 
 namespace pvg::image_test {
@@ -10,6 +11,10 @@ namespace {
 
 using cortexm::console;
 
+// The core's exp and log (Math<float>: math/float_functions.hpp, inlined into the tick)
+// and newlib's, for comparison.
+__attribute__((noipa)) float call_exp_f32(float x) noexcept { return math::exp_f32(x); }
+__attribute__((noipa)) float call_log_f32(float x) noexcept { return math::log_f32(x); }
 __attribute__((noipa)) float call_expf(float x) noexcept { return std::exp(x); }
 __attribute__((noipa)) float call_logf(float x) noexcept { return std::log(x); }
 __attribute__((noipa)) float call_sinf(float x) noexcept { return std::sin(x); }
@@ -23,8 +28,8 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
   using S = float;
   constexpr int D = Engine::kMaxDof;
   Stage fk{"forward_kinematics (7 joints, 14 sinf/cosf)"}, jacobian{"geometric_jacobian + ẋ_r = J q̇"},
-      gravity{"gravity_torques"}, gmr{"evaluate_gmr, all guides (16 expf each)"},
-      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (3 logf), all guides"},
+      gravity{"gravity_torques"}, gmr{"evaluate_gmr, all guides (16 exp each)"},
+      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (3 log), all guides"},
       blend{"blend_weights"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
   const Engine::Params& p = engine.params();
   const int states = kBreakdownStates < sc.step_count ? kBreakdownStates : sc.step_count;
@@ -101,16 +106,39 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
   print_stage_table({&fk, &jacobian, &gravity, &gmr, &cart, &likelihood, &blend, &resultant}, whole, states);
 }
 
+// Instructions of one call of f(x), less those of calling a function that does nothing.
+static std::uint32_t call_cost(const TickCounter& counter, float (*f)(float) noexcept, float x) noexcept {
+  std::uint32_t m = counter.begin();
+  keep(f(x));
+  const std::uint32_t with = counter.instructions_since(m);
+  m = counter.begin();
+  keep(call_nothing(x));
+  const std::uint32_t without = counter.instructions_since(m);
+  return with > without ? with - without : 0u;
+}
+
+void check_exp_log_cost(const TickCounter& counter, Checks& checks) noexcept {
+  // The tick's arguments: the softmax maxima 0, responsibilities down to −78, the blend,
+  // the soft factors' subnormal results near −100; and the range's ends.
+  static constexpr float kExpArgs[] = {0.0f, -1.0e-30f, -0.3f, -5.0f, -78.0f, -90.0f, -100.5f, -103.9f, 10.0f, 88.7f};
+  static constexpr float kLogArgs[] = {1.0f, 9.0e-3f, 2.5e-5f, 0.7f, 1.4f, 3.0e10f};
+  // SysTick counts 1.6 per instruction, so one count more or less is the counter's grain.
+  const auto same = [](std::uint32_t a, std::uint32_t b) { return a <= b + 1 && b <= a + 1; };
+  const std::uint32_t exp_cost = call_cost(counter, call_exp_f32, kExpArgs[0]);
+  bool exp_same = true;
+  for (const float x : kExpArgs) exp_same = exp_same && same(call_cost(counter, call_exp_f32, x), exp_cost);
+  const std::uint32_t log_cost = call_cost(counter, call_log_f32, kLogArgs[0]);
+  bool log_same = true;
+  for (const float x : kLogArgs) log_same = log_same && same(call_cost(counter, call_log_f32, x), log_cost);
+  console().text("  exp_f32: ").udec(exp_cost).text(" instructions for every x in range; log_f32: ").udec(log_cost)
+      .text(" for every normal x").endl();
+  checks.check(exp_same, "exp_f32 costs the same (±1) for every argument in range");
+  checks.check(log_same, "log_f32 costs the same (±1) for every normal argument");
+  checks.check(call_cost(counter, call_exp_f32, -110.0f) < exp_cost, "exp_f32's underflow costs less than its range");
+}
+
 void print_math_costs(const TickCounter& counter) noexcept {
-  const auto cost = [&](float (*f)(float) noexcept, float x) {
-    std::uint32_t m = counter.begin();
-    keep(f(x));
-    const std::uint32_t with = counter.instructions_since(m);
-    m = counter.begin();
-    keep(call_nothing(x));
-    const std::uint32_t without = counter.instructions_since(m);
-    return with > without ? with - without : 0u;
-  };
+  const auto cost = [&](float (*f)(float) noexcept, float x) { return call_cost(counter, f, x); };
   struct Probe {
     const char* name;
     float (*f)(float) noexcept;
@@ -118,7 +146,15 @@ void print_math_costs(const TickCounter& counter) noexcept {
     const char* path;
   };
   static constexpr Probe kProbes[] = {
-      {"expf", call_expf, 0.0f, "|x| < 2^-28: 1 + x"},
+      {"exp_f32", call_exp_f32, 0.0f, "the core's exp: the softmax maximum"},
+      {"exp_f32", call_exp_f32, -0.3f, "in range: the same instructions for every x"},
+      {"exp_f32", call_exp_f32, -5.0f, "in range"},
+      {"exp_f32", call_exp_f32, -90.0f, "in range, subnormal result"},
+      {"exp_f32", call_exp_f32, -110.0f, "x < -103.97: 0 at once"},
+      {"log_f32", call_log_f32, 1.0f, "the core's log"},
+      {"log_f32", call_log_f32, 9.0e-3f, "normal x (the tick's pivots)"},
+      {"log_f32", call_log_f32, 1.0e-39f, "subnormal x (one scaling more)"},
+      {"expf", call_expf, 0.0f, "newlib: |x| < 2^-28: 1 + x"},
       {"expf", call_expf, -0.3f, "|x| <= ln2/2: no reduction"},
       {"expf", call_expf, -5.0f, "reduced, normal result"},
       {"expf", call_expf, -90.0f, "reduced, subnormal result (slowest)"},

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "checks.hpp"
 #include "pvg_fwdata.hpp"
 #include "test_content.hpp"
 #include "tick_counter.hpp"
@@ -11,5 +12,9 @@ namespace pvg::image_test {
 // the tick uses. Prints one line per stage; the sum is compared with the whole tick.
 void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept;
 void print_math_costs(const TickCounter& counter) noexcept;
+// The core's exp (math/float_functions.hpp) runs the same instructions for every argument
+// in [−103.97, 88.72), subnormal results included, and log for every normal x: so a worst
+// case needs only its arguments in range, not on a slow path. Prints and checks both.
+void check_exp_log_cost(const TickCounter& counter, Checks& checks) noexcept;
 
 }  // namespace pvg::image_test

@@ -1,15 +1,10 @@
 #include "census.hpp"
 
 #include <bit>
-#include <cmath>
 
 extern "C" {
-float __real_expf(float);
-float __real_logf(float);
 float __real_sinf(float);
 float __real_cosf(float);
-float __wrap_expf(float x);
-float __wrap_logf(float x);
 float __wrap_sinf(float x);
 float __wrap_cosf(float x);
 }
@@ -20,14 +15,10 @@ using pvg::image_test::PathCensus;
 PathCensus g_census;
 bool g_on = false;
 
-// The bounds fdlibm's single-precision functions branch on, as bit patterns of |x|.
-constexpr std::uint32_t kExpTiny = 0x31800000;       // 2^-28
-constexpr std::uint32_t kExpHalfLn2 = 0x3eb17218;    // ln2/2
+// The bounds fdlibm's single-precision sinf/cosf branch on, as bit patterns of |x|.
 constexpr std::uint32_t kPiOver4 = 0x3f490fd8;
 constexpr std::uint32_t kThreePiOver4 = 0x4016cbe4;
 constexpr std::uint32_t kMediumLimit = 0x43490f80;   // 2^7·pi/2
-constexpr float kExpUnderflow = -103.972076f;        // below: 0
-constexpr float kExpSubnormal = -87.3365447f;        // below: a subnormal result
 
 std::uint32_t magnitude_bits(float x) { return std::bit_cast<std::uint32_t>(x) & 0x7fffffffu; }
 
@@ -40,27 +31,6 @@ void count_trig(float x) {
 }
 
 }  // namespace
-
-float __wrap_expf(float x) {
-  if (g_on) {
-    const std::uint32_t m = magnitude_bits(x);
-    if (x < kExpUnderflow) ++g_census.exp_underflow;
-    else if (m < kExpTiny) ++g_census.exp_tiny;
-    else if (m <= kExpHalfLn2) ++g_census.exp_unreduced;
-    else if (x < kExpSubnormal) ++g_census.exp_subnormal;
-    else ++g_census.exp_reduced;
-  }
-  return __real_expf(x);
-}
-
-float __wrap_logf(float x) {
-  if (g_on) {
-    if (x == 1.0f) ++g_census.log_one;
-    else if (std::fpclassify(x) == FP_SUBNORMAL) ++g_census.log_subnormal;
-    else ++g_census.log_normal;
-  }
-  return __real_logf(x);
-}
 
 float __wrap_sinf(float x) {
   if (g_on) count_trig(x);

@@ -13,9 +13,10 @@
 //                           and the tick after each; then the all-new swap in the app's
 //                           steps (the largest step, the install, the tick after; BUDGET
 //                           bounds the larger of the two)
-//   census SCENARIO TICKS   (census image only) which libm path every call takes; fails
-//                           if a worst_* tick takes expf's fast paths more than once per
-//                           softmax (its maximum, exp(0)), or any tick not all 8 guides' expf
+//   census SCENARIO TICKS   (census image only) which path every sinf/cosf call takes;
+//                           fails if a worst_* tick does not reduce 6 of 7 joints' angles
+//                           by Cody-Waite, or any by Payne-Hanek; and checks that the
+//                           core's exp and log cost the same for every argument in range
 // A scenario's joint states are replayed cyclically; engine resets happen on the first
 // pass only, so the carts keep running. Prints the distribution of each scenario, then
 // "N passed, N failed" (budget and sanity checks) and exits with the failed count.
@@ -110,12 +111,12 @@ Args parse(char* line) noexcept {
 }
 
 #if defined(PVG_TIMING_CENSUS)
-// Runs `ticks` ticks, counting libm paths per tick; prints the mean per tick and checks
-// the worst-case construction: every expf but the softmax maxima reduces its argument.
-void run_census(const fwdata::Scenario& sc, int ticks, image_test::Checks& checks) noexcept {
-  const int softmaxes = sc.content->guide_count + 1;  // one per guide's GMR, one blend
+// Runs `ticks` ticks, counting sinf/cosf paths per tick; prints the mean per tick and
+// checks the worst-case construction. exp and log have one path over their range
+// (check_exp_log_cost), so only their arguments' range matters: docs/timing.md.
+void run_census(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& counter,
+                image_test::Checks& checks) noexcept {
   image_test::PathCensus total;
-  std::uint32_t most_fast = 0, fewest_calls = ~0u;
   for (int k = 0; k < ticks; ++k) {
     const fwdata::Input& in = sc.inputs[k % sc.step_count];
     image_test::prepare_step(g_engine, in, k < sc.step_count);
@@ -124,16 +125,6 @@ void run_census(const fwdata::Scenario& sc, int ticks, image_test::Checks& check
     image_test::census_start();
     g_engine.tick(q, qd);
     const image_test::PathCensus c = image_test::census_stop();
-    most_fast = c.exp_fast() > most_fast ? c.exp_fast() : most_fast;
-    fewest_calls = c.exp_calls() < fewest_calls ? c.exp_calls() : fewest_calls;
-    total.exp_tiny += c.exp_tiny;
-    total.exp_unreduced += c.exp_unreduced;
-    total.exp_reduced += c.exp_reduced;
-    total.exp_subnormal += c.exp_subnormal;
-    total.exp_underflow += c.exp_underflow;
-    total.log_one += c.log_one;
-    total.log_normal += c.log_normal;
-    total.log_subnormal += c.log_subnormal;
     total.trig_small += c.trig_small;
     total.trig_quick += c.trig_quick;
     total.trig_medium += c.trig_medium;
@@ -144,35 +135,19 @@ void run_census(const fwdata::Scenario& sc, int ticks, image_test::Checks& check
     return c.udec(n / static_cast<std::uint32_t>(ticks)).text(".").udec(n * 10u / static_cast<std::uint32_t>(ticks) % 10u);
   };
   c.text("census ").text(sc.name).text(" ticks=").dec(ticks).text(", per tick:").endl();
-  c.text("  expf: tiny ");
-  per_tick(total.exp_tiny).text(", unreduced ");
-  per_tick(total.exp_unreduced).text(", reduced ");
-  per_tick(total.exp_reduced).text(", reduced subnormal ");
-  per_tick(total.exp_subnormal).text(", underflow ");
-  per_tick(total.exp_underflow).endl();
-  c.text("  logf: x=1 ");
-  per_tick(total.log_one).text(", normal ");
-  per_tick(total.log_normal).text(", subnormal ");
-  per_tick(total.log_subnormal).endl();
   c.text("  sinf+cosf: |x|<=pi/4 ");
   per_tick(total.trig_small).text(", <3pi/4 ");
   per_tick(total.trig_quick).text(", Cody-Waite ");
   per_tick(total.trig_medium).text(", Payne-Hanek ");
   per_tick(total.trig_huge).endl();
-  c.text("  expf fast paths: at most ").udec(most_fast).text(" per tick (softmax maxima: ").dec(softmaxes)
-      .text("); expf calls: at least ").udec(fewest_calls).text(" per tick").endl();
   if (std::strncmp(sc.name, "worst_", 6) == 0) {
-    const int guides = sc.content->guide_count;
-    const int gaussians = sc.content->guides[0].count;
-    const std::uint32_t calls = static_cast<std::uint32_t>(guides * gaussians + guides * (sc.inputs[0].mode == 1 ? 2 : 1));
-    checks.check(fewest_calls == calls, "every tick calls expf for every Gaussian and guide");
-    checks.check(most_fast <= static_cast<std::uint32_t>(softmaxes), "expf's fast paths only for the softmax maxima");
     // 7 joints: sin and cos each; joint 2's range stays below 3π/4, the others do not.
     // Absurd angles (1000 turns) are reduced first (math/angle.hpp): Cody-Waite as in range.
     checks.check(total.trig_medium >= 12u * static_cast<std::uint32_t>(ticks),
                  "sinf/cosf through Cody-Waite for 6 of 7 joints");
     checks.check(total.trig_huge == 0, "no sinf/cosf through Payne-Hanek, whatever the angles");
   }
+  image_test::check_exp_log_cost(counter, checks);
 }
 #endif
 
@@ -309,7 +284,7 @@ int main() {
     if (!checks.check(s == Status::ok, "configure")) continue;
     if (args.census) {
 #if defined(PVG_TIMING_CENSUS)
-      run_census(*sc, args.ticks, checks);
+      run_census(*sc, args.ticks, counter, checks);
 #else
       checks.check(false, "census needs the census image (pvg_timing_census)");
 #endif

@@ -1,0 +1,132 @@
+// exp_f32 and log_f32 (core, math/float_functions.hpp) against the double <cmath>
+// functions rounded to float, in units in the last place: every float of the domain
+// with a stride (PVG_ULPS_STRIDE, default 61), plus every float near the bounds and
+// around 1, and the special values. `PVG_ULPS_STRIDE=1` sweeps all 2·10⁹ floats of
+// each domain (about a minute in the release build): the figures in docs/fixed-point.md.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "pvg/math/float_functions.hpp"
+#include "pvg/math/scalar.hpp"
+
+namespace pvg::math {
+namespace {
+
+std::uint32_t stride() {
+  const char* s = std::getenv("PVG_ULPS_STRIDE");
+  const long v = s != nullptr ? std::strtol(s, nullptr, 10) : 61;
+  return v >= 1 ? static_cast<std::uint32_t>(v) : 61u;
+}
+
+// Distance in floats between two non-negative finite floats (or +inf).
+std::uint32_t ulps_apart(float a, float b) {
+  const auto ia = std::bit_cast<std::uint32_t>(a);
+  const auto ib = std::bit_cast<std::uint32_t>(b);
+  return ia > ib ? ia - ib : ib - ia;
+}
+
+struct Worst {
+  std::uint32_t ulps = 0;
+  float at = 0.0f;
+  std::uint64_t count = 0;
+  std::uint64_t off = 0;  // results not equal to the rounded reference
+  void see(float x, float got, float want) {
+    ++count;
+    const std::uint32_t u = ulps_apart(got, want);
+    if (u != 0) ++off;
+    if (u > ulps) {
+      ulps = u;
+      at = x;
+    }
+  }
+};
+
+float exp_reference(float x) { return static_cast<float>(std::exp(static_cast<double>(x))); }
+float log_reference(float x) { return static_cast<float>(std::log(static_cast<double>(x))); }
+
+// Every float with bit patterns in [from, to] (one sign), with the given stride.
+template <typename F>
+void sweep(std::uint32_t from, std::uint32_t to, std::uint32_t step, F&& f) {
+  for (std::uint64_t b = from; b <= to; b += step) f(std::bit_cast<float>(static_cast<std::uint32_t>(b)));
+}
+
+constexpr std::uint32_t kSign = 0x80000000u;
+constexpr std::uint32_t kMaxArgBits = 0x42b17218u;     // 88.72284: the first float whose exp overflows
+constexpr std::uint32_t kMinArgBits = 0x42cff1b5u;     // |−103.97208|: below, exp rounds to 0
+constexpr std::uint32_t kInfBits = 0x7f800000u;
+
+TEST(FloatFunctions, ExpIsWithinOneUlpOverItsWholeDomain) {
+  Worst w;
+  const auto check = [&](float x) { w.see(x, exp_f32(x), exp_reference(x)); };
+  const std::uint32_t step = stride();
+  sweep(0, kMaxArgBits + 64, step, check);                  // [0, 88.72] and a little past
+  sweep(kSign, kSign | (kMinArgBits + 64), step, check);    // [−103.98, −0]
+  // Every float next to the bounds, where the result overflows, turns subnormal or rounds to 0.
+  sweep(kMaxArgBits - 4096, kMaxArgBits + 4096, 1, check);
+  sweep(kSign | (kMinArgBits - 65536), kSign | (kMinArgBits + 4096), 1, check);
+  sweep(kSign | 0x42aeac50u, kSign | (0x42aeac50u + 65536), 1, check);  // around −87.34: the last normal result
+  std::printf("exp_f32: %llu arguments, %llu not the rounded exp, worst %u ulp at %.9g\n",
+              static_cast<unsigned long long>(w.count), static_cast<unsigned long long>(w.off), w.ulps,
+              static_cast<double>(w.at));
+  EXPECT_LE(w.ulps, 1u) << "at " << w.at;
+}
+
+TEST(FloatFunctions, ExpSpecialValues) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(exp_f32(0.0f), 1.0f);
+  EXPECT_EQ(exp_f32(-0.0f), 1.0f);
+  EXPECT_EQ(exp_f32(std::numeric_limits<float>::denorm_min()), 1.0f);
+  EXPECT_EQ(exp_f32(inf), inf);
+  EXPECT_EQ(exp_f32(-inf), 0.0f);
+  EXPECT_EQ(exp_f32(1000.0f), inf);
+  EXPECT_EQ(exp_f32(-1000.0f), 0.0f);
+  EXPECT_TRUE(std::isnan(exp_f32(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_EQ(exp_f32(1.0f), exp_reference(1.0f));
+  // The core's own calls: the softmax maximum exp(0), a responsibility, a soft factor's
+  // subnormal exp(−½d²) as the worst case has them.
+  for (const float x : {-0.4f, -5.0f, -78.0f, -90.0f, -100.5f}) EXPECT_LE(ulps_apart(exp_f32(x), exp_reference(x)), 1u) << x;
+  EXPECT_GT(exp_f32(-100.5f), 0.0f);
+  EXPECT_LT(exp_f32(-100.5f), std::numeric_limits<float>::min());
+}
+
+TEST(FloatFunctions, LogIsWithinOneUlpForEveryPositiveFloat) {
+  Worst w;
+  const auto check = [&](float x) { w.see(x, log_f32(x), log_reference(x)); };
+  sweep(1, kInfBits - 1, stride(), check);  // every positive finite float, subnormals included
+  sweep(0x3f800000u - 65536, 0x3f800000u + 65536, 1, check);  // around 1, where ln x → 0
+  sweep(0x3f3504f3u - 4096, 0x3f3504f3u + 4096, 1, check);    // around √½, the reduction's seam
+  sweep(0x3fb504f3u - 4096, 0x3fb504f3u + 4096, 1, check);    // around √2
+  sweep(1, 65536, 1, check);                                   // the smallest subnormals
+  std::printf("log_f32: %llu arguments, %llu not the rounded log, worst %u ulp at %.9g\n",
+              static_cast<unsigned long long>(w.count), static_cast<unsigned long long>(w.off), w.ulps,
+              static_cast<double>(w.at));
+  EXPECT_LE(w.ulps, 1u) << "at " << w.at;
+}
+
+TEST(FloatFunctions, LogSpecialValues) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(log_f32(1.0f), 0.0f);
+  EXPECT_EQ(log_f32(0.0f), -inf);
+  EXPECT_EQ(log_f32(-0.0f), -inf);
+  EXPECT_EQ(log_f32(inf), inf);
+  EXPECT_TRUE(std::isnan(log_f32(-1.0f)));
+  EXPECT_TRUE(std::isnan(log_f32(-inf)));
+  EXPECT_TRUE(std::isnan(log_f32(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_EQ(log_f32(2.0f), log_reference(2.0f));
+}
+
+TEST(FloatFunctions, MathFloatUsesThem) {
+  // The core reaches them through Math<float>; double stays on <cmath>.
+  EXPECT_EQ(math::exp(-90.0f), exp_f32(-90.0f));
+  EXPECT_EQ(math::log(9.0e-3f), log_f32(9.0e-3f));
+  EXPECT_EQ(math::exp(-90.0), std::exp(-90.0));
+}
+
+}  // namespace
+}  // namespace pvg::math
