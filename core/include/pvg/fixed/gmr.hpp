@@ -77,7 +77,8 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   // β_e normalised, the conditional means (local_e = μ_X + a_e (s − μ_S), within Pose by
   // the model's bounds) and μ_vm.
   std::array<Vec3<Pose>, MaxGaussians> local;  // written for e < n before use
-  std::array<std::int64_t, 3> mean_acc{};  // Q.56
+  std::array<std::int64_t, 3> mean_acc{};   // Σ β local, Q.56
+  std::array<std::int64_t, 3> slope_acc{};  // Σ β a (the J_vm term of the slopes), Q.56 (< 2^61)
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
@@ -92,6 +93,7 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
           (mul_wide(g.slope(a).raw(), ds[i]) + (std::int64_t{1} << (kUnitFracBits - 1))) >> kUnitFracBits);
       local[i](a) = Pose::from_raw(add_sat32(g.mean_x(a).raw(), moved));
       mac_wide(mean_acc[static_cast<std::size_t>(a)], beta[i], local[i](a).raw());
+      mac_wide(slope_acc[static_cast<std::size_t>(a)], beta[i], g.slope(a).raw());
     }
   }
   Rail out;
@@ -101,20 +103,24 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
 
   // J_vm = Σ β_e (γ_e (local_e − μ) + a_e), γ_e = −(s − μ_S)/σ_S² (|γ| < 1.5 · 2^15), and
   // Σ β_e² C_e in Q.60 of the model's guide unit.
-  std::array<std::int64_t, 3> jac_acc{};  // Q.36
+  std::array<std::int64_t, 3> jac_acc{};  // Σ β γ (local − μ), Q.40
+  std::array<std::int32_t, 3> mean_half{};  // μ_vm in Q.25
+  for (int a = 0; a < 3; ++a) mean_half[static_cast<std::size_t>(a)] = out.mean_m(a).raw() >> 1;
   std::array<std::int64_t, 9> cov_acc{};
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const Gaussian& g = model.components[i];
     const std::int64_t gamma_q16 =
         -round_half_up(mul_wide(ds[i], g.inv_var_mantissa.raw()), 60 - 16 - g.inv_var_exponent);
-    const std::int64_t beta_gamma_q16 = round_half_up(beta[i] * gamma_q16, 30);
-    // The terms are truncated into Q.36 (18 bits below the result's LSB): the sum of up
-    // to 16 truncations is corrected on average by jac_bias, far below the final rounding.
+    // β γ in Q.15: |β γ| ≤ 1.5 · 2^15 fits 32 bits (saturated for safety); its rounding
+    // moves J_vm by < 2^−16 m/phase per metre of local_e − μ.
+    const std::int32_t beta_gamma_q15 = fixed_detail::saturate(round_half_up(beta[i] * gamma_q16, 31));
+    // Summed exactly in Q.40: Σ β|γ| ≤ max |γ| < 1.5 · 2^15 and |local_e − μ| < 64 m keep
+    // the sum below 1.5 · 2^61.
     for (int a = 0; a < 3; ++a) {
-      const std::int64_t offset_q26 = static_cast<std::int64_t>(local[i](a).raw()) - out.mean_m(a).raw();
-      jac_acc[static_cast<std::size_t>(a)] += ((beta_gamma_q16 * offset_q26) >> (16 + 26 - 36)) +
-                                              (mul_wide(beta[i], g.slope(a).raw()) >> (30 + 26 - 36));
+      // local_e − μ in Q.25, from the halves (each within ±32 m, so no overflow).
+      const std::int32_t offset_q25 = (local[i](a).raw() >> 1) - mean_half[static_cast<std::size_t>(a)];
+      mac_wide(jac_acc[static_cast<std::size_t>(a)], beta_gamma_q15, offset_q25);
     }
   }
   // A pass of its own: with the J_vm sums in the same loop the twelve accumulators spill.
@@ -126,10 +132,10 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
       for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c(r, k).raw());
     }
   }
-  const std::int64_t jac_bias = n;  // ½ LSB of Q.36 per truncated term (two per Gaussian)
   for (int a = 0; a < 3; ++a) {
-    out.d_mean_ds(a) = Scalar::from_raw(
-        fixed_detail::shift_to_raw(jac_acc[static_cast<std::size_t>(a)] + jac_bias, 36 - kScalarFracBits));
+    const auto ai = static_cast<std::size_t>(a);
+    const std::int64_t jac_q36 = round_half_up(jac_acc[ai], 4) + round_half_up(slope_acc[ai], 20);  // each < 2^58
+    out.d_mean_ds(a) = Scalar::from_raw(fixed_detail::shift_to_raw(jac_q36, 36 - kScalarFracBits));
   }
 
   // A floor large against the guide's covariances moves both to a coarser unit (2^−k m

@@ -81,25 +81,23 @@ inline std::int64_t log_q32(std::uint32_t x_raw, int frac_bits) noexcept {
   return e_part + static_cast<std::int64_t>(fixed_tables::kLogQ32[j]) + static_cast<std::int64_t>(p);
 }
 
-// round(√n) for n < 2^62. The top 32 bits of n (shifted by an even count) get a 16-bit
-// root digit by digit in 32-bit registers (16 steps), one Newton step with the 32-bit
-// divide refines it to within a few units, and an exact remainder check on n itself
-// makes it round(√n) (the same result as the 31-step 64-bit digit loop, a third of the
-// instructions on ARMv7-M).
+// round(√n) for n < 2^62. The top 32 bits of n (shifted by an even count) get their
+// 16-bit root ⌊√top⌋ by three integer Newton steps with the 32-bit divide from a
+// tangent-line seed above it, one more Newton step on the whole word refines that to
+// within a few units, and an exact remainder check on n itself makes it round(√n) (the
+// same result as a 31-step digit loop, about a fifth of its instructions on ARMv7-M).
 inline std::uint32_t isqrt(std::uint64_t n) noexcept {
   if (n == 0) return 0;
   const int half_shift = __builtin_clzll(n) >> 1;        // n · 4^half_shift ∈ [2^62, 2^64)
   const std::uint64_t big = n << (2 * half_shift);
-  auto top = static_cast<std::uint32_t>(big >> 32);      // ≥ 2^30
-  std::uint32_t s = 0;                                   // ⌊√top⌋ < 2^16
-  for (std::uint32_t bit = std::uint32_t{1} << 30; bit != 0; bit >>= 2) {
-    if (top >= s + bit) {
-      top -= s + bit;
-      s = (s >> 1) + bit;
-    } else {
-      s >>= 1;
-    }
-  }
+  const auto top = static_cast<std::uint32_t>(big >> 32);  // ≥ 2^30
+  // √x ≤ (x + 2^31) / 2^16.5 (the tangent at 2^31), at most 6 % high on [2^30, 2^32);
+  // Newton from above stays above and squares the relative error each step (6 % → 0.2 %
+  // → 2·10⁻⁶ → below one unit), ending at ⌊√top⌋ or one more.
+  std::uint32_t s = static_cast<std::uint32_t>(
+      (static_cast<std::uint64_t>((top >> 1) + (std::uint32_t{1} << 30)) * 92682u) >> 32);
+  for (int k = 0; k < 3; ++k) s = (s + top / s) >> 1;
+  if (static_cast<std::uint64_t>(s) * s > top) --s;     // ⌊√top⌋ < 2^16
   // √big ≈ s·2^16 + (big − s²·2^32) / (s·2^17); the remainder is < (2s + 1)·2^32.
   const std::uint64_t rem = big - (static_cast<std::uint64_t>(s * s) << 32);
   const auto step = static_cast<std::uint32_t>(rem >> 17) / s;  // < 2^17
