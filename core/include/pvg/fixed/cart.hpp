@@ -48,6 +48,18 @@ inline Vec3<Scalar> gains_times(const Mat3<Scalar>& k, const std::array<std::int
   return out;
 }
 inline std::int32_t clamp_pose(std::int64_t v) noexcept { return fixed_detail::saturate(v); }
+
+// round(rate / f) in Q.30 for a rate in Q.18 with |rate| < 2^31 and f ≤ 10 000 Hz
+// (ParamRanges::kMaxTickRate): two 32-bit divides, exact (the remainder times 2^12 stays
+// below 2^26), ties away from zero.
+inline std::int64_t divide_by_rate(std::int64_t rate_q18, std::uint32_t hz) noexcept {
+  constexpr int kUp = kUnitFracBits - kScalarFracBits;
+  const auto mag = static_cast<std::uint32_t>(rate_q18 < 0 ? -rate_q18 : rate_q18);
+  const std::uint32_t whole = mag / hz;
+  const std::uint32_t rest = mag - whole * hz;
+  const std::uint64_t q = (static_cast<std::uint64_t>(whole) << kUp) + ((rest << kUp) + hz / 2) / hz;
+  return rate_q18 < 0 ? -static_cast<std::int64_t>(q) : static_cast<std::int64_t>(q);
+}
 }  // namespace detail
 
 inline CartStep step_cart(const Rail& rail, Unit phase, const Vec3<Pose>& hand_pos_m,
@@ -86,8 +98,7 @@ inline CartStep step_cart(const Rail& rail, Unit phase, const Vec3<Pose>& hand_p
 
   CartStep out;
   // s + rate/f in Q.30.
-  const fixed_fn::Reciprocal inv_hz = fixed_fn::reciprocal_u64(static_cast<std::uint64_t>(hz));
-  std::int64_t next = s + fixed_fn::divide_by(rate, kScalarFracBits, inv_hz, 0, kUnitFracBits);
+  std::int64_t next = s + detail::divide_by_rate(rate, params.tick_rate_hz);
   next = next < 0 ? 0 : (next > kOne ? kOne : next);
   out.next_phase = Unit::from_wide(next);
   out.phase_rate_per_s = Scalar::from_wide(rate);

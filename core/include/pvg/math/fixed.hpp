@@ -20,8 +20,12 @@ namespace fixed_detail {
 inline constexpr std::int64_t kRawMax = 2147483647;    // 2³¹ − 1
 inline constexpr std::int64_t kRawMin = -2147483648LL;  // −2³¹
 
+// v fits 32 bits iff its high word is the sign extension of its low word: one compare
+// of the two words (a branch not taken) instead of two 64-bit compares.
 constexpr std::int32_t saturate(std::int64_t v) noexcept {
-  return static_cast<std::int32_t>(v > kRawMax ? kRawMax : (v < kRawMin ? kRawMin : v));
+  const auto lo = static_cast<std::int32_t>(v);  // modular (C++20)
+  if (static_cast<std::int32_t>(v >> 32) == (lo >> 31)) [[likely]] return lo;
+  return static_cast<std::int32_t>(v < 0 ? kRawMin : kRawMax);
 }
 
 // v · 2^−shift rounded to nearest, ties away from zero; shift ≤ 0 multiplies by 2^−shift.
