@@ -50,13 +50,14 @@ inline void mac_wide(std::int64_t& acc, std::int32_t a, std::int32_t b) noexcept
 #endif
 }
 
-// a + b and a − b saturated to ±(2^31 − 1) (symmetric, so the result can be negated):
-// an add or subtract and a branch on overflow, where a 64-bit sum and two compares take six.
+// a + b saturated to the 32-bit range: an add and a branch on overflow, where a 64-bit
+// sum and its saturation take six.
 inline std::int32_t add_sat32(std::int32_t a, std::int32_t b) noexcept {
   std::int32_t r;
-  if (__builtin_add_overflow(a, b, &r)) return b < 0 ? -2147483647 : 2147483647;
-  return r == (-2147483647 - 1) ? -2147483647 : r;
+  if (__builtin_add_overflow(a, b, &r)) return b < 0 ? -2147483647 - 1 : 2147483647;
+  return r;
 }
+// a − b saturated to ±(2^31 − 1) (symmetric, so |a − b| < 2^31 always).
 inline std::int32_t sub_sat32(std::int32_t a, std::int32_t b) noexcept {
   std::int32_t r;
   if (__builtin_sub_overflow(a, b, &r)) return b > 0 ? -2147483647 : 2147483647;
