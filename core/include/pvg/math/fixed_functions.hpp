@@ -199,16 +199,21 @@ struct SinCos {
 };
 inline SinCos sincos_q30(std::uint64_t turn) noexcept {
   const auto step = static_cast<std::uint32_t>(turn >> 56);
-  const std::uint64_t within = (turn >> 24) & 0xFFFFFFFFu;  // Q.32 fraction of a step
-  constexpr std::uint64_t kStepRadQ32 = 105414357;            // (2π/256) · 2^32
-  const std::uint64_t d = detail::mul_round(within, kStepRadQ32, 32);  // δ [rad], Q.32
-  const std::uint64_t d2 = detail::mul_round(d, d, 32);
-  const std::uint64_t d4_24 = detail::mul_round(d2, d2, 32) / 24;
-  const auto cos_d = static_cast<std::int64_t>(((std::uint64_t{1} << 32) - (d2 >> 1) + d4_24) >> 1);  // Q.31
-  const auto sin_d = static_cast<std::int64_t>((d - detail::mul_round(d2, d, 32) / 6) >> 1);          // Q.31
+  const auto within = static_cast<std::uint32_t>(turn >> 24);  // Q.32 fraction of a step
+  constexpr std::uint32_t kStepRadQ32 = 105414357;                // (2π/256) · 2^32
+  const auto mul_round32 = [](std::uint32_t x, std::uint32_t y) {  // x·y / 2^32, rounded
+    return static_cast<std::uint32_t>((static_cast<std::uint64_t>(x) * y + (std::uint64_t{1} << 31)) >> 32);
+  };
+  const std::uint32_t d = mul_round32(within, kStepRadQ32);  // δ [rad], Q.32, < 2^27
+  const std::uint32_t d2 = mul_round32(d, d);
+  const std::uint32_t d4_24 = mul_round32(d2, d2) / 24;
+  // cos δ = 1 − (δ²/2 − δ⁴/24) and sin δ = δ − δ³/6 in Q.31; the products below take
+  // 1 − cos δ (< 2^24), a 32-bit value: c·cos δ = c·2^31 − c·(1 − cos δ).
+  const auto one_minus_cos_d = static_cast<std::int32_t>((((d2 >> 1) - d4_24) + 1) >> 1);  // Q.31
+  const auto sin_d = static_cast<std::int32_t>((d - mul_round32(d2, d) / 6) >> 1);          // Q.31
   const std::uint32_t quadrant = step >> 6;
   const std::uint32_t k = step & 63u;
-  const auto a = static_cast<std::int64_t>(fixed_tables::kSinQ31[k]);       // sin(kπ/128)
+  const auto a = static_cast<std::int64_t>(fixed_tables::kSinQ31[k]);       // sin(kπ/128), ≤ 2^31
   const auto b = static_cast<std::int64_t>(fixed_tables::kSinQ31[64 - k]);  // cos(kπ/128)
   std::int64_t s = 0, c = 0;
   switch (quadrant) {
@@ -217,9 +222,12 @@ inline SinCos sincos_q30(std::uint64_t turn) noexcept {
     case 2: s = -a; c = -b; break;
     default: s = -b; c = a; break;
   }
+  const auto times = [](std::int64_t x, std::int32_t y) { return x * y; };  // |x| ≤ 2^31
   // Q.31 · Q.31 = Q.62 → Q.30.
-  const std::int64_t sin_v = fixed_detail::round_shift(s * cos_d + c * sin_d, 32);
-  const std::int64_t cos_v = fixed_detail::round_shift(c * cos_d - s * sin_d, 32);
+  const std::int64_t sin_v = fixed_detail::round_shift(
+      s * (std::int64_t{1} << 31) - times(s, one_minus_cos_d) + times(c, sin_d), 32);
+  const std::int64_t cos_v = fixed_detail::round_shift(
+      c * (std::int64_t{1} << 31) - times(c, one_minus_cos_d) - times(s, sin_d), 32);
   return {static_cast<std::int32_t>(sin_v), static_cast<std::int32_t>(cos_v)};
 }
 
