@@ -63,10 +63,11 @@ struct Cholesky3 {
     return y;
   }
 
-  // log det A = 2 Σ log L_ii.
+  // log det A = 2 log(L₀₀ L₁₁ L₂₂): one log, not three. For the engine's Σ_vm the product
+  // stays far inside float's range: each L_ii² ≥ λ_min ≥ the covariance floor ≥ 10⁻⁸ m²
+  // (ParamRanges) and Σ_vm's entries are ≤ ~1.1 m² (image ranges), so 10⁻¹² … 10.
   S log_det() const noexcept {
-    return math::cst<S>(2.0) *
-           (math::log(lower(0, 0)) + math::log(lower(1, 1)) + math::log(lower(2, 2)));
+    return math::cst<S>(2.0) * math::log(lower(0, 0) * lower(1, 1) * lower(2, 2));
   }
 };
 
