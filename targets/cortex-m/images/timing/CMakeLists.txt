@@ -43,8 +43,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 25900)          # worst_soft measured 24745 (GuideEngine<float>, VFP, -O3; the core's exp_f32/log_f32)
-  set(_absurd_default 25900)         # worst_soft_absurd_angles measured 24858 since math/angle.hpp (53 319 before): the same budget
+  set(_worst_default 25100)          # worst_soft measured 24001 (GuideEngine<float>, VFP, -O3; the core's exp_f32/log_f32, one log per guide)
+  set(_absurd_default 25100)         # worst_soft_absurd_angles measured 24113 since math/angle.hpp (53 319 before): the same budget
   set(_ticks 10000)
 else()
   set(_worst_default 140000)         # worst_hard measured 134368 (GuideEngine<fixed::Scalar>, -O3)

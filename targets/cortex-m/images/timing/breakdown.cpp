@@ -29,7 +29,7 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
   constexpr int D = Engine::kMaxDof;
   Stage fk{"forward_kinematics (7 joints, 14 sinf/cosf)"}, jacobian{"geometric_jacobian + ẋ_r = J q̇"},
       gravity{"gravity_torques"}, gmr{"evaluate_gmr, all guides (16 exp each)"},
-      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (3 log), all guides"},
+      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (1 log), all guides"},
       blend{"blend_weights"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
   const Engine::Params& p = engine.params();
   const int states = kBreakdownStates < sc.step_count ? kBreakdownStates : sc.step_count;
