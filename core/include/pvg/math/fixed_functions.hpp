@@ -116,12 +116,15 @@ inline std::uint32_t isqrt(std::uint64_t n) noexcept {
 // y ≈ 2^62 / m for a mantissa m ∈ [2^31, 2^32) (a Q.31 number in [1, 2)), i.e. 1/m in
 // Q.31: seed from a 128-entry table (relative error < 2^−8), two Newton steps
 // y ← y(2 − m·y); relative error < 2^−29 (the truncating steps dominate).
+// m, y and 2 − m·y each fit 32 bits (y ∈ (2^30, 2^31], 2 − m·y ≈ 1 in Q.31), so each
+// product is one UMULL.
 inline std::uint64_t reciprocal_mantissa_q31(std::uint64_t m) noexcept {
-  std::uint64_t y = fixed_tables::kRecipSeedQ31[(m >> 24) & 127u];
+  const auto m32 = static_cast<std::uint32_t>(m);
+  std::uint32_t y = fixed_tables::kRecipSeedQ31[(m32 >> 24) & 127u];
   constexpr std::uint64_t kTwoQ31 = std::uint64_t{1} << 32;
   for (int step = 0; step < 2; ++step) {
-    const std::uint64_t e = kTwoQ31 - ((m * y) >> 31);  // 2 − m·y
-    y = (y * e) >> 31;
+    const auto e = static_cast<std::uint32_t>(kTwoQ31 - ((static_cast<std::uint64_t>(m32) * y) >> 31));  // 2 − m·y
+    y = static_cast<std::uint32_t>((static_cast<std::uint64_t>(y) * e) >> 31);
   }
   return y;
 }
