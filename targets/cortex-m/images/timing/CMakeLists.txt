@@ -47,8 +47,8 @@ if(PVG_BOARD STREQUAL "mps2-an386")
   set(_absurd_default 25100)         # worst_soft_absurd_angles measured 24113 since math/angle.hpp (53 319 before): the same budget
   set(_ticks 10000)
 else()
-  set(_worst_default 65000)          # worst_hard measured 62387 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
-  set(_absurd_default 65000)         # worst_soft_absurd_angles measured 62084 (angles as turns: no extra cost)
+  set(_worst_default 64000)          # worst_hard measured 61755 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
+  set(_absurd_default 64000)         # worst_soft_absurd_angles measured 61453 (angles as turns: no extra cost)
   set(_ticks 10000)
 endif()
 # Not cached, so a new default here takes effect in existing build trees; -D overrides.
