@@ -24,8 +24,17 @@ endif()
 # The analysis charges the update session's indirect calls every vtable slot they may
 # reach, the boot path among them, so the figures are upper bounds; the painted high-water
 # marks are far below (docs/timing.md, "Stacks").
-set(_stack 16384)
-set(_upload_stack 16384)
+# On the M3 the fixed-point cuts of issue 20 grew the boot's chain: with the .ci graphs app
+# 14 916 B, upload 14 964 B; from the disassembly alone the upload image is 17 964 B, since
+# ImageSlots::judge allocates its frame on several paths and the fallback sums them. The M3
+# images take 20 KiB so that either analysis passes (a build from ccache has only the second).
+if(PVG_BOARD_HAS_FPU)
+  set(_stack 16384)
+  set(_upload_stack 16384)
+else()
+  set(_stack 20480)
+  set(_upload_stack 20480)
+endif()
 
 # One app test image per scenario: its trace header and image flash generated into its own
 # folder. `app`: boot, drive set-up, running, a mode change. `app_upload`: the same, and an
