@@ -2,7 +2,7 @@
 // functions rounded to float, in units in the last place: every float of the domain
 // with a stride (PVG_ULPS_STRIDE, default 61), plus every float near the bounds and
 // around 1, and the special values. `PVG_ULPS_STRIDE=1` sweeps all 2·10⁹ floats of
-// each domain (about a minute in the release build): the figures in docs/fixed-point.md.
+// each domain (about two minutes in the release build): the figures in docs/timing.md.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -45,6 +45,11 @@ struct Worst {
       at = x;
     }
   }
+  void print(const char* function) const {
+    std::printf("%s: %llu arguments, %llu not the rounded result, worst %u ulp at %.9g\n", function,
+                static_cast<unsigned long long>(count), static_cast<unsigned long long>(off), ulps,
+                static_cast<double>(at));
+  }
 };
 
 float exp_reference(float x) { return static_cast<float>(std::exp(static_cast<double>(x))); }
@@ -71,9 +76,7 @@ TEST(FloatFunctions, ExpIsWithinOneUlpOverItsWholeDomain) {
   sweep(kMaxArgBits - 4096, kMaxArgBits + 4096, 1, check);
   sweep(kSign | (kMinArgBits - 65536), kSign | (kMinArgBits + 4096), 1, check);
   sweep(kSign | 0x42aeac50u, kSign | (0x42aeac50u + 65536), 1, check);  // around −87.34: the last normal result
-  std::printf("exp_f32: %llu arguments, %llu not the rounded exp, worst %u ulp at %.9g\n",
-              static_cast<unsigned long long>(w.count), static_cast<unsigned long long>(w.off), w.ulps,
-              static_cast<double>(w.at));
+  w.print("exp_f32");
   EXPECT_LE(w.ulps, 1u) << "at " << w.at;
 }
 
@@ -103,9 +106,7 @@ TEST(FloatFunctions, LogIsWithinOneUlpForEveryPositiveFloat) {
   sweep(0x3f3504f3u - 4096, 0x3f3504f3u + 4096, 1, check);    // around √½, the reduction's seam
   sweep(0x3fb504f3u - 4096, 0x3fb504f3u + 4096, 1, check);    // around √2
   sweep(1, 65536, 1, check);                                   // the smallest subnormals
-  std::printf("log_f32: %llu arguments, %llu not the rounded log, worst %u ulp at %.9g\n",
-              static_cast<unsigned long long>(w.count), static_cast<unsigned long long>(w.off), w.ulps,
-              static_cast<double>(w.at));
+  w.print("log_f32");
   EXPECT_LE(w.ulps, 1u) << "at " << w.at;
 }
 

@@ -2,11 +2,12 @@
 // and a short polynomial, no table, no division in exp, one in log, and the same
 // instructions for every argument in range (no slow path for subnormal results, where
 // newlib's expf takes its longest one). Math<float> (scalar.hpp) uses them; double keeps
-// <cmath>, whose results the simulation's logs are made of.
+// <cmath>.
 //
 // Accuracy, measured over every float of the domain against the double functions
-// (tests/math/float_functions_test.cpp samples it; `pvg_float_ulps --all` sweeps it whole):
-//   exp_f32  max 1 ulp [docs/fixed-point.md, "float"], 0 for x < −103.97, +inf above 88.72
+// (tests/core/float_functions_test.cpp samples it; with PVG_ULPS_STRIDE=1 it sweeps every
+// float; docs/timing.md, "exp and log in the core"):
+//   exp_f32  max 1 ulp, 0 for x < −103.97, +inf from 88.72 up
 //   log_f32  max 1 ulp for x > 0 (subnormals too), −inf at 0, NaN below, +inf at +inf
 // The polynomials' own error is below 0.04 ulp; the rest is float rounding of the steps.
 #pragma once
