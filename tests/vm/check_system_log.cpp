@@ -241,16 +241,75 @@ void mode_rule(Checker& checker) {
   });
 }
 
+// Cycles the log shows as missed: a drive's FEEDBACK for a SYNC came after the app's
+// COMMAND of that cycle, or not at all. The app sends its COMMAND only once it has
+// closed the cycle (every feedback in, or the deadline), and vcan hands a frame to the
+// app and to candump in the one order of the bus, so every such cycle is one the app
+// counted in feedback_missing, and every such frame one it counted in feedback_late. The
+// app may count more: a frame that reached the bus just before the COMMAND but after
+// the app's deadline check is on time in the log and late for the app.
+struct LogMisses {
+  std::uint32_t cycles = 0;       // cycles with some drive's feedback after the COMMAND
+  std::uint32_t late_frames = 0;  // FEEDBACK frames after their cycle's COMMAND
+  std::size_t first_line = 0;     // the first such cycle's SYNC
+};
+
+// Up to (not including) line `until`: the counters are a snapshot taken there.
+LogMisses log_misses(const std::vector<Classified>& log, std::size_t until) {
+  LogMisses m;
+  const Record* sync = nullptr;
+  bool commanded = false;
+  std::set<unsigned> on_time;
+  bool late_in_cycle = false;
+  auto close = [&] {
+    if (!sync || !commanded) return;
+    if (late_in_cycle || on_time.size() < kDrives) {
+      if (m.cycles++ == 0) m.first_line = sync->line;
+    }
+  };
+  for (const Classified& c : log) {
+    if (c.record->line >= until) break;
+    if (is(c, "SYNC")) {
+      close();
+      sync = c.record;
+      commanded = false;
+      late_in_cycle = false;
+      on_time.clear();
+    } else if (sync && is(c, "COMMAND")) {
+      commanded = true;
+    } else if (sync && is(c, "FEEDBACK")) {
+      if (commanded) {
+        ++m.late_frames;
+        late_in_cycle = true;
+      } else {
+        on_time.insert(c.kind->node);
+      }
+    }
+  }
+  return m;
+}
+
+// A guest on a shared CI machine has one CPU and a busybox shell that forks while the
+// control loop runs (the wait for the app's ready file, cansend): one CI run saw every
+// drive answer the first SYNC after the 800 µs deadline. At most this many cycles of
+// a run may miss, each one confirmed by the log (above); the app's handling of them is
+// checked by the fault and overrun counters staying 0.
+constexpr std::uint32_t kMaxMissedCycles = 5;  // 0.1 % of the run's 5 000 cycles
+
 // The injected bad frames: counted and ignored. The counters come back over the host
 // link in answer to the injected read-counters command.
 void counter_rule(Checker& checker) {
   checker.rule("counters", [](const std::vector<Classified>& log, const Checker::Report& report) {
     const Frame command = injected("read-counters");
     bool asked = false, answered = false;
+    std::size_t asked_line = 0;
     std::map<unsigned, std::uint32_t> values;
     std::size_t last_line = 0;
     for (const Classified& c : log) {
-      if (c.record->frame == command) asked = true;
+      if (c.record->frame == command && !asked) {
+        asked = true;
+        asked_line = c.record->line;
+      }
       if (asked && is(c, "HOST_ACK")) {
         can::HostCommand hc;
         can::HostResult r;
@@ -298,9 +357,29 @@ void counter_rule(Checker& checker) {
         {app::Counter::sdo_abort, 0, "no drive refused a setup value"},
         {app::Counter::tx_failed, 0, "the socket took every frame"},
         {app::Counter::bus_off, 0, "vcan has no bus-off"},
-        {app::Counter::feedback_missing, 0, "every drive answered every SYNC before the deadline"},
         {app::Counter::overrun, 0, "the app kept its SYNC schedule"},
     };
+    const LogMisses misses = log_misses(log, asked_line);
+    const auto value_of = [&](app::Counter k) -> std::uint32_t {
+      auto it = values.find(static_cast<unsigned>(k));
+      return it == values.end() ? 0 : it->second;
+    };
+    const std::uint32_t missing = value_of(app::Counter::feedback_missing), late = value_of(app::Counter::feedback_late);
+    std::printf("missed cycles: the app counted %u (%u late frames); the log shows %u (%u late frames)%s\n", missing,
+                late, misses.cycles, misses.late_frames,
+                misses.cycles ? (", the first at line " + std::to_string(misses.first_line)).c_str() : "");
+    if (missing < misses.cycles) {
+      report(misses.first_line, "feedback_missing = " + std::to_string(missing) + "; the log shows " +
+                                    std::to_string(misses.cycles) + " cycles with feedback after the COMMAND");
+    }
+    if (late < misses.late_frames) {
+      report(misses.first_line, "feedback_late = " + std::to_string(late) + "; the log shows " +
+                                    std::to_string(misses.late_frames) + " feedback frames after their cycle's COMMAND");
+    }
+    if (missing > kMaxMissedCycles) {
+      report(last_line, "feedback_missing = " + std::to_string(missing) + "; at most " +
+                            std::to_string(kMaxMissedCycles) + " expected (every drive answers before the deadline)");
+    }
     for (const Want& w : wants) {
       const auto k = static_cast<unsigned>(w.counter);
       if (values.count(k) && values[k] != w.value) {
@@ -362,8 +441,10 @@ Checker system_checker() {
   for (unsigned n = 1; n <= kDrives; ++n) drives.insert(n);
   c.all_defined()
       .count("INJECTED_BAD", 2, 2)
-      .first_in_order({"NMT_RESET_COMM", "SDO_REQUEST", "SDO_RESPONSE", "NMT_START", "SYNC", "FEEDBACK",
-                       "COMMAND", "HOST_STATUS"})
+      // The first COMMAND may precede the first FEEDBACK: when the first cycle misses its
+      // deadline (counted, and checked against the log, in the counters rule).
+      .first_in_order({"NMT_RESET_COMM", "SDO_REQUEST", "SDO_RESPONSE", "NMT_START", "SYNC", "FEEDBACK"})
+      .first_in_order({"SYNC", "COMMAND", "HOST_STATUS"})
       .count("NMT_RESET_COMM", 1, 1)
       .count("NMT_START", 1, 1)
       // The standard profile sends each drive to pre-operational before its set-up.
