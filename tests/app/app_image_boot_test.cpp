@@ -65,7 +65,7 @@ TEST(AppImageBoot, RunsOnTheNewestValidImageInTheSlots) {
   rig.run_us(300'000);
   ASSERT_EQ(rig.app.state(), app::AppState::running) << app::to_string(rig.app.fault_cause());
   EXPECT_EQ(rig.boot.last_boot().slot, 1);  // the second install went to the other slot
-  EXPECT_EQ(rig.boot.model().header.sequence, 11u);
+  EXPECT_EQ(rig.boot.running().header.sequence, 11u);
   EXPECT_EQ(rig.app.mode(), GuideMode::soft);  // the newer image's default mode
   EXPECT_EQ(rig.app.engine().guide_count(), 2);
   EXPECT_EQ(rig.app.engine().chain().dof, 7);

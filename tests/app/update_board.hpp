@@ -102,7 +102,7 @@ struct Board {
     c.idle_timeout_us = kIdleTimeoutUs;
     return c;
   }
-  std::uint32_t sequence() const { return boot.model().header.sequence; }
+  std::uint32_t sequence() const { return boot.running().header.sequence; }
   image::SlotReport inactive() { return boot.slots().inspect(1); }
 };
 

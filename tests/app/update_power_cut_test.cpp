@@ -260,7 +260,7 @@ TEST(UpdateSession, APowerCutAfterAnyFlashOperationKeepsTheRunningImage) {
         (void)rig->run_upload(new_image);
         EXPECT_FALSE(flash->powered()) << where;
         // The guides in use never changed: the model loaded at boot is the old image's.
-        EXPECT_EQ(rig->boot.model().header.sequence, 10u) << where;
+        EXPECT_EQ(rig->boot.running().header.sequence, 10u) << where;
         EXPECT_EQ(rig->engine.guide_count(), 2) << where;
       }
       flash->power_on();  // the board restarts

@@ -94,6 +94,43 @@ TEST_F(UploadOverTheBus, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
   EXPECT_EQ(again.session.target_slot(), 0);
 }
 
+// The board keeps one image model: the boot loads into ImageBoot's storage, and an
+// upload's commit loads into the same storage; the running image is known by its header
+// and guide ids alone from its boot on. A boot that reloads the storage takes the
+// committed model away from the session.
+TEST_F(UploadOverTheBus, ACommitLoadsIntoTheBootsOneModelStorage) {
+  static_assert(sizeof(app::UpdateSession) < sizeof(image::ImageModel<>), "the session holds no model of its own");
+  Board b(*flash);
+  ASSERT_TRUE(b.rig.run_to_running());
+  ASSERT_EQ(b.boot.running().guide_count, 2);
+  const std::uint16_t id0 = b.boot.guide_id(0), id1 = b.boot.guide_id(1);
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(packed(11, GuideMode::soft, 1000, 2));  // four guides, two of them new ids
+  ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000)) << "upload did not finish";
+  ASSERT_TRUE(up.ok()) << up.error();
+  const image::ImageModel<>* committed = b.session.committed();
+  ASSERT_NE(committed, nullptr);
+  EXPECT_EQ(committed, b.boot.model_storage());
+  EXPECT_EQ(committed->header.sequence, 11u);
+  EXPECT_EQ(committed->guide_count, 4);
+  // The running image as before, though its model is gone from the storage.
+  EXPECT_EQ(b.sequence(), 10u);
+  EXPECT_EQ(b.boot.running().guide_count, 2);
+  EXPECT_EQ(b.boot.guide_id(0), id0);
+  EXPECT_EQ(b.boot.guide_id(1), id1);
+  b.rig.run_cycles(20);
+  EXPECT_EQ(b.app.state(), app::AppState::running);
+  EXPECT_EQ(b.app.counter(app::Counter::feedback_missing), 0u);
+  // A boot reloads the storage (here the new image, the newest, on trial).
+  const std::uint32_t loads = b.boot.storage_loads();
+  auto engine = std::make_unique<GuideEngine<float>>();
+  EXPECT_TRUE(b.boot.load(*engine).ok);
+  EXPECT_EQ(b.boot.storage_loads(), loads + 1);
+  EXPECT_EQ(b.session.committed(), nullptr);
+  EXPECT_EQ(b.boot.running().header.sequence, 11u);
+  EXPECT_EQ(b.boot.running().guide_count, 4);
+}
+
 TEST_F(UploadOverTheBus, ASecondUploaderIsRefusedWithBusyAndTheFirstGoesOn) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());

@@ -139,7 +139,7 @@ struct Board {
     o.drives.rated_torque_mnm = host::rated_torques_mnm(test_inputs().robot);
     return o;
   }
-  std::uint32_t sequence() const { return boot.model().header.sequence; }
+  std::uint32_t sequence() const { return boot.running().header.sequence; }
 };
 
 TEST(SignedBoot, ASignedImageBootsAndRunsAndItsVersionBecomesTheFloor) {

@@ -142,6 +142,7 @@ void UpdateSession::begin(std::span<const std::uint8_t> m) noexcept {
     return reply(UpdateKind::begin, code_of(r.status));
   }
   if (!(b.sequence > store_->running_sequence())) return reply(UpdateKind::begin, UpdateCode::not_newer);
+  if (store_->model_storage() == nullptr) return reply(UpdateKind::begin, code_of(image::UpdateStatus::bad_layout));
   committed_ = false;  // this begin erases the slot a commit before wrote
   area_ = area;
   size_ = b.size;
@@ -246,7 +247,9 @@ void UpdateSession::step_verify(hal::Micros now) noexcept {
   if (!sealed_) {
     if (!job_running_) {
       if (hash_.finish() != sha256_) return end(UpdateKind::commit, UpdateCode::sha_mismatch);
-      const image::UpdateResult r = store_->start_seal(area_, size_, job_, scratch_);
+      model_ = store_->model_storage();
+      if (model_ == nullptr) return end(UpdateKind::commit, code_of(image::UpdateStatus::bad_layout));
+      const image::UpdateResult r = store_->start_seal(area_, size_, job_, *model_);
       if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
       job_running_ = true;
       return;
@@ -275,7 +278,7 @@ void UpdateSession::judge_sealed() noexcept {
   if (r.ok() && sequence != sequence_) return end(UpdateKind::commit, UpdateCode::sequence_mismatch);
   if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
   if (board_rule_ != nullptr) {  // what the app's boot would refuse on this board
-    const image::Reason board = board_rule_(board_context_, facts_of(scratch_));
+    const image::Reason board = board_rule_(board_context_, facts_of(*model_));
     if (board != image::Reason::ok) return end(UpdateKind::commit, UpdateCode::invalid_image, static_cast<std::uint8_t>(board));
   }
   sealed_ = true;
@@ -288,7 +291,8 @@ void UpdateSession::step_commit_done() noexcept {
   }
   if (back != record_) return end(UpdateKind::commit, UpdateCode::commit_failed);
   ++commits_;
-  committed_ = true;  // scratch_ holds its model until the next begin
+  committed_ = true;  // *model_ holds its model until the next begin or boot
+  committed_loads_ = store_->storage_loads();
   end(UpdateKind::commit, UpdateCode::ok);
 }
 

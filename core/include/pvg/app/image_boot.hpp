@@ -1,7 +1,9 @@
 // The board's model source for the app: "load the newest valid image from the slots".
 // It runs the A/B slot boot (pvg/image/slots.hpp: commit record + full validation, the
-// highest sequence wins), keeps the loaded model in its own static storage and
-// configures the app's engine from it.
+// highest sequence wins) into its model storage and configures the app's engine from it.
+// After that the running image is known by its header and guide ids (RunningImage, a few
+// hundred bytes), and the storage is free: the update session's commit loads the
+// uploaded image into it (model_storage()), so a board keeps one image model, not two.
 //
 // Test and confirm: a newly installed image boots as a trial (BootResult::trial, the slot's
 // attempt mark written before it loads); confirm() writes its confirm mark. Loading again
@@ -28,6 +30,7 @@
 //   0x2000 | security::CounterStatus            the security counter could not be read
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <type_traits>
 
@@ -44,6 +47,25 @@ namespace pvg::app {
 struct BoardTrust {
   const keys::TrustedKeys* keys = nullptr;       // read from the board's key area at start
   security::MonotonicCounter* counter = nullptr;  // mounted by every load()
+};
+
+// What the app needs of the running image once its engine is configured: the header
+// (sequence, security version, the sections the hot swap compares) and the guides' ids.
+template <int MaxGuides>
+struct RunningImage {
+  image::Header header{};
+  std::array<std::uint16_t, MaxGuides> guide_ids{};
+  int guide_count = 0;
+
+  template <typename L>
+  static RunningImage of(const image::ImageModel<L>& m) noexcept {
+    static_assert(L::kMaxGuides <= MaxGuides);
+    RunningImage r;
+    r.header = m.header;
+    r.guide_count = m.guide_count;
+    for (int n = 0; n < m.guide_count; ++n) r.guide_ids[static_cast<std::size_t>(n)] = m.guides[static_cast<std::size_t>(n)].id;
+    return r;
+  }
 };
 
 template <typename S, typename L = DefaultLimits>
@@ -63,12 +85,15 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
       floor = trust_.counter->value();
     }
     slots_.set_policy({trust_.keys, floor});
+    ++loads_;  // the storage is this boot's now: a committed upload's model in it is gone
+    running_ = {};
     last_ = slots_.boot(model_);
     if (!last_.ok()) {
       const auto s0 = static_cast<unsigned>(last_.slots[0].state);
       const auto s1 = static_cast<unsigned>(last_.slots[1].state);
       return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4u) | s1), "no valid committed image in either slot"};
     }
+    running_ = RunningImage<L::kMaxGuides>::of(model_);
     const Status s = model_.configure(engine);
     if (s != Status::ok) {
       BootResult refused{false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};
@@ -101,13 +126,13 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   }
 
   // The running image's security version (0 for a version-2 image).
-  std::uint32_t security_version() const noexcept { return model_.header.security_version; }
+  std::uint32_t security_version() const noexcept { return running_.header.security_version; }
   security::CounterStatus counter_status() const noexcept { return counter_status_; }
 
-  std::uint16_t guide_id(int n) const noexcept override { return model_.guides[static_cast<std::size_t>(n)].id; }
+  std::uint16_t guide_id(int n) const noexcept override { return running_.guide_ids[static_cast<std::size_t>(n)]; }
 
   // Hot swap (guide_swap.hpp): same robot and parameters byte for byte, then the slot's
-  // attempt mark; then `next` is the loaded model (an 11 KB copy at the default limits).
+  // attempt mark; then `next` (the committed model, in this storage) is the running image.
   SwapCheck adopt(const image::ImageModel<DefaultLimits>& next, int slot) noexcept override {
     if constexpr (!std::is_same_v<L, DefaultLimits>) {
       (void)next;
@@ -115,9 +140,9 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
       return SwapCheck::not_supported;
     } else {
       if (slots_.running_trial()) return SwapCheck::on_trial;
-      if (!slots_.same_robot(slot, model_.header, next.header)) return SwapCheck::robot_differs;
+      if (!slots_.same_robot(slot, running_.header, next.header)) return SwapCheck::robot_differs;
       if (!slots_.adopt_trial(slot).ok()) return SwapCheck::mark_failed;
-      model_ = next;
+      running_ = RunningImage<L::kMaxGuides>::of(next);
       return SwapCheck::ok;
     }
   }
@@ -130,6 +155,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
                                  image::SealJob<DefaultLimits>& job,
                                  image::ImageModel<DefaultLimits>& scratch) noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
+      seal_loads_ = loads_;
       return slots_.start_seal(area, total_size, job, &scratch);
     } else {  // the session's job and scratch model are DefaultLimits': no update on these slots
       (void)area, (void)total_size, (void)job, (void)scratch;
@@ -140,6 +166,8 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
                                   std::array<std::uint8_t, image::kCommitRecordBytes>& record,
                                   std::uint32_t& sequence) noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
+      // A boot since start_seal reloaded the storage the job was filling: no verdict.
+      if (seal_loads_ != loads_) return {image::UpdateStatus::no_update};
       return slots_.finish_seal(job, record, sequence);
     } else {
       (void)job, (void)record, (void)sequence;
@@ -149,9 +177,19 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   std::uint32_t running_sequence() const noexcept override {
     return slots_.running_slot() >= 0 ? slots_.running_sequence() : 0;
   }
+  image::ImageModel<DefaultLimits>* model_storage() noexcept override {
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      return &model_;
+    } else {
+      return nullptr;
+    }
+  }
+  std::uint32_t storage_loads() const noexcept override { return loads_; }
 
   const image::BootResult& last_boot() const noexcept { return last_; }
-  const image::ImageModel<L>& model() const noexcept { return model_; }
+  // The running image (after load(), or a hot swap's adopt()); its header is zero when no
+  // image loaded.
+  const RunningImage<L::kMaxGuides>& running() const noexcept { return running_; }
   image::ImageSlots<L>& slots() noexcept { return slots_; }
 
  private:
@@ -165,7 +203,10 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
 
   image::ImageSlots<L> slots_;
   BoardTrust trust_;
-  image::ImageModel<L> model_{};
+  image::ImageModel<L> model_{};  // the one model storage: the boot's, then an upload's
+  RunningImage<L::kMaxGuides> running_{};
+  std::uint32_t loads_ = 0;       // boots that loaded into model_
+  std::uint32_t seal_loads_ = 0;  // loads_ when the current seal started
   image::BootResult last_{};
   security::CounterStatus counter_status_ = security::CounterStatus::ok;
 };
