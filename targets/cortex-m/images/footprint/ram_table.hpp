@@ -40,12 +40,13 @@ inline void print_ram_table(cortexm::Console& c) noexcept {
   c.text("ram limits ").dec(G).text("x").dec(E).text("x").dec(D).text(" (guides x Gaussians x joints)").endl();
   row(kEngineName, At::engine, MoreGuides::engine, MoreGaussians::engine, MoreJoints::engine);
   row("image::ImageModel (float)", At::model, MoreGuides::model, MoreGaussians::model, MoreJoints::model);
-  // The app's parts at the build's limits: each image model in them is one float copy of
-  // every guide besides the engine's own (ImageBoot's loaded model, the update's scratch).
+  // The app's parts at the build's limits: ImageBoot's model storage is one float copy of
+  // every guide besides the engine's own; the update session's commit loads into it.
   c.text("ram app::ControllerApp ").udec(sizeof(app::ControllerApp<Engine::Scalar>)).text(" B (its engine ")
       .udec(sizeof(Engine)).text(" B), app::ImageBoot ").udec(sizeof(app::ImageBoot<Engine::Scalar>))
-      .text(" B, app::UpdateSession ").udec(sizeof(app::UpdateSession)).text(" B (each holds one image::ImageModel, ")
-      .udec(At::model).text(" B)").endl();
+      .text(" B (the board's one image::ImageModel, ").udec(At::model)
+      .text(" B), app::UpdateSession ").udec(sizeof(app::UpdateSession)).text(" B (none: its commit reuses ImageBoot's)")
+      .endl();
 }
 
 }  // namespace pvg::image_test
