@@ -356,6 +356,30 @@ TEST_F(UploadOverTheBus, AnAbortOrAPowerCutDuringTheSteppedVerifyLeavesTheOldIma
   EXPECT_NE(again.inactive().state, image::SlotState::valid);
 }
 
+// The commit's validator loads the upload into ImageBoot's model storage over many polls.
+// A boot in between reloads that storage: the commit must then give no verdict (nothing
+// committed, the slot not valid) rather than judge a model that mixes two images.
+TEST_F(UploadOverTheBus, ABootDuringTheSteppedVerifyVoidsTheCommit) {
+  Board b(*flash);
+  ASSERT_TRUE(b.rig.run_to_running());
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(signed_packed(11, GuideMode::soft));
+  VerifyWatch w;
+  ASSERT_TRUE(upload_watching_verify(b, up, w, 5'000'000, [&] { return b.session.verify_steps() >= 20; }));
+  ASSERT_EQ(b.session.state(), can::UpdateState::verifying);
+  auto engine = std::make_unique<GuideEngine<float>>();
+  ASSERT_TRUE(b.boot.load(*engine).ok);  // the old image again: the new one is not committed
+  EXPECT_EQ(b.boot.running().header.sequence, 10u);
+  ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000));
+  EXPECT_FALSE(up.ok());
+  ASSERT_TRUE(up.last_reply().has_value());
+  EXPECT_EQ(up.last_reply()->kind, static_cast<std::uint8_t>(can::UpdateKind::commit));
+  EXPECT_NE(up.last_reply()->result, static_cast<std::uint8_t>(can::UpdateCode::ok)) << up.error();
+  EXPECT_EQ(b.session.commits(), 0u);
+  EXPECT_EQ(b.session.committed(), nullptr);
+  expect_old_image_survives(b);
+}
+
 TEST_F(UploadOverTheBus, AnOlderImageIsRefusedAtBegin) {
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
