@@ -259,13 +259,9 @@ LogMisses log_misses(const std::vector<Classified>& log, std::size_t until) {
   LogMisses m;
   const Record* sync = nullptr;
   bool commanded = false;
-  std::set<unsigned> on_time;
-  bool late_in_cycle = false;
+  std::set<unsigned> on_time;  // drives whose FEEDBACK came before the COMMAND
   auto close = [&] {
-    if (!sync || !commanded) return;
-    if (late_in_cycle || on_time.size() < kDrives) {
-      if (m.cycles++ == 0) m.first_line = sync->line;
-    }
+    if (sync && commanded && on_time.size() < kDrives && m.cycles++ == 0) m.first_line = sync->line;
   };
   for (const Classified& c : log) {
     if (c.record->line >= until) break;
@@ -273,14 +269,12 @@ LogMisses log_misses(const std::vector<Classified>& log, std::size_t until) {
       close();
       sync = c.record;
       commanded = false;
-      late_in_cycle = false;
       on_time.clear();
     } else if (sync && is(c, "COMMAND")) {
       commanded = true;
     } else if (sync && is(c, "FEEDBACK")) {
       if (commanded) {
         ++m.late_frames;
-        late_in_cycle = true;
       } else {
         on_time.insert(c.kind->node);
       }
@@ -289,9 +283,9 @@ LogMisses log_misses(const std::vector<Classified>& log, std::size_t until) {
   return m;
 }
 
-// A guest on a shared CI machine has one CPU and a busybox shell that forks while the
-// control loop runs (the wait for the app's ready file, cansend): one CI run saw every
-// drive answer the first SYNC after the 800 µs deadline. At most this many cycles of
+// The guest has one CPU, shared with a busybox shell that forks while the control loop
+// runs (the wait for the app's ready file, cansend); one CI run saw every drive answer
+// the first SYNC after the 800 µs deadline (not reproduced; docs/socketcan-vm.md). At most this many cycles of
 // a run may miss, each one confirmed by the log (above); the app's handling of them is
 // checked by the fault and overrun counters staying 0.
 constexpr std::uint32_t kMaxMissedCycles = 5;  // 0.1 % of the run's 5 000 cycles

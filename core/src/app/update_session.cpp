@@ -142,7 +142,8 @@ void UpdateSession::begin(std::span<const std::uint8_t> m) noexcept {
     return reply(UpdateKind::begin, code_of(r.status));
   }
   if (!(b.sequence > store_->running_sequence())) return reply(UpdateKind::begin, UpdateCode::not_newer);
-  if (store_->model_storage() == nullptr) return reply(UpdateKind::begin, code_of(image::UpdateStatus::bad_layout));
+  model_ = store_->model_storage();
+  if (model_ == nullptr) return reply(UpdateKind::begin, code_of(image::UpdateStatus::bad_layout));
   committed_ = false;  // this begin erases the slot a commit before wrote
   area_ = area;
   size_ = b.size;
@@ -247,8 +248,6 @@ void UpdateSession::step_verify(hal::Micros now) noexcept {
   if (!sealed_) {
     if (!job_running_) {
       if (hash_.finish() != sha256_) return end(UpdateKind::commit, UpdateCode::sha_mismatch);
-      model_ = store_->model_storage();
-      if (model_ == nullptr) return end(UpdateKind::commit, code_of(image::UpdateStatus::bad_layout));
       const image::UpdateResult r = store_->start_seal(area_, size_, job_, *model_);
       if (!r.ok()) return end(UpdateKind::commit, code_of(r.status), static_cast<std::uint8_t>(r.flash));
       job_running_ = true;
