@@ -211,6 +211,9 @@ TYPED_TEST(EngineTest, SetUpErrorsAreReported) {
   auto nan = m;
   nan.components[1].slope.y() = std::numeric_limits<TypeParam>::quiet_NaN();
   EXPECT_EQ(this->engine.add_guide(nan), Status::non_finite_value);
+  auto lower_nan = m;  // the table keeps C's upper triangle: a NaN below it must still be refused
+  lower_nan.components[0].cond_cov(2, 0) = std::numeric_limits<TypeParam>::quiet_NaN();
+  EXPECT_EQ(this->engine.add_guide(lower_nan), Status::non_finite_value);
   EXPECT_EQ(this->engine.set_phase(0, math::cst<TypeParam>(0.5)), Status::bad_guide_index);
 }
 
@@ -226,8 +229,8 @@ TYPED_TEST(EngineTest, ASwapKeepsTheKeptCartsExactlyAndStartsANewOneNearTheHand)
   const auto q = TestFixture::reach(evaluate_gmr(guides[0], 0.4, 0.0).mean);
   this->hold(q, 400);  // guide 0's cart settles at the hand
   auto twin = this->engine;  // the same engine, not swapped
-  const std::array<Model, 3> next = {convert_model<S>(guides[1]), convert_model<S>(guides[0]),
-                                     convert_model<S>(guides[0])};
+  const std::array<Model, 3> next = {compile_gmr(convert_model<S>(guides[1])), compile_gmr(convert_model<S>(guides[0])),
+                                     compile_gmr(convert_model<S>(guides[0]))};
   std::array<int, config::kMaxGuides> from{};
   from.fill(-1);
   from[0] = 1;  // guide 1 moves to index 0, guide 0 to 1; index 2 is new

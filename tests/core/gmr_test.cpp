@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "pvg/gmr/evaluate.hpp"
@@ -136,6 +137,92 @@ TEST(Gmr, SingleGaussianIsItsConditionalLine) {
     const auto got = evaluate_gmr(model, s, 0.0);
     EXPECT_LE(max_abs(got.mean - (g.mean.tail<3>() + slope * (s - g.mean(0)))), 1e-14);
     EXPECT_LE(max_abs(got.d_mean_ds - slope), 1e-14);
+  }
+}
+
+// The tick's table (gmr/table.hpp): 15 scalars per Gaussian, the same values as the
+// descriptive model: log π + the normaliser summed in the scalar as the tick summed them,
+// C_e's upper triangle, and the mean of C(i, j) and C(j, i) where a model is not symmetric.
+static_assert(sizeof(GmrTerm<float>) == 15 * sizeof(float), "60 B per Gaussian in float");
+static_assert(sizeof(GmrTerm<double>) == 15 * sizeof(double));
+
+TEST(GmrTable, HoldsTheModelsTermsAndItsUpperTriangle) {
+  std::mt19937_64 rng(6);
+  const auto model = convert_model<float>(test::precomputed(test::random_gmm(rng, 16)));
+  const auto table = compile_gmr(model);
+  ASSERT_EQ(table.count, model.count);
+  for (int e = 0; e < model.count; ++e) {
+    const auto& g = model.components[static_cast<std::size_t>(e)];
+    const auto& t = table.terms[static_cast<std::size_t>(e)];
+    EXPECT_EQ(t.log_weight, g.log_prior + g.log_norm_s) << e;
+    EXPECT_EQ(t.mean_s, g.mean_s);
+    EXPECT_EQ(t.inv_var_s, g.inv_var_s);
+    EXPECT_EQ(t.mean_x, g.mean_x);
+    EXPECT_EQ(t.slope, g.slope);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = i; j < 3; ++j) EXPECT_EQ(t.cond_cov[upper_index(i, j)], g.cond_cov(i, j)) << e << i << j;
+    }
+  }
+  GmrModel<float, 16> skew = model;
+  skew.components[0].cond_cov(0, 2) += 1e-6f;
+  const float want = 0.5f * (skew.components[0].cond_cov(0, 2) + skew.components[0].cond_cov(2, 0));
+  EXPECT_EQ(compile_gmr(skew).terms[0].cond_cov[upper_index(0, 2)], want);
+}
+
+// The table evaluates bit for bit as the evaluation on the 19-value model did before
+// it (written out here as it was: log π and the normaliser added at every evaluation,
+// Σ β² C summed over all 9 entries), and Σ_vm comes out exactly symmetric.
+template <int N>
+GmrSample<float> model_form_gmr(const GmrModel<float, N>& model, float s, float floor_m2) {
+  std::array<float, N> log_w, gamma, beta;
+  float log_w_max = -std::numeric_limits<float>::max();
+  for (int e = 0; e < model.count; ++e) {
+    const auto& g = model.components[static_cast<std::size_t>(e)];
+    const float ds = s - g.mean_s;
+    log_w[static_cast<std::size_t>(e)] = g.log_prior + g.log_norm_s - 0.5f * ds * ds * g.inv_var_s;
+    gamma[static_cast<std::size_t>(e)] = -ds * g.inv_var_s;
+    log_w_max = std::max(log_w_max, log_w[static_cast<std::size_t>(e)]);
+  }
+  float sum = 0;
+  for (int e = 0; e < model.count; ++e) {
+    beta[static_cast<std::size_t>(e)] = math::exp(log_w[static_cast<std::size_t>(e)] - log_w_max);
+    sum += beta[static_cast<std::size_t>(e)];
+  }
+  const float inv_sum = math::reciprocal(sum);
+  float mean_gamma = 0;
+  for (int e = 0; e < model.count; ++e) {
+    beta[static_cast<std::size_t>(e)] *= inv_sum;
+    mean_gamma += beta[static_cast<std::size_t>(e)] * gamma[static_cast<std::size_t>(e)];
+  }
+  GmrSample<float> out;
+  for (int e = 0; e < model.count; ++e) {
+    const auto& g = model.components[static_cast<std::size_t>(e)];
+    const float b = beta[static_cast<std::size_t>(e)];
+    const Vec3<float> local = g.mean_x + g.slope * (s - g.mean_s);
+    const float d_beta = b * (gamma[static_cast<std::size_t>(e)] - mean_gamma);
+    out.mean += b * local;
+    out.d_mean_ds += d_beta * local + b * g.slope;
+    out.cov += (b * b) * g.cond_cov;
+  }
+  out.cov.diagonal().array() += floor_m2;
+  return out;
+}
+
+TEST(GmrTable, EvaluatesAsTheModelFormBitForBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> phase(-0.2, 1.2);
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto model = convert_model<float>(test::precomputed(test::random_gmm(rng, 1 + trial % 16)));
+    const auto table = compile_gmr(model);
+    for (int k = 0; k < 10; ++k) {
+      const auto s = static_cast<float>(phase(rng));
+      const auto got = evaluate_gmr(table, s, 2.5e-5f);
+      const auto want = model_form_gmr(model, s, 2.5e-5f);
+      ASSERT_EQ(got.mean, want.mean) << "trial " << trial << " s " << s;
+      ASSERT_EQ(got.d_mean_ds, want.d_mean_ds) << "trial " << trial << " s " << s;
+      ASSERT_EQ(got.cov, want.cov) << "trial " << trial << " s " << s;
+      ASSERT_EQ(got.cov, got.cov.transpose()) << "trial " << trial;
+    }
   }
 }
 

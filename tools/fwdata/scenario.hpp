@@ -22,7 +22,7 @@ struct Content {
   std::string summary;  // one line for the generated file's comments
   Engine::Chain chain;
   Engine::Params params;
-  std::vector<Engine::Model> guides;
+  std::vector<Engine::Source> guides;
 };
 
 enum StepFlag : std::uint8_t {

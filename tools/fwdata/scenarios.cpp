@@ -32,7 +32,7 @@ StepInput joint_state(const Joints& q, const Joints& q_prev, double dt_s, GuideM
   return in;
 }
 
-Vec3<double> rail_point(const Engine::Model& m, double s) {
+Vec3<double> rail_point(const Engine::Source& m, double s) {
   return evaluate_gmr(convert_model<double>(m), s, 0.0).mean;
 }
 

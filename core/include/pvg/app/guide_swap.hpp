@@ -79,7 +79,7 @@ template <typename S, typename L>
 Status load_swap_guide(const image::ImageModel<L>& image, int n, typename GuideEngine<S, L>::Model& out) noexcept {
   const auto& g = image.guides[static_cast<std::size_t>(n)].gmr;
   if constexpr (std::is_same_v<S, float>) {
-    out = g;
+    compile_gmr(g, out);
     return Status::ok;
   } else if constexpr (std::is_same_v<S, fixed::Scalar>) {
     const ControllerParams<double> pd = convert_params<double>(image.params);
@@ -87,7 +87,7 @@ Status load_swap_guide(const image::ImageModel<L>& image, int n, typename GuideE
     if (e == fixed::LoadError::ok) return Status::ok;
     return e == fixed::LoadError::non_finite ? Status::non_finite_value : Status::invalid_parameter;
   } else {
-    out = convert_model<S>(g);
+    compile_gmr(convert_model<S>(g), out);
     return Status::ok;
   }
 }

@@ -23,6 +23,7 @@ struct GuideNumerics<fixed::Scalar, L> {
   static constexpr int kMaxDof = L::kMaxDof;
 
   using Model = fixed::GuideModel<kMaxGaussians>;
+  using Source = Model;  // fixed::to_fixed_model has made it in the tick's form already
   using Params = fixed::Params;
   using Chain = fixed::Chain<kMaxDof>;
   using Arm = fixed::Arm<kMaxDof>;
@@ -55,6 +56,8 @@ struct GuideNumerics<fixed::Scalar, L> {
     const std::uint32_t one = std::uint32_t{1} << fixed::kScalarFracBits;
     return S::from_raw(static_cast<std::int32_t>((one + tick_rate_hz / 2) / tick_rate_hz));
   }
+
+  static void compile(const Source& source, Model& out) noexcept { out = source; }
 
   // Structural checks of a model made by fixed::to_fixed_model (which checks the ranges).
   static Status check_model(const Model& model) noexcept {

@@ -4,7 +4,7 @@
 // log domain, so a phase far from every Gaussian still gives finite, normalised β.
 #pragma once
 
-#include "pvg/gmr/model.hpp"
+#include "pvg/gmr/table.hpp"
 
 namespace pvg {
 
@@ -16,7 +16,7 @@ struct GmrSample {
 };
 
 template <typename S, int MaxGaussians>
-GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_floor_m2) noexcept {
+GmrSample<S> evaluate_gmr(const GmrTable<S, MaxGaussians>& model, S s, S cov_floor_m2) noexcept {
   const int n = model.count;
   // Scratch arrays are left uninitialised (every entry below n is written before it is
   // read): zeroing them cost a memset each, ~190 instructions per guide on a Cortex-M4.
@@ -25,9 +25,9 @@ GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_flo
 
   S log_w_max = math::Math<S>::lowest();
   for (int e = 0; e < n; ++e) {
-    const auto& g = model.components[static_cast<std::size_t>(e)];
+    const auto& g = model.terms[static_cast<std::size_t>(e)];
     const S ds = s - g.mean_s;
-    const S lw = g.log_prior + g.log_norm_s - math::cst<S>(0.5) * ds * ds * g.inv_var_s;
+    const S lw = g.log_weight - math::cst<S>(0.5) * ds * ds * g.inv_var_s;
     log_w[static_cast<std::size_t>(e)] = lw;
     gamma[static_cast<std::size_t>(e)] = -ds * g.inv_var_s;
     log_w_max = math::max(log_w_max, lw);
@@ -50,25 +50,38 @@ GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_flo
 
   // Accumulate in locals, not in `out`: the compiler cannot rule out that `out` aliases
   // the model, and stored all 15 sums after every Gaussian (~290 instructions per guide).
+  // Σ β² C is symmetric: its upper triangle is summed and mirrored.
   Vec3<S> mean = Vec3<S>::Zero();
   Vec3<S> d_mean_ds = Vec3<S>::Zero();
-  Mat3<S> cov = Mat3<S>::Zero();
+  std::array<S, 6> cov{};
   for (int e = 0; e < n; ++e) {
     const auto idx = static_cast<std::size_t>(e);
-    const auto& g = model.components[idx];
+    const auto& g = model.terms[idx];
     const S b = beta[idx];
     const Vec3<S> local = g.mean_x + g.slope * (s - g.mean_s);  // conditional mean of e
     const S d_beta = b * (gamma[idx] - mean_gamma);              // dβ_e/ds
     mean += b * local;
     d_mean_ds += d_beta * local + b * g.slope;
-    cov += (b * b) * g.cond_cov;
+    const S bb = b * b;
+    for (std::size_t k = 0; k < cov.size(); ++k) cov[k] += bb * g.cond_cov[k];
   }
-  cov.diagonal().array() += cov_floor_m2;
   GmrSample<S> out;
   out.mean = mean;
   out.d_mean_ds = d_mean_ds;
-  out.cov = cov;
+  for (int i = 0; i < 3; ++i) {
+    out.cov(i, i) = cov[upper_index(i, i)] + cov_floor_m2;
+    for (int j = i + 1; j < 3; ++j) out.cov(i, j) = out.cov(j, i) = cov[upper_index(i, j)];
+  }
   return out;
+}
+
+// The same evaluation from the model's descriptive form (host tools, tests): compiled
+// into a table first, so both forms give the same values bit for bit.
+template <typename S, int MaxGaussians>
+GmrSample<S> evaluate_gmr(const GmrModel<S, MaxGaussians>& model, S s, S cov_floor_m2) noexcept {
+  GmrTable<S, MaxGaussians> table;
+  compile_gmr(model, table);
+  return evaluate_gmr(table, s, cov_floor_m2);
 }
 
 }  // namespace pvg

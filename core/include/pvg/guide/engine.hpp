@@ -35,7 +35,8 @@ class GuideEngine {
   static constexpr int kMaxDof = L::kMaxDof;
   using Scalar = S;
   using Numerics = GuideNumerics<S, L>;
-  using Model = typename Numerics::Model;
+  using Source = typename Numerics::Source;  // a guide as add_guide takes it
+  using Model = typename Numerics::Model;    // a guide as the engine keeps it (a hot swap's loads fill one)
   using Chain = typename Numerics::Chain;
   using Params = typename Numerics::Params;
   using JointVector = VecN<S, kMaxDof>;
@@ -68,10 +69,13 @@ class GuideEngine {
 
   void clear_guides() noexcept { guide_count_ = 0; }
 
-  Status add_guide(const Model& model) noexcept {
+  // Compiled into the engine's storage in place, then checked; a refused guide is not added.
+  Status add_guide(const Source& source) noexcept {
     if (guide_count_ >= kMaxGuides) return Status::too_many_guides;
+    if (source.count > kMaxGaussians) return Status::too_many_gaussians;
+    Model& model = guides_[static_cast<std::size_t>(guide_count_)];
+    Numerics::compile(source, model);
     if (const Status s = Numerics::check_model(model); s != Status::ok) return s;
-    guides_[static_cast<std::size_t>(guide_count_)] = model;
     phase_[static_cast<std::size_t>(guide_count_)] = Phase{};
     ++guide_count_;
     return Status::ok;

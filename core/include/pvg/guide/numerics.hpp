@@ -38,7 +38,8 @@ struct GuideNumerics {
   static constexpr int kMaxGaussians = L::kMaxGaussians;
   static constexpr int kMaxDof = L::kMaxDof;
 
-  using Model = GmrModel<S, kMaxGaussians>;
+  using Source = GmrModel<S, kMaxGaussians>;  // what add_guide takes (the trainer's, the image's form)
+  using Model = GmrTable<S, kMaxGaussians>;   // what the engine keeps and the tick reads
   using Params = ControllerParams<S>;
   using Chain = ChainModel<S, kMaxDof>;
   using Arm = ArmState<S, kMaxDof>;
@@ -58,16 +59,18 @@ struct GuideNumerics {
     return S(1) / static_cast<S>(tick_rate_hz);
   }
 
+  // The source's Gaussians beyond the limit are not read: check_model then refuses the count.
+  static void compile(const Source& source, Model& out) noexcept { compile_gmr(source, out); }
+
   static Status check_model(const Model& model) noexcept {
     if (model.count < 1) return Status::empty_guide;
     if (model.count > kMaxGaussians) return Status::too_many_gaussians;
     for (int e = 0; e < model.count; ++e) {
-      const auto& g = model.components[static_cast<std::size_t>(e)];
-      if (!math::is_finite(g.log_prior) || !math::is_finite(g.mean_s) ||
-          !math::is_finite(g.log_norm_s) || !math::is_finite(g.inv_var_s) ||
-          !all_finite(g.mean_x) || !all_finite(g.slope) || !g.cond_cov.allFinite()) {
-        return Status::non_finite_value;
-      }
+      const auto& g = model.terms[static_cast<std::size_t>(e)];
+      bool finite = math::is_finite(g.log_weight) && math::is_finite(g.mean_s) && math::is_finite(g.inv_var_s) &&
+                    all_finite(g.mean_x) && all_finite(g.slope);
+      for (const S c : g.cond_cov) finite = finite && math::is_finite(c);
+      if (!finite) return Status::non_finite_value;
       if (!(S(0) < g.inv_var_s)) return Status::invalid_parameter;
     }
     return Status::ok;
