@@ -43,8 +43,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 25100)          # worst_soft measured 24001 (GuideEngine<float>, VFP, -O3; the core's exp_f32/log_f32, one log per guide)
-  set(_absurd_default 25100)         # worst_soft_absurd_angles measured 24113 since math/angle.hpp (53 319 before): the same budget
+  set(_worst_default 23900)          # worst_soft measured 22940 (GuideEngine<float>, VFP, -O3; exp_f32/log_f32, one log per guide, the 15-value GmrTable)
+  set(_absurd_default 23900)         # worst_soft_absurd_angles measured 23053 since the GmrTable (53 319 before math/angle.hpp): the same budget
   set(_ticks 10000)
 else()
   set(_worst_default 64000)          # worst_hard measured 61755 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
