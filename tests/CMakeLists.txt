@@ -28,7 +28,8 @@ function(pvg_add_gtest name)
   # With the header precompiled, GCC 12 inlines std::string's move into test code and
   # then warns about a memcpy it cannot reach (GCC bugs 105329, 105651); tests only.
   target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
-  target_compile_definitions(${name} PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+  # The bundled data's path comes from pvg::test::data_dir() (support/data_dir.hpp), not a
+  # macro here: an absolute path in every test's command line made each clone miss ccache.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

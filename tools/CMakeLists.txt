@@ -9,6 +9,7 @@ target_compile_definitions(pvg_cli_can PRIVATE PVG_VERSION="${PROJECT_VERSION}")
 
 add_executable(pvg
   pvg/main.cpp
+  pvg/bundled_data.cpp
   pvg/cmd_demo.cpp
   pvg/cmd_pack.cpp
   pvg/cmd_inspect.cpp
@@ -26,7 +27,8 @@ add_executable(pvg
 target_link_libraries(pvg PRIVATE pvg_cli_can CLI11::CLI11 pvg::host_demo pvg::host_image pvg::host_model pvg::host_drives
   pvg::host_train pvg::host_common pvg::warnings)
 target_link_libraries(pvg PRIVATE pvg::host_sim pvg::stm32g4_logic pvg::target_host pvg::host_canlog_protocol)
-target_compile_definitions(pvg PRIVATE PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
+# The source tree's path in one file only (bundled_data.hpp says why).
+set_source_files_properties(pvg/bundled_data.cpp PROPERTIES COMPILE_DEFINITIONS PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 
 # pvg-fwdata: tick data (content, joint-state scripts, host-computed expected outputs)
 # for the Cortex-M test images. Cross builds build it in a host sub-build. The content

@@ -24,7 +24,9 @@ set_target_properties(pvg_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/pvg)
 target_link_libraries(pvg_python PRIVATE pvg::host_train pvg::host_image pvg::host_model pvg::host_robot
   pvg::host_canlog_protocol pvg::host_common pvg::core pvg::warnings)
-target_compile_definitions(pvg_python PRIVATE PVG_VERSION="${PROJECT_VERSION}"
+target_compile_definitions(pvg_python PRIVATE PVG_VERSION="${PROJECT_VERSION}")
+# The source tree's path only where it is used: in every compile line it made each clone miss ccache.
+set_source_files_properties(src/module.cpp src/image.cpp PROPERTIES COMPILE_DEFINITIONS
   PVG_DATA_DIR="${PROJECT_SOURCE_DIR}/host/data")
 
 # A shared object takes position-independent code from every static library it links.

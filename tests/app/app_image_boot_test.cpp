@@ -7,6 +7,7 @@
 #include "pvg/app/image_boot.hpp"
 #include "pvg/host/image_writer.hpp"
 #include "pvg/target_host/simulated_nor_flash.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::test {
 namespace {
@@ -16,7 +17,7 @@ constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 4096, .sector_count 
 std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, std::vector<DriveSpec> drives = {},
                                        std::uint8_t loss_window_cycles = 0, std::uint8_t loss_window_missing = 0) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(PVG_DATA_DIR) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
   host::PackOptions o;
   o.sequence = sequence;
   o.created_unix_s = 1'700'000'000;
@@ -25,7 +26,7 @@ std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, s
   o.params.loss_window_missing = loss_window_missing;
   o.drives = std::move(drives);
   std::vector<std::uint8_t> img;
-  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"}, o, img), "");
+  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"}, o, img), "");
   return img;
 }
 

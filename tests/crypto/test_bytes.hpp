@@ -35,10 +35,14 @@ inline std::span<const std::uint8_t> bytes_of(const std::string& s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
+// The vectors' folder: defined in wycheproof_dir.cpp, the one file whose compile line holds
+// the absolute path (so that the others reuse the compiler cache in another clone).
+const char* wycheproof_dir() noexcept;
+
 // A file of the shared Wycheproof vectors, whole; fails the test naming the path when
 // it is missing (tests/crypto/wycheproof).
 inline std::string read_vector_file(const std::string& name) {
-  const std::string path = std::string(PVG_WYCHEPROOF_DIR) + "/" + name;
+  const std::string path = std::string(wycheproof_dir()) + "/" + name;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     ADD_FAILURE() << "cannot open " << path;

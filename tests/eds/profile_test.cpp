@@ -5,13 +5,14 @@
 #include "eds_text.hpp"
 #include "pvg/eds/standard_profile.hpp"
 #include "pvg/host/read_file.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::eds {
 namespace {
 
 std::string bundled(const std::string& name) {
   std::string text, error;
-  EXPECT_TRUE(host::read_file(std::string(PVG_DATA_DIR) + "/drives/" + name, text, error)) << error;
+  EXPECT_TRUE(host::read_file(std::string(pvg::test::data_dir()) + "/drives/" + name, text, error)) << error;
   return text;
 }
 

@@ -8,12 +8,13 @@
 #include "eds_text.hpp"
 #include "pvg/eds/read.hpp"
 #include "pvg/eds/standard_profile.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::eds {
 namespace {
 
-const std::string kClassic = std::string(PVG_DATA_DIR) + "/drives/pvg_classic_drive.eds";
-const std::string kFd = std::string(PVG_DATA_DIR) + "/drives/pvg_fd_drive.eds";
+const std::string kClassic = std::string(pvg::test::data_dir()) + "/drives/pvg_classic_drive.eds";
+const std::string kFd = std::string(pvg::test::data_dir()) + "/drives/pvg_fd_drive.eds";
 
 TEST(EdsBundled, ClassicDriveReadsWithoutErrors) {
   const EdsReadResult r = read_eds_file(kClassic);
@@ -168,7 +169,7 @@ TEST(EdsFile, AFileThatCannotBeReadIsNamed) {
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(to_string(r.errors[0]), "/nonexistent/drive.eds: cannot open: No such file or directory");
   EXPECT_THROW(load_eds("/nonexistent/drive.eds"), EdsError);
-  const EdsReadResult folder = read_eds_file(PVG_DATA_DIR);
+  const EdsReadResult folder = read_eds_file(pvg::test::data_dir());
   ASSERT_EQ(folder.errors.size(), 1u);
   EXPECT_NE(folder.errors[0].message.find("a folder"), std::string::npos) << folder.errors[0].message;
 }

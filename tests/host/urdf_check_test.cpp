@@ -11,11 +11,12 @@
 
 #include "pvg/host/read_file.hpp"
 #include "pvg/host/urdf_chain.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::host {
 namespace {
 
-const std::string kArm = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+const std::string kArm = std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf";
 
 std::string bundled_arm() {
   std::string text, error;

@@ -12,7 +12,7 @@ pvg_add_gtest(pvg_sha256_tests SOURCES sha256_test.cpp LIBS pvg::core OpenSSL::C
 pvg_add_gtest(pvg_image_format_tests
   SOURCES image_format_test.cpp image_corruption_test.cpp image_reasons_test.cpp
   LIBS pvg_image_test_support pvg::core)
-target_compile_definitions(pvg_image_format_tests PRIVATE PVG_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+set_source_files_properties(image_format_test.cpp PROPERTIES COMPILE_DEFINITIONS PVG_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 pvg_add_gtest(pvg_image_slot_tests
   SOURCES flash_test.cpp slots_test.cpp

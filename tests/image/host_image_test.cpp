@@ -18,11 +18,12 @@
 #include "pvg/host/params_json.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "pvg/image/convert.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::test {
 namespace {
 
-const std::string kData = PVG_DATA_DIR;
+const std::string kData = pvg::test::data_dir();
 const std::string kUrdf = kData + "/robots/panda_like.urdf";
 const std::string kGuides = kData + "/guides/two_guides.json";
 

@@ -14,14 +14,15 @@
 #include "pvg/host/sim_session.hpp"
 #include "pvg/host/train/csv_reader.hpp"
 #include "pvg/host/train/trainer.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::test {
 
-inline std::string bundled_urdf() { return std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"; }
+inline std::string bundled_urdf() { return std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"; }
 
 inline const host::GuideSet& trained_guides() {
   static const host::GuideSet set = [] {
-    const auto demos = host::train::read_demonstrations({std::string(PVG_DATA_DIR) + "/demos"});
+    const auto demos = host::train::read_demonstrations({std::string(pvg::test::data_dir()) + "/demos"});
     host::train::TrainOptions o;
     o.selection.fixed_gaussians = 8;
     o.threads = 1;

@@ -1,4 +1,5 @@
 #include "bundled.hpp"
+#include "data_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +7,9 @@
 
 namespace pvg::test {
 
-std::string data_path(const std::string& relative) { return std::string(PVG_DATA_DIR) + "/" + relative; }
+const char* data_dir() noexcept { return PVG_DATA_DIR; }
+
+std::string data_path(const std::string& relative) { return std::string(data_dir()) + "/" + relative; }
 
 const host::UrdfChain& bundled_robot() {
   static const host::UrdfChain chain = [] {

@@ -12,7 +12,9 @@ pvg_add_gtest(train_tests
     cupboard_synth_test.cpp
   LIBS pvg::host_train pvg::host_image pvg::host_robot pvg::host_demo pvg::host_sim nlohmann_json::nlohmann_json)
 # The CLI tests run the real `pvg` binary.
-target_compile_definitions(train_tests PRIVATE PVG_CLI="$<TARGET_FILE:pvg>")
+# (Only in the files that use it: an absolute path in a compile line makes it miss ccache in another clone.)
+set_source_files_properties(csv_reader_test.cpp trainer_test.cpp
+  PROPERTIES COMPILE_DEFINITIONS PVG_CLI="$<TARGET_FILE:pvg>")
 add_dependencies(train_tests pvg)
 
 if(PVG_BUILD_BENCHMARKS)

@@ -12,6 +12,7 @@
 #include "pvg/host/train/error.hpp"
 #include "pvg/host/urdf_chain.hpp"
 #include "temp_dir.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::host::train {
 namespace {
@@ -82,7 +83,7 @@ TEST(CupboardSynth, StartAtTheReadyPoseAndEndOnTheirShelf) {
 TEST(CupboardSynth, EveryPathIsReachableByTheArm) {
   UrdfChain robot;
   UrdfError err;
-  ASSERT_TRUE(load_urdf_chain(std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf", "panda_link0", "panda_tcp", robot, err))
+  ASSERT_TRUE(load_urdf_chain(std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf", "panda_link0", "panda_tcp", robot, err))
       << err.message;
   const CupboardGeometry g;
   const auto ready = forward_kinematics(robot.chain, panda_ready_pose()).tool_position;
@@ -110,7 +111,7 @@ TEST(CupboardSynth, BundledSetIsTheGeneratorsOutput) {
   o.per_task = 8;
   o.seed = 1;
   const auto demos = synthesize_demos(o);
-  const std::filesystem::path dir = std::filesystem::path(PVG_DATA_DIR) / "demos";
+  const std::filesystem::path dir = std::filesystem::path(pvg::test::data_dir()) / "demos";
   std::size_t files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.path().extension() == ".csv";
   EXPECT_EQ(files, demos.size());

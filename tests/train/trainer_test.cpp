@@ -18,11 +18,12 @@
 #include "pvg/host/train/gmm_em.hpp"
 #include "pvg/host/train/trainer.hpp"
 #include "temp_dir.hpp"
+#include "data_dir.hpp"
 
 namespace pvg::host::train {
 namespace {
 
-const std::string kBundled = std::string(PVG_DATA_DIR) + "/demos";
+const std::string kBundled = std::string(pvg::test::data_dir()) + "/demos";
 
 // Cheaper EM settings for the debug (sanitised) build; the pipeline is the same.
 TrainOptions quick_options() {

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "bundled_data.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "pvg/host/guide_demo.hpp"
@@ -13,8 +14,8 @@ void add_demo_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "Run the core on a guide set with a scripted hand, print a table");
   static host::GuideDemoConfig cfg;
   static std::string scalar = "float";
-  cfg.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
-  cfg.guides_path = std::string(PVG_DATA_DIR) + "/guides/two_guides.json";
+  cfg.urdf_path = cli::bundled_data("robots/panda_like.urdf");
+  cfg.guides_path = cli::bundled_data("guides/two_guides.json");
   cmd->add_option("--urdf", cfg.urdf_path, "Robot description")->check(CLI::ExistingFile);
   cmd->add_option("--guides", cfg.guides_path, "Guide set (JSON)")->check(CLI::ExistingFile);
   cmd->add_option("--scalar", scalar, "Core scalar")->check(CLI::IsMember({"float", "double"}));

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "bundled_data.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "pvg/host/paper_experiment.hpp"
@@ -16,8 +17,8 @@ void add_experiment_command(CLI::App& app) {
   cmd->require_subcommand(1);
   auto* paper = cmd->add_subcommand("paper", "Section VI (A switching, B escape, C on-the-fly guide, D Fig. 10)");
   static host::PaperOptions o;
-  o.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
-  o.demos_path = std::string(PVG_DATA_DIR) + "/demos";
+  o.urdf_path = cli::bundled_data("robots/panda_like.urdf");
+  o.demos_path = cli::bundled_data("demos");
   o.out_dir = "experiment";
   paper->add_option("--guides", o.guides_path, "Trained guide set with the lower- and upper-shelf guides (pvg train)")
       ->required()->check(CLI::ExistingFile);

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "bundled_data.hpp"
 #include "pvg/eds/read.hpp"
 #include "pvg/eds/standard_profile.hpp"
 #include "cli_support.hpp"
@@ -176,7 +177,7 @@ constexpr std::uint64_t kMaxCreatedUnixS = 253402300799;
 void add_pack_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("pack", "Pack a guide set, a robot URDF and controller parameters into a flash image");
   static PackArgs a;
-  a.robot.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  a.robot.urdf_path = cli::bundled_data("robots/panda_like.urdf");
   cmd->add_option("--guides", a.guides_path, "Trained guide set (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", a.output_path, "Image file to write (replaced atomically)")->required();
   cmd->add_option("--urdf", a.robot.urdf_path, "Robot description")->check(CLI::ExistingFile)->capture_default_str();

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "bundled_data.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "process.hpp"
@@ -34,7 +35,7 @@ struct SimArgs {
   std::string can;          // multi-process mode: the SocketCAN interface
   std::string bus = "fd";
   std::string profile = "standard";
-  std::string eds = std::string(PVG_DATA_DIR) + "/drives/pvg_fd_drive.eds";
+  std::string eds = cli::bundled_data("drives/pvg_fd_drive.eds");
   double app_timeout_s = 10;
   std::string ready_file;
   int rt_priority = 0;
@@ -176,7 +177,7 @@ void run(const SimArgs& a) {
 void add_sim_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("sim", "Run a cupboard scenario: the app booted from an image, the MuJoCo arm, a simulated person");
   static SimArgs a;
-  a.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  a.urdf_path = cli::bundled_data("robots/panda_like.urdf");
   cmd->add_option("--image", a.image_path, "Flash image (pvg pack)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--urdf", a.urdf_path, "Robot description the image was packed from")->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--mode", a.mode, "Guide mode, sent over the host link; 'image': the image's default")

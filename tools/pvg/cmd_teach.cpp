@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bundled_data.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "process.hpp"
@@ -46,7 +47,7 @@ constexpr const char* kCommand = "teach";
 
 struct TeachArgs {
   std::string can, image_path, guides_path, out_path, demos_dir, bus = "fd";
-  host::RobotSource robot{std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf"};
+  host::RobotSource robot{cli::bundled_data("robots/panda_like.urdf")};
   host::train::RecorderOptions recorder;
   int gaussians = 6;
   std::string guide_name = "taught on the robot";

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bundled_data.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "pvg/host/atomic_write.hpp"
@@ -216,7 +217,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("-o,--output", a.outputs,
                   "Output to write (repeatable); the kind follows the extension: .json guide set, .img flash image")
       ->required();
-  a.image.robot.urdf_path = std::string(PVG_DATA_DIR) + "/robots/panda_like.urdf";
+  a.image.robot.urdf_path = cli::bundled_data("robots/panda_like.urdf");
   cmd->add_option("--urdf", a.image.robot.urdf_path, "Robot description (for .img)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();

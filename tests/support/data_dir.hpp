@@ -1,0 +1,12 @@
+// Where the bundled data is (host/data of the source tree), for the tests.
+// A function, not a macro in every test's command line: the path is absolute, and a
+// macro holding it made every test file's compile line differ between two clones, so
+// that no clone could reuse another's compiler cache (ccache's base dir rewrites paths
+// in options, not in macro values). Only the one file that defines this sees the path.
+#pragma once
+
+namespace pvg::test {
+
+const char* data_dir() noexcept;  // no trailing slash
+
+}  // namespace pvg::test
