@@ -46,13 +46,16 @@ TEST(FixedLoad, AcceptsATrainedLikeModelAndKeepsItsValues) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(b.mean_x(i).to_double(), a.mean_x(i), 1e-8);
       EXPECT_NEAR(b.slope(i).to_double(), a.slope(i), 1e-8);
-      for (int j = 0; j < 3; ++j) EXPECT_NEAR(b.cond_cov(i, j).to_double() / (unit * unit), a.cond_cov(i, j), 1e-9 / (unit * unit));
+      for (int j = 0; j < 3; ++j) {
+        const fixed::Unit cij = b.cond_cov[upper_index(std::min(i, j), std::max(i, j))];
+        EXPECT_NEAR(cij.to_double() / (unit * unit), a.cond_cov(i, j), 1e-9 / (unit * unit));
+      }
     }
   }
   // The largest covariance entry lands in [1/8, 1/2) of the guide unit.
   double largest = 0;
   for (int e = 0; e < out.count; ++e) {
-    largest = std::max(largest, out.components[static_cast<std::size_t>(e)].cond_cov.cwiseAbs().maxCoeff().to_double());
+    for (const fixed::Unit c : out.components[static_cast<std::size_t>(e)].cond_cov) largest = std::max(largest, std::abs(c.to_double()));
   }
   EXPECT_GE(largest, 0.125 - 1e-9);
   EXPECT_LT(largest, 0.5);

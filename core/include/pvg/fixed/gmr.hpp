@@ -127,9 +127,9 @@ Rail evaluate_rail(const GuideModel<MaxGaussians>& model, Unit phase, std::int64
   for (int e = 0; e < n; ++e) {
     const auto i = static_cast<std::size_t>(e);
     const auto b2 = static_cast<std::int32_t>(round_half_up(mul_wide(beta[i], beta[i]), 30));  // ≤ 2^30
-    const Mat3<Unit>& c = model.components[i].cond_cov;
+    const std::array<Unit, 6>& c = model.components[i].cond_cov;
     for (int r = 0; r < 3; ++r) {
-      for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c(r, k).raw());
+      for (int k = r; k < 3; ++k) mac_wide(cov_acc[static_cast<std::size_t>(3 * r + k)], b2, c[upper_index(r, k)].raw());
     }
   }
   for (int a = 0; a < 3; ++a) {

@@ -109,7 +109,10 @@ LoadError to_fixed_model(const GmrModel<double, MaxGaussians>& in, double cov_fl
     b.mean_x = fixed::from_double<kPoseFracBits>(a.mean_x, ok);
     b.slope = fixed::from_double<kPoseFracBits>(a.slope, ok);
     const Mat3<double> scaled = a.cond_cov * std::ldexp(1.0, 2 * k);
-    b.cond_cov = fixed::from_double<kUnitFracBits>(Mat3<double>(0.5 * (scaled + scaled.transpose())), ok);
+    const Mat3<Unit> cov = fixed::from_double<kUnitFracBits>(Mat3<double>(0.5 * (scaled + scaled.transpose())), ok);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = r; c < 3; ++c) b.cond_cov[upper_index(r, c)] = cov(r, c);
+    }
   }
   if (!ok) return LoadError::covariance_out_of_range;  // unreachable with the bounds above
   out = m;

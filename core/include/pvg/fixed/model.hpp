@@ -14,6 +14,7 @@
 #include <array>
 
 #include "pvg/fixed/formats.hpp"
+#include "pvg/gmr/table.hpp"
 
 namespace pvg::fixed {
 
@@ -38,7 +39,9 @@ struct Gaussian {
   Pose log_coef{};                       // log π_e − ½ log(2π σ_S²)
   Vec3<Pose> mean_x{Vec3<Pose>::Zero()};  // μ_X [m]
   Vec3<Pose> slope{Vec3<Pose>::Zero()};   // Σ_XS / σ_S² [m/phase]
-  Mat3<Unit> cond_cov{Mat3<Unit>::Zero()};  // C_e · 4^cov_scale [m² in guide units]
+  // C_e · 4^cov_scale [m² in guide units], its upper triangle (upper_index: xx, xy, xz,
+  // yy, yz, zz): the loader makes C_e exactly symmetric, and the rail reads no more.
+  std::array<Unit, 6> cond_cov{};
 };
 
 template <int MaxGaussians>
