@@ -17,7 +17,7 @@ constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 4096, .sector_count 
 std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, std::vector<DriveSpec> drives = {},
                                        std::uint8_t loss_window_cycles = 0, std::uint8_t loss_window_missing = 0) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(pvg::test::data_path("guides/two_guides.json"), set), "");
   host::PackOptions o;
   o.sequence = sequence;
   o.created_unix_s = 1'700'000'000;
@@ -26,7 +26,7 @@ std::vector<std::uint8_t> packed_image(std::uint32_t sequence, GuideMode mode, s
   o.params.loss_window_missing = loss_window_missing;
   o.drives = std::move(drives);
   std::vector<std::uint8_t> img;
-  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"}, o, img), "");
+  EXPECT_EQ(host::build_image(set, host::RobotSource{pvg::test::data_path("robots/panda_like.urdf")}, o, img), "");
   return img;
 }
 

@@ -35,7 +35,7 @@ struct ImageSpec {
 // be refused by the app itself.
 std::vector<std::uint8_t> packed(const ImageSpec& s) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(pvg::test::data_path("guides/two_guides.json"), set), "");
   host::PackOptions o;
   o.sequence = s.sequence;
   o.created_unix_s = 1'700'000'000;
@@ -43,7 +43,7 @@ std::vector<std::uint8_t> packed(const ImageSpec& s) {
   o.params.tick_rate_hz = s.tick_rate_hz;
   o.drives = s.drives;
   o.board_check = false;
-  host::RobotSource robot{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"};
+  host::RobotSource robot{pvg::test::data_path("robots/panda_like.urdf")};
   robot.tip_link = s.tip_link;
   std::vector<std::uint8_t> img;
   EXPECT_EQ(host::build_image(set, robot, o, img), "");

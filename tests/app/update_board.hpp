@@ -27,7 +27,7 @@ inline constexpr std::uint32_t kIdleTimeoutUs = 200'000;  // short, to see the t
 // image, up to the default limit of 8 guides).
 inline host::GuideSet two_guides(int copies = 1) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(pvg::test::data_path("guides/two_guides.json"), set), "");
   const std::vector<host::Guide> two = set.guides;
   for (int c = 1; c < copies; ++c) {
     for (host::Guide g : two) {
@@ -47,7 +47,7 @@ inline std::vector<std::uint8_t> packed_set(const host::GuideSet& set, std::uint
   o.params.default_mode = mode;
   o.params.tick_rate_hz = tick_rate_hz;
   o.board_check = false;
-  host::RobotSource robot{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"};
+  host::RobotSource robot{pvg::test::data_path("robots/panda_like.urdf")};
   std::vector<std::uint8_t> img;
   EXPECT_EQ(host::build_image(set, robot, o, img), "");
   return img;

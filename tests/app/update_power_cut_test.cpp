@@ -31,13 +31,13 @@ constexpr hal::Micros kStepUs = 10;
 
 std::vector<std::uint8_t> packed(std::uint32_t sequence) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(pvg::test::data_path("guides/two_guides.json"), set), "");
   host::PackOptions o;
   o.sequence = sequence;
   o.created_unix_s = 1'700'000'000;
   o.board_check = false;
   std::vector<std::uint8_t> img;
-  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"}, o, img), "");
+  EXPECT_EQ(host::build_image(set, host::RobotSource{pvg::test::data_path("robots/panda_like.urdf")}, o, img), "");
   return img;
 }
 

@@ -251,7 +251,7 @@ std::vector<std::uint8_t> signed_packed(std::uint32_t sequence, GuideMode mode) 
   o.signer->seed.fill(0x11);
   o.security_version = 1;
   std::vector<std::uint8_t> img;
-  EXPECT_EQ(host::build_image(two_guides(), host::RobotSource{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"}, o, img),
+  EXPECT_EQ(host::build_image(two_guides(), host::RobotSource{pvg::test::data_path("robots/panda_like.urdf")}, o, img),
             "");
   return img;
 }

@@ -94,7 +94,7 @@ TEST(ProtocolTable, IdentifiersOutsideTheProtocolAreNotFound) {
 
 TEST(ProtocolTable, CommittedDbcIsTheGeneratedOne) {
   std::string committed, err;
-  ASSERT_TRUE(read_file(std::string(pvg::test::data_dir()) + "/../../docs/pvg.dbc", committed, err)) << err;
+  ASSERT_TRUE(read_file(pvg::test::data_path("../../docs/pvg.dbc"), committed, err)) << err;
   EXPECT_EQ(committed, make_dbc(can::BusProfile::fd, 7)) << "regenerate with: pvg dbc -o docs/pvg.dbc";
   const std::string classic = make_dbc(can::BusProfile::classic, 7);
   EXPECT_NE(classic.find("BO_ 643 VELOCITY_3: 6 DRIVE_3"), std::string::npos);
@@ -106,7 +106,7 @@ TEST(ProtocolTable, CommittedDbcIsTheGeneratedOne) {
 // are the CiA 402 objects the set-up maps, with no E2E header.
 TEST(ProtocolTable, CommittedStandardDbcIsTheGeneratedOne) {
   std::string committed, err;
-  ASSERT_TRUE(read_file(std::string(pvg::test::data_dir()) + "/../../docs/pvg-standard.dbc", committed, err)) << err;
+  ASSERT_TRUE(read_file(pvg::test::data_path("../../docs/pvg-standard.dbc"), committed, err)) << err;
   const std::string fd = make_dbc(can::BusProfile::fd, 7, can::CyclicProfile::standard);
   EXPECT_EQ(committed, fd) << "regenerate with: pvg dbc --profile standard -o docs/pvg-standard.dbc";
   EXPECT_NE(fd.find("BO_ 512 COMMAND: 32 APP"), std::string::npos) << "7 slots of 4 bytes, FD length 32";
@@ -136,7 +136,7 @@ std::string doc_section(const std::string& doc, const std::string& name) {
 
 TEST(ProtocolTable, TheDocsFrameTableIsTheGeneratedOne) {
   std::string doc, err;
-  ASSERT_TRUE(read_file(std::string(pvg::test::data_dir()) + "/../../docs/can-protocol.md", doc, err)) << err;
+  ASSERT_TRUE(read_file(pvg::test::data_path("../../docs/can-protocol.md"), doc, err)) << err;
   EXPECT_EQ(doc_section(doc, "frame-table"), make_frame_table(7))
       << "regenerate the table in docs/can-protocol.md with: pvg dbc --markdown";
   EXPECT_EQ(doc_section(doc, "standard-frame-table"), make_frame_table(7, can::CyclicProfile::standard))
@@ -145,7 +145,7 @@ TEST(ProtocolTable, TheDocsFrameTableIsTheGeneratedOne) {
 
 TEST(ProtocolTable, TheDocsSecuredFrameTableIsTheGeneratedOne) {
   std::string doc, err;
-  ASSERT_TRUE(read_file(std::string(pvg::test::data_dir()) + "/../../docs/can-protocol.md", doc, err)) << err;
+  ASSERT_TRUE(read_file(pvg::test::data_path("../../docs/can-protocol.md"), doc, err)) << err;
   EXPECT_EQ(doc_section(doc, "secured-frame-table"), make_secured_frame_table())
       << "regenerate the table in docs/can-protocol.md with: pvg dbc --markdown --authenticated";
 }

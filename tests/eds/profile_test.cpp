@@ -12,7 +12,7 @@ namespace {
 
 std::string bundled(const std::string& name) {
   std::string text, error;
-  EXPECT_TRUE(host::read_file(std::string(pvg::test::data_dir()) + "/drives/" + name, text, error)) << error;
+  EXPECT_TRUE(host::read_file(pvg::test::data_path("drives/" + name), text, error)) << error;
   return text;
 }
 

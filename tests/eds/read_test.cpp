@@ -13,8 +13,8 @@
 namespace pvg::eds {
 namespace {
 
-const std::string kClassic = std::string(pvg::test::data_dir()) + "/drives/pvg_classic_drive.eds";
-const std::string kFd = std::string(pvg::test::data_dir()) + "/drives/pvg_fd_drive.eds";
+const std::string kClassic = pvg::test::data_path("drives/pvg_classic_drive.eds");
+const std::string kFd = pvg::test::data_path("drives/pvg_fd_drive.eds");
 
 TEST(EdsBundled, ClassicDriveReadsWithoutErrors) {
   const EdsReadResult r = read_eds_file(kClassic);

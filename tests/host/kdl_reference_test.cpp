@@ -49,7 +49,7 @@ KDL::Chain kdl_chain(const std::string& path, const std::string& root, const std
 }
 
 TEST(KdlReference, ForwardKinematicsJacobianAndGravityAgreeOverRandomConfigurations) {
-  const std::string path = std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf";
+  const std::string path = pvg::test::data_path("robots/panda_like.urdf");
   const KDL::Chain kdl = kdl_chain(path, "panda_link0", "panda_tcp");
   const auto& ours = test::bundled_robot();
   ASSERT_EQ(kdl.getNrOfJoints(), 7u);

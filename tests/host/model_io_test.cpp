@@ -135,7 +135,7 @@ using UrdfLoad = TempDir;
 TEST_F(UrdfLoad, BundledArmHasSevenJointsAndTheToolPoint) {
   UrdfChain c;
   UrdfError e;
-  ASSERT_TRUE(load_urdf_chain(std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf", "panda_link0", "panda_tcp", c, e))
+  ASSERT_TRUE(load_urdf_chain(pvg::test::data_path("robots/panda_like.urdf"), "panda_link0", "panda_tcp", c, e))
       << e.message;
   EXPECT_EQ(c.chain.dof, 7);
   EXPECT_NEAR(c.chain.tool_point_m.z(), 0.107 + 0.1034, 1e-12);
@@ -150,7 +150,7 @@ TEST_F(UrdfLoad, ErrorsNameTheFileAndTheElement) {
   UrdfError e;
   EXPECT_FALSE(load_urdf_chain((dir / "missing.urdf").string(), "a", "b", c, e));
   EXPECT_NE(e.message.find("missing.urdf"), std::string::npos);
-  const std::string arm = std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf";
+  const std::string arm = pvg::test::data_path("robots/panda_like.urdf");
   EXPECT_FALSE(load_urdf_chain(arm, "panda_link0", "no_such_link", c, e));
   EXPECT_NE(e.message.find("no_such_link"), std::string::npos);
   EXPECT_FALSE(load_urdf_chain(arm, "panda_link3", "panda_link1", c, e));

@@ -16,7 +16,7 @@
 namespace pvg::host {
 namespace {
 
-const std::string kArm = std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf";
+const std::string kArm = pvg::test::data_path("robots/panda_like.urdf");
 
 std::string bundled_arm() {
   std::string text, error;

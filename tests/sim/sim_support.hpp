@@ -18,11 +18,11 @@
 
 namespace pvg::test {
 
-inline std::string bundled_urdf() { return std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"; }
+inline std::string bundled_urdf() { return pvg::test::data_path("robots/panda_like.urdf"); }
 
 inline const host::GuideSet& trained_guides() {
   static const host::GuideSet set = [] {
-    const auto demos = host::train::read_demonstrations({std::string(pvg::test::data_dir()) + "/demos"});
+    const auto demos = host::train::read_demonstrations({pvg::test::data_path("demos")});
     host::train::TrainOptions o;
     o.selection.fixed_gaussians = 8;
     o.threads = 1;

@@ -6,13 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "data_dir.hpp"
 #include "pvg/host/guide_set.hpp"
 #include "pvg/host/urdf_chain.hpp"
 
 namespace pvg::test {
 
-// A file of the bundled data: data_path("robots/panda_like.urdf").
-std::string data_path(const std::string& relative);
 const host::UrdfChain& bundled_robot();  // panda_link0 → panda_tcp
 const std::vector<host::CoreGmr>& bundled_guides();  // host/data/guides/two_guides.json
 VecN<double, config::kMaxDof> ready_pose();

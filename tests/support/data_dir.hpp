@@ -5,8 +5,13 @@
 // in options, not in macro values). Only the one file that defines this sees the path.
 #pragma once
 
+#include <string>
+
 namespace pvg::test {
 
 const char* data_dir() noexcept;  // no trailing slash
+
+// A file of the bundled data: data_path("robots/panda_like.urdf").
+std::string data_path(const std::string& relative);
 
 }  // namespace pvg::test

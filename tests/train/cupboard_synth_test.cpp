@@ -83,7 +83,7 @@ TEST(CupboardSynth, StartAtTheReadyPoseAndEndOnTheirShelf) {
 TEST(CupboardSynth, EveryPathIsReachableByTheArm) {
   UrdfChain robot;
   UrdfError err;
-  ASSERT_TRUE(load_urdf_chain(std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf", "panda_link0", "panda_tcp", robot, err))
+  ASSERT_TRUE(load_urdf_chain(pvg::test::data_path("robots/panda_like.urdf"), "panda_link0", "panda_tcp", robot, err))
       << err.message;
   const CupboardGeometry g;
   const auto ready = forward_kinematics(robot.chain, panda_ready_pose()).tool_position;

@@ -23,7 +23,7 @@
 namespace pvg::host::train {
 namespace {
 
-const std::string kBundled = std::string(pvg::test::data_dir()) + "/demos";
+const std::string kBundled = pvg::test::data_path("demos");
 
 // Cheaper EM settings for the debug (sanitised) build; the pipeline is the same.
 TrainOptions quick_options() {

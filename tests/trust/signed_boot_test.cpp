@@ -51,7 +51,7 @@ struct Spec {
 
 std::vector<std::uint8_t> packed(const Spec& s) {
   host::GuideSet set;
-  EXPECT_EQ(host::read_guide_set(std::string(pvg::test::data_dir()) + "/guides/two_guides.json", set), "");
+  EXPECT_EQ(host::read_guide_set(pvg::test::data_path("guides/two_guides.json"), set), "");
   host::PackOptions o;
   o.sequence = s.sequence;
   o.created_unix_s = 1'700'000'000;
@@ -61,7 +61,7 @@ std::vector<std::uint8_t> packed(const Spec& s) {
     o.security_version = s.security_version;
   }
   std::vector<std::uint8_t> img;
-  EXPECT_EQ(host::build_image(set, host::RobotSource{std::string(pvg::test::data_dir()) + "/robots/panda_like.urdf"}, o, img), "");
+  EXPECT_EQ(host::build_image(set, host::RobotSource{pvg::test::data_path("robots/panda_like.urdf")}, o, img), "");
   return img;
 }
 
