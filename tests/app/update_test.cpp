@@ -95,12 +95,15 @@ TEST_F(UploadOverTheBus, AGoodUploadTrialBootsAtRestartAndIsConfirmed) {
   EXPECT_EQ(again.session.target_slot(), 0);
 }
 
-// The board keeps one image model: the boot loads into ImageBoot's storage, and an
-// upload's commit loads into the same storage; the running image is known by its header
-// and guide ids alone from its boot on. A boot that reloads the storage takes the
-// committed model away from the session.
+// The board keeps no model beside the engine's guides: the boot loads an image's index
+// (no Gaussians: they stay in the slot) into ImageBoot's storage, and an upload's commit
+// loads into the same storage; the running image is known by its header and guide ids
+// alone from its boot on. A boot that reloads the storage takes the committed index away
+// from the session.
 TEST_F(UploadOverTheBus, ACommitLoadsIntoTheBootsOneModelStorage) {
   static_assert(sizeof(app::UpdateSession) < sizeof(image::ImageModel<>), "the session holds no model of its own");
+  static_assert(sizeof(app::ImageBoot<float>) < sizeof(image::ImageModel<>) / 4,
+                "the boot's storage is an index, not a second copy of the guides");
   Board b(*flash);
   ASSERT_TRUE(b.rig.run_to_running());
   ASSERT_EQ(b.boot.running().guide_count, 2);
@@ -109,7 +112,7 @@ TEST_F(UploadOverTheBus, ACommitLoadsIntoTheBootsOneModelStorage) {
   up.start(packed(11, GuideMode::soft, 1000, 2));  // four guides, two of them new ids
   ASSERT_TRUE(upload_until(b, up, [&] { return up.finished(); }, 5'000'000)) << "upload did not finish";
   ASSERT_TRUE(up.ok()) << up.error();
-  const image::ImageModel<>* committed = b.session.committed();
+  const image::ImageIndex<>* committed = b.session.committed();
   ASSERT_NE(committed, nullptr);
   EXPECT_EQ(committed, b.boot.model_storage());
   EXPECT_EQ(committed->header.sequence, 11u);

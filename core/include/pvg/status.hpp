@@ -16,6 +16,8 @@ enum class Status : std::uint8_t {
   non_finite_value,    // a NaN or infinity in a model or parameter
   invalid_parameter,   // a parameter outside its documented range (see ControllerParams)
   bad_guide_index,     // a guide index not below the number of loaded guides
+  model_unreadable,    // a validated model's bytes did not read back the same from their
+                       // source (I/O error, or the flash changed since it was validated)
 };
 
 constexpr const char* to_string(Status s) noexcept {
@@ -29,6 +31,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::non_finite_value: return "a value is NaN or infinite";
     case Status::invalid_parameter: return "a parameter is outside its documented range";
     case Status::bad_guide_index: return "no guide with that index";
+    case Status::model_unreadable: return "the model's bytes did not read back from their source";
   }
   return "unknown status";
 }

@@ -49,10 +49,18 @@ class ModelSource {
   // as the loaded model and the running trial without a boot, when only its guides differ
   // from the loaded model's. ok, or why not; on ok guide_id() gives next's ids. A source
   // without slots keeps this default.
-  virtual SwapCheck adopt(const image::ImageModel<DefaultLimits>& next, int slot) noexcept {
+  virtual SwapCheck adopt(const image::ImageIndex<DefaultLimits>& next, int slot) noexcept {
     (void)next;
     (void)slot;
     return SwapCheck::not_supported;
+  }
+  // Hot swap: guide n of `next` (committed into `slot`), its Gaussians read back from
+  // there (image::read_guide); false when they do not read. A source without slots keeps
+  // this default.
+  virtual bool read_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
+                          GmrModel<float, DefaultLimits::kMaxGaussians>& out) noexcept {
+    (void)next, (void)slot, (void)n, (void)out;
+    return false;
   }
 
  protected:

@@ -199,7 +199,7 @@ class ControllerApp {
   // Hot swap (guide_swap.hpp), part 1: the checks, then the new guides' phase searches in
   // the idle polls that follow (continue_swap); part 2 installs the set between two ticks.
   void start_swap(hal::Micros now) noexcept {
-    const image::ImageModel<DefaultLimits>& next = *update_->committed();
+    const image::ImageIndex<DefaultLimits>& next = *update_->committed();
     update_->take_committed();  // one attempt per commit
     if (const SwapCheck c = swap_ready(); c != SwapCheck::ok) return swap_refused(c);
     if constexpr (std::is_same_v<L, DefaultLimits>) {
@@ -216,7 +216,10 @@ class ControllerApp {
         swap_search_.cancel();
         return swap_refused(SwapCheck::superseded);
       }
-      if (!swap_search_.step(engine_)) return;
+      const auto read = [this](int n, GmrModel<float, L::kMaxGaussians>& out) noexcept {
+        return source_->read_guide(*swap_next_, swap_slot_, n, out);
+      };
+      if (!swap_search_.step(engine_, read)) return;
       swap_search_.cancel();
       install_swap(*swap_next_, swap_slot_, now);
     } else {
@@ -231,7 +234,7 @@ class ControllerApp {
 
   // Part 2, between two ticks: the committed image's guides replace the running ones, and
   // that image is the trial from now on.
-  void install_swap(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now) noexcept {
+  void install_swap(const image::ImageIndex<DefaultLimits>& next, int slot, hal::Micros now) noexcept {
     int kept = 0;
     last_swap_ = swap_guides(next, slot, now, kept);
     if (last_swap_ != SwapCheck::ok) {
@@ -254,7 +257,7 @@ class ControllerApp {
   }
 
   // For each guide of `next`, the running guide with its id (its cart is kept), else −1.
-  std::array<int, L::kMaxGuides> carts_kept_by(const image::ImageModel<L>& next) const noexcept {
+  std::array<int, L::kMaxGuides> carts_kept_by(const image::ImageIndex<L>& next) const noexcept {
     std::array<int, L::kMaxGuides> from{};
     from.fill(-1);
     for (int n = 0; n < next.guide_count; ++n) {
@@ -267,7 +270,7 @@ class ControllerApp {
 
   // The checks again (things may have changed during the search), the attempt mark, the
   // set installed with the phases the search found.
-  SwapCheck swap_guides(const image::ImageModel<DefaultLimits>& next, int slot, hal::Micros now, int& kept) noexcept {
+  SwapCheck swap_guides(const image::ImageIndex<DefaultLimits>& next, int slot, hal::Micros now, int& kept) noexcept {
     if (const SwapCheck c = swap_ready(); c != SwapCheck::ok) return c;
     if constexpr (!std::is_same_v<L, DefaultLimits>) {
       (void)next, (void)slot, (void)now, (void)kept;
@@ -281,8 +284,12 @@ class ControllerApp {
       confirm_failed_ = false;
       const Status s = engine_.install_guides(
           next.guide_count,
-          [&next](int n, typename Engine::Model& out) noexcept { return load_swap_guide<S, L>(next, n, out); }, from,
-          swap_search_.phases());
+          [this, &next, slot](int n, typename Engine::Model& out) noexcept {
+            GmrModel<float, L::kMaxGaussians> read;  // one guide's scratch, on this poll's stack
+            if (!source_->read_guide(next, slot, n, read)) return Status::model_unreadable;
+            return load_swap_guide<S, L>(read, next.params, out);
+          },
+          from, swap_search_.phases());
       if (s != Status::ok) {
         status_.log(hal::LogLevel::error, LogLine() << "app: hot swap: guide refused: " << to_string(s));
         latch(FaultCause::boot_failed, now);  // torque off; the trial reverts to the previous image
@@ -582,7 +589,7 @@ class ControllerApp {
   std::uint32_t swaps_ = 0;
   SwapCheck last_swap_ = SwapCheck::ok;
   SwapSearch<S, L> swap_search_{};  // a hot swap's phase searches (guide_swap.hpp)
-  const image::ImageModel<DefaultLimits>* swap_next_ = nullptr;  // the committed model they search
+  const image::ImageIndex<DefaultLimits>* swap_next_ = nullptr;  // the committed image's index they search
   int swap_slot_ = -1;
 };
 

@@ -25,8 +25,9 @@
 //     the phase whose rail point is nearest the hand (GuideEngine::swap_guides).
 //   - the torque command is not reset: the engine's torque-step limit carries on from the
 //     last tick's torque, so the torque moves by at most torque_step_cap_nm per tick.
-//   - no allocation: the guides are written in place in the engine, from the update
-//     session's model of the committed image.
+//   - no allocation: the guides are written in place in the engine, each read back from
+//     the committed image's slot (ModelSource::read_guide, the update session's index of
+//     it saying where) into one guide's scratch model on the stack.
 // Trial and confirm: the swapped-in image is the running trial, exactly as if it had been
 // booted. Its slot's attempt mark is written before the guides change (ImageSlots::
 // adopt_trial); after `trial_confirm_cycles` healthy cycles the app confirms it. A fault the
@@ -42,7 +43,7 @@
 #include <type_traits>
 
 #include "pvg/guide/engine.hpp"
-#include "pvg/image/model.hpp"
+#include "pvg/image/index.hpp"
 
 namespace pvg::app {
 
@@ -74,15 +75,16 @@ constexpr const char* to_string(SwapCheck c) noexcept {
   return "unknown swap result";
 }
 
-// Guide n of `image` in the engine's scalar, converted as ImageModel::configure converts it.
+// Guide `g` of an image with controller parameters `params` in the engine's scalar,
+// converted as image::configure_engine converts it.
 template <typename S, typename L>
-Status load_swap_guide(const image::ImageModel<L>& image, int n, typename GuideEngine<S, L>::Model& out) noexcept {
-  const auto& g = image.guides[static_cast<std::size_t>(n)].gmr;
+Status load_swap_guide(const GmrModel<float, L::kMaxGaussians>& g, const ControllerParams<float>& params,
+                       typename GuideEngine<S, L>::Model& out) noexcept {
   if constexpr (std::is_same_v<S, float>) {
     compile_gmr(g, out);
     return Status::ok;
   } else if constexpr (std::is_same_v<S, fixed::Scalar>) {
-    const ControllerParams<double> pd = convert_params<double>(image.params);
+    const ControllerParams<double> pd = convert_params<double>(params);
     const fixed::LoadError e = fixed::to_fixed_model(convert_model<double>(g), pd.cov_floor_m2, out);
     if (e == fixed::LoadError::ok) return Status::ok;
     return e == fixed::LoadError::non_finite ? Status::non_finite_value : Status::invalid_parameter;
@@ -105,8 +107,8 @@ class SwapSearch {
   static constexpr int kMaxGuides = Engine::kMaxGuides;
 
   // The searches for the guides of `next` whose from[n] is −1 (new), against the hand at
-  // q_rad. `next` must stay put until done() (the update session's committed model).
-  void start(const image::ImageModel<L>& next, const std::array<int, kMaxGuides>& from,
+  // q_rad. `next` must stay put until done() (the update session's committed index).
+  void start(const image::ImageIndex<L>& next, const std::array<int, kMaxGuides>& from,
              const typename Engine::JointVector& q_rad) noexcept {
     next_ = &next;
     from_ = from;
@@ -120,10 +122,12 @@ class SwapSearch {
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
 
-  // One step: the hand's forward kinematics, or one guide's model loaded, or at most
+  // One step: the hand's forward kinematics, or one guide's model loaded (read_guide(n,
+  // model): guide n of `next`, false when it does not read), or at most
   // kSwapEvaluationsPerPoll rail evaluations. True once every new guide has its phase
   // (then active() stays true until the caller installs and cancels).
-  bool step(const Engine& engine) noexcept {
+  template <typename ReadGuide>
+  bool step(const Engine& engine, ReadGuide&& read_guide) noexcept {
     ++steps_;
     if (!hand_known_) {
       hand_ = engine.hand_at(q_rad_);
@@ -134,7 +138,8 @@ class SwapSearch {
     const auto n = static_cast<std::size_t>(guide_);
     if (!loaded_) {
       // A guide that does not load keeps phase 0: the install refuses it (guide_refused).
-      if (load_swap_guide<S, L>(*next_, guide_, model_) != Status::ok) {
+      GmrModel<float, L::kMaxGaussians> read;
+      if (!read_guide(guide_, read) || load_swap_guide<S, L>(read, next_->params, model_) != Status::ok) {
         phase_[n] = typename Engine::Phase{};
         ++guide_;
         return skip_kept();
@@ -161,7 +166,7 @@ class SwapSearch {
     return guide_ >= next_->guide_count;
   }
 
-  const image::ImageModel<L>* next_ = nullptr;
+  const image::ImageIndex<L>* next_ = nullptr;
   std::array<int, kMaxGuides> from_{};
   typename Engine::JointVector q_rad_{};
   typename Engine::Arm hand_{};

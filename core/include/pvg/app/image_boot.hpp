@@ -1,9 +1,12 @@
 // The board's model source for the app: "load the newest valid image from the slots".
 // It runs the A/B slot boot (pvg/image/slots.hpp: commit record + full validation, the
-// highest sequence wins) into its model storage and configures the app's engine from it.
-// After that the running image is known by its header and guide ids (RunningImage, a few
-// hundred bytes), and the storage is free: the update session's commit loads the
-// uploaded image into it (model_storage()), so a board keeps one image model, not two.
+// highest sequence wins) into its model storage, an image::ImageIndex (everything but the
+// Gaussians, which stay in the slot), and configures the app's engine from it, reading
+// each guide's Gaussians back from the slot (image/index.hpp). So the engine's guides are
+// the board's one copy of them. After that the running image is known by its header and
+// guide ids (RunningImage, a few hundred bytes), and the storage is free: the update
+// session's commit loads the uploaded image's index into it (model_storage()), and a hot
+// swap reads that image's guides back from its slot (read_guide()).
 //
 // Test and confirm: a newly installed image boots as a trial (BootResult::trial, the slot's
 // attempt mark written before it loads); confirm() writes its confirm mark. Loading again
@@ -58,7 +61,7 @@ struct RunningImage {
   int guide_count = 0;
 
   template <typename L>
-  static RunningImage of(const image::ImageModel<L>& m) noexcept {
+  static RunningImage of(const image::ImageIndex<L>& m) noexcept {
     static_assert(L::kMaxGuides <= MaxGuides);
     RunningImage r;
     r.header = m.header;
@@ -94,7 +97,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
       return {false, static_cast<std::uint16_t>(0x8000u | (s0 << 4u) | s1), "no valid committed image in either slot"};
     }
     running_ = RunningImage<L::kMaxGuides>::of(model_);
-    const Status s = model_.configure(engine);
+    const Status s = model_.configure(engine, slots_.image_source(slots_.running_slot()));
     if (s != Status::ok) {
       BootResult refused{false, static_cast<std::uint16_t>(0x4000u | static_cast<std::uint16_t>(s)), to_string(s)};
       refused.trial = slots_.running_trial();
@@ -132,8 +135,9 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   std::uint16_t guide_id(int n) const noexcept override { return running_.guide_ids[static_cast<std::size_t>(n)]; }
 
   // Hot swap (guide_swap.hpp): same robot and parameters byte for byte, then the slot's
-  // attempt mark; then `next` (the committed model, in this storage) is the running image.
-  SwapCheck adopt(const image::ImageModel<DefaultLimits>& next, int slot) noexcept override {
+  // attempt mark; then `next` (the committed image's index, in this storage) is the
+  // running image.
+  SwapCheck adopt(const image::ImageIndex<DefaultLimits>& next, int slot) noexcept override {
     if constexpr (!std::is_same_v<L, DefaultLimits>) {
       (void)next;
       (void)slot;
@@ -147,13 +151,24 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
     }
   }
 
+  // Guide n of `next`, an index this storage loaded from `slot`, read back from the slot.
+  bool read_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
+                  GmrModel<float, DefaultLimits::kMaxGaussians>& out) noexcept override {
+    if constexpr (std::is_same_v<L, DefaultLimits>) {
+      return image::read_guide(slots_.image_source(slot), next, n, out);
+    } else {
+      (void)next, (void)slot, (void)n, (void)out;
+      return false;
+    }
+  }
+
   // The update session's view of the slots (update_session.hpp).
   image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept override {
     return slots_.update_area(total_size, out);
   }
   image::UpdateResult start_seal(const image::UpdateArea& area, std::uint32_t total_size,
                                  image::SealJob<DefaultLimits>& job,
-                                 image::ImageModel<DefaultLimits>& scratch) noexcept override {
+                                 image::ImageIndex<DefaultLimits>& scratch) noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
       seal_loads_ = loads_;
       return slots_.start_seal(area, total_size, job, &scratch);
@@ -177,7 +192,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   std::uint32_t running_sequence() const noexcept override {
     return slots_.running_slot() >= 0 ? slots_.running_sequence() : 0;
   }
-  image::ImageModel<DefaultLimits>* model_storage() noexcept override {
+  image::ImageIndex<DefaultLimits>* model_storage() noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
       return &model_;
     } else {
@@ -203,7 +218,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
 
   image::ImageSlots<L> slots_;
   BoardTrust trust_;
-  image::ImageModel<L> model_{};  // the one model storage: the boot's, then an upload's
+  image::ImageIndex<L> model_{};  // the one model storage: the boot's index, then an upload's
   RunningImage<L::kMaxGuides> running_{};
   std::uint32_t loads_ = 0;       // boots that loaded into model_
   std::uint32_t seal_loads_ = 0;  // loads_ when the current seal started

@@ -14,7 +14,7 @@
 
 #include "pvg/app/config.hpp"
 #include "pvg/image/format.hpp"
-#include "pvg/image/model.hpp"
+#include "pvg/image/index.hpp"
 #include "pvg/image/reason.hpp"
 #include "pvg/robot/drive_spec.hpp"
 #include "pvg/robot/joint_limits.hpp"
@@ -30,8 +30,9 @@ struct ImageFacts {
   DriveSpecs<config::kMaxDof> drives{};
 };
 
-template <typename L>
-ImageFacts facts_of(const image::ImageModel<L>& m) noexcept {
+// Of a loaded image: an image::ImageModel (host) or image::ImageIndex (board).
+template <typename Image>
+ImageFacts facts_of(const Image& m) noexcept {
   ImageFacts f;
   f.dof = m.chain.dof;
   f.tick_rate_hz = m.params.tick_rate_hz;
@@ -124,8 +125,8 @@ constexpr AppConfig<S, MaxDof> default_board(int dof) noexcept {
 // An image valid by its content (loaded into `m`) judged for `board`; the offset is the
 // field the rule is about: the params' tick rate for the cycle's rules, the chain for
 // the drives' and joints'.
-template <typename L, typename S, int MaxDof>
-image::ImageError check_for_board(const image::ImageModel<L>& m, const AppConfig<S, MaxDof>& board) noexcept {
+template <typename Image, typename S, int MaxDof>
+image::ImageError check_for_board(const Image& m, const AppConfig<S, MaxDof>& board) noexcept {
   const ConfigCheck c = check_image_on_board(board, facts_of(m));
   image::ImageError e;
   e.reason = to_image_reason(c);

@@ -24,9 +24,10 @@
 // frames sent. docs/can-protocol.md, "Image update", and docs/timing.md, "A signed
 // commit in steps", measure the largest step.
 // RAM: the session holds the validator job (job_, sizeof(image::SealJob<>), 4 016 B on the
-// M4F); the model commit loads (for the board rules and the hot swap) is the store's own
-// (UpdateStore::model_storage: ImageBoot's, which a boot reloads), so a board keeps one
-// image model, not two. Boards without uploads attach no session and pay nothing.
+// M4F); the image index commit loads (for the board rules and the hot swap, which reads
+// the guides back from the slot) is the store's own (UpdateStore::model_storage:
+// ImageBoot's, which a boot reloads), so a board keeps no model of its own beside the
+// engine's guides. Boards without uploads attach no session and pay nothing.
 // Rate limit: the app's receiver asks the uploader for `st_min_us` between consecutive
 // frames and a flow control every `block_size` frames. No heap, never blocks.
 #pragma once
@@ -52,20 +53,21 @@ class UpdateStore {
  public:
   virtual image::UpdateResult update_area(std::uint32_t total_size, image::UpdateArea& out) noexcept = 0;
   // ImageSlots::start_seal / finish_seal: commit's verify as a job of bounded steps
-  // (the session runs job.step() in between, one per poll), the model loaded into `scratch`.
+  // (the session runs job.step() in between, one per poll), the image's index loaded into
+  // `scratch`.
   virtual image::UpdateResult start_seal(const image::UpdateArea& area, std::uint32_t total_size,
                                          image::SealJob<DefaultLimits>& job,
-                                         image::ImageModel<DefaultLimits>& scratch) noexcept = 0;
+                                         image::ImageIndex<DefaultLimits>& scratch) noexcept = 0;
   virtual image::UpdateResult finish_seal(const image::SealJob<DefaultLimits>& job,
                                           std::array<std::uint8_t, image::kCommitRecordBytes>& record,
                                           std::uint32_t& sequence) noexcept = 0;
   virtual std::uint32_t running_sequence() const noexcept = 0;
-  // The board's one image model, into which commit loads the uploaded image (ImageBoot's:
+  // The board's one image index, into which commit loads the uploaded image's (ImageBoot's:
   // the running image's until then; the running image is known by its header and guide
   // ids from its boot on). nullptr: none for DefaultLimits here, and begin is refused
-  // (bad_layout). storage_loads() counts the boots that reloaded it: a committed model is
+  // (bad_layout). storage_loads() counts the boots that reloaded it: a committed index is
   // the session's only while that count stands.
-  virtual image::ImageModel<DefaultLimits>* model_storage() noexcept = 0;
+  virtual image::ImageIndex<DefaultLimits>* model_storage() noexcept = 0;
   virtual std::uint32_t storage_loads() const noexcept = 0;
 
  protected:
@@ -128,10 +130,10 @@ class UpdateSession {
   std::uint32_t verify_steps() const noexcept { return verify_steps_; }
   int target_slot() const noexcept { return area_.slot; }
   const can::IsoTpLink& link() const noexcept { return link_; }
-  // The image the last commit wrote, validated, in target_slot(): its model (in the store's
-  // model storage), until the next begin, take_committed() (the app's hot swap,
+  // The image the last commit wrote, validated, in target_slot(): its index (in the store's
+  // model storage; the Gaussians stay in the slot), until the next begin, take_committed() (the app's hot swap,
   // guide_swap.hpp) or a boot that reloads the storage; nullptr when none.
-  const image::ImageModel<DefaultLimits>* committed() const noexcept {
+  const image::ImageIndex<DefaultLimits>* committed() const noexcept {
     return committed_ && store_->storage_loads() == committed_loads_ ? model_ : nullptr;
   }
   void take_committed() noexcept { committed_ = false; }
@@ -183,7 +185,7 @@ class UpdateSession {
   std::uint32_t piece_done_ = 0;
   std::array<std::uint8_t, can::kUpdateDataAlignBytes> tail_{};  // the last partial unit, padded
   std::array<std::uint8_t, image::kCommitRecordBytes> record_{};
-  image::ImageModel<DefaultLimits>* model_ = nullptr;  // commit: the store's model storage, loaded with the upload
+  image::ImageIndex<DefaultLimits>* model_ = nullptr;  // commit: the store's model storage, loaded with the upload's index
   image::SealJob<DefaultLimits> job_{};          // commit: the validator, in steps
   bool job_running_ = false;  // commit: job_ started, its verdict not judged yet
   std::uint32_t verify_steps_ = 0;
@@ -191,7 +193,7 @@ class UpdateSession {
   BoardRule board_rule_ = nullptr;
   const void* board_context_ = nullptr;
   bool sealed_ = false;  // commit: hash and validator passed, record_ built
-  bool committed_ = false;  // a commit succeeded; *model_ is its model (committed())
+  bool committed_ = false;  // a commit succeeded; *model_ is its index (committed())
   std::uint32_t committed_loads_ = 0;  // the store's storage_loads() at that commit
 
   std::array<std::uint8_t, can::kUpdateReplyBytes> reply_{};

@@ -278,8 +278,15 @@ class ImageSlots {
   // Judges one slot without loading it.
   SlotReport inspect(int slot) noexcept {
     SlotReport report;
-    (void)judge(slot, report, nullptr);
+    (void)judge(slot, report, static_cast<ImageIndex<L>*>(nullptr));
     return report;
+  }
+
+  // The bytes of `slot`'s image, as boot and an update's seal read them: where an index
+  // they loaded reads its guides back (read_guide). Empty for a slot out of the layout.
+  FlashSource image_source(int slot) noexcept {
+    if (slot < 0 || slot > 1 || !layout_ok()) return {};
+    return FlashSource(flash_, slot_base(slot), slot_bytes() - kCommitRecordBytes);
   }
 
   // Loads the newest valid committed image into `out` and makes its slot the running one.
@@ -289,7 +296,10 @@ class ImageSlots {
   // The winner is validated again while it is copied; should that fail (the flash changed
   // since the scan) the other slot is tried, and if none loads `out` is left partly
   // written and the result says no slot runs.
-  BootResult boot(ImageModel<L>& out) noexcept {
+  // `out` is a board's index (ImageIndex: the guides' Gaussians stay in the slot, read
+  // back through image_source()) or, on the host, a whole ImageModel.
+  template <typename Out>
+  BootResult boot(Out& out) noexcept {
     BootResult result;
     booted_ = true;
     running_ = -1;
@@ -464,9 +474,10 @@ class ImageSlots {
   // `sequence` the image's; with `loaded` the model is loaded into it on the way (a
   // scratch model, never the running one). Reads only. start_seal, then the job's
   // steps to the end, then finish_seal.
+  template <typename Out = ImageIndex<L>>
   UpdateResult seal_update(const UpdateArea& area, std::uint32_t total_size,
                            std::array<std::uint8_t, kCommitRecordBytes>& record, std::uint32_t& sequence,
-                           ImageModel<L>* loaded = nullptr) noexcept {
+                           Out* loaded = nullptr) noexcept {
     SealJob<L> job;
     if (const UpdateResult r = start_seal(area, total_size, job, loaded); !r.ok()) return r;
     while (!job.step()) {
@@ -477,8 +488,10 @@ class ImageSlots {
   // seal_update in steps: sets `job` up to validate `area` (a slot that is not running);
   // the caller runs job.step() until it returns true (each step bounded, validate.hpp),
   // then finish_seal gives seal_update's result. `job` and `loaded` must stay put until then.
+  // `loaded`: an ImageIndex or ImageModel, or nullptr.
+  template <typename Out = ImageIndex<L>>
   UpdateResult start_seal(const UpdateArea& area, std::uint32_t total_size, SealJob<L>& job,
-                          ImageModel<L>* loaded = nullptr) noexcept {
+                          Out* loaded = nullptr) noexcept {
     job.slot_ = -1;
     if (area.slot < 0 || area.slot > 1 || area.slot == running_) return {UpdateStatus::no_update};
     job.source_ = FlashSource(flash_, area.base, total_size);
@@ -628,7 +641,8 @@ class ImageSlots {
   }
 
   // Commit record, then the image; loads into `out` when given. True when valid.
-  bool judge(int slot, SlotReport& report, ImageModel<L>* out) noexcept {
+  template <typename Out>
+  bool judge(int slot, SlotReport& report, Out* out) noexcept {
     report = {};
     if (slot < 0 || slot > 1 || !layout_ok()) {
       report.state = SlotState::unreadable;

@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -29,6 +30,7 @@
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/image/convert.hpp"
 #include "pvg/image/format.hpp"
+#include "pvg/image/index.hpp"
 #include "pvg/image/model.hpp"
 #include "pvg/image/ranges.hpp"
 #include "pvg/image/reason.hpp"
@@ -137,19 +139,26 @@ template <typename L, ByteSource Src>
 class Validator {
  public:
   Validator() noexcept = default;
-  Validator(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept {
+  // Loads what it checked into `out` on the way: a whole model (ImageModel), a board's
+  // index (ImageIndex: the Gaussians left in the image), or nothing (nullptr).
+  template <typename Out>
+  Validator(const Src& src, LengthRule rule, Out* out, const ImagePolicy& policy) noexcept {
     reset(src, rule, out, policy);
+  }
+  Validator(const Src& src, LengthRule rule, std::nullptr_t, const ImagePolicy& policy) noexcept {
+    reset(src, rule, nullptr, policy);
   }
   Validator(const Validator&) = delete;
   Validator& operator=(const Validator&) = delete;
 
   void reset(const Src& src, LengthRule rule, ImageModel<L>* out, const ImagePolicy& policy) noexcept {
-    src_ = &src;
-    rule_ = rule;
-    out_ = out;
-    policy_ = &policy;
-    result_ = {};
-    stage_ = Stage::framing;
+    start(src, rule, out, nullptr, policy);
+  }
+  void reset(const Src& src, LengthRule rule, ImageIndex<L>* out, const ImagePolicy& policy) noexcept {
+    start(src, rule, nullptr, out, policy);
+  }
+  void reset(const Src& src, LengthRule rule, std::nullptr_t, const ImagePolicy& policy) noexcept {
+    start(src, rule, nullptr, nullptr, policy);
   }
 
   // One bounded step; true once the verdict is in result() (further calls do nothing).
@@ -184,6 +193,24 @@ class Validator {
 
  private:
   enum class Stage : std::uint8_t { framing, hashing, trust, signed_bytes, signature, content, chain, params, guides, done };
+
+  void start(const Src& src, LengthRule rule, ImageModel<L>* model, ImageIndex<L>* index,
+             const ImagePolicy& policy) noexcept {
+    src_ = &src;
+    rule_ = rule;
+    model_ = model;
+    index_ = index;
+    policy_ = &policy;
+    result_ = {};
+    stage_ = Stage::framing;
+  }
+
+  // `store(out)` on each output there is (the model and the index share these members).
+  template <typename Store>
+  void to_outputs(Store&& store) noexcept {
+    if (model_ != nullptr) store(*model_);
+    if (index_ != nullptr) store(*index_);
+  }
 
   bool next_if(bool passed, Stage next) noexcept {
     if (passed) stage_ = next;
@@ -392,20 +419,20 @@ class Validator {
       Joint rec;
       if (!read_record(joint_at, rec)) return false;
       if (const Reason r = check_joint(rec); r != Reason::ok) return fail(r, joint_at, -1, j);
-      if (out_ != nullptr) {
-        out_->chain.joints[static_cast<std::size_t>(j)] = joint_from_record(rec);
-        out_->joint_limits.joints[static_cast<std::size_t>(j)] = joint_limit_from_record(rec);
-        out_->drives.drives[static_cast<std::size_t>(j)] = drive_spec_from_record(rec);
-      }
+      to_outputs([&](auto& out) noexcept {
+        out.chain.joints[static_cast<std::size_t>(j)] = joint_from_record(rec);
+        out.joint_limits.joints[static_cast<std::size_t>(j)] = joint_limit_from_record(rec);
+        out.drives.drives[static_cast<std::size_t>(j)] = drive_spec_from_record(rec);
+      });
     }
-    if (out_ != nullptr) {
-      out_->chain.dof = h.dof;
-      out_->joint_limits.dof = h.dof;
-      out_->drives.dof = h.dof;
-      out_->chain.tool_point_m = to_vec3(head.tool_point_m);
-      out_->chain.tool_rotation = to_mat(head.tool_rotation);
-      out_->chain.gravity_mps2 = gravity;
-    }
+    to_outputs([&](auto& out) noexcept {
+      out.chain.dof = h.dof;
+      out.joint_limits.dof = h.dof;
+      out.drives.dof = h.dof;
+      out.chain.tool_point_m = to_vec3(head.tool_point_m);
+      out.chain.tool_rotation = to_mat(head.tool_rotation);
+      out.chain.gravity_mps2 = gravity;
+    });
     return true;
   }
 
@@ -485,7 +512,7 @@ class Validator {
     }
     // The core's own check has the last word, should the two ever drift apart.
     if (validate_params(p) != Status::ok) return fail(Reason::params_rejected_by_core, at);
-    if (out_ != nullptr) out_->params = p;
+    to_outputs([&](auto& out) noexcept { out.params = p; });
     return true;
   }
 
@@ -513,10 +540,10 @@ class Validator {
       fail(Reason::max_gaussians_mismatch, wire::offset_of(&Header::max_gaussians));
       return;
     }
-    if (out_ != nullptr) {
-      out_->guide_count = h.guide_count;
-      out_->header = h;
-    }
+    to_outputs([&](auto& out) noexcept {
+      out.guide_count = h.guide_count;
+      out.header = h;
+    });
     stage_ = Stage::done;
   }
 
@@ -551,20 +578,26 @@ class Validator {
       if (!read_record(at, rec)) return false;
       if (const Reason r = check_gaussian(rec); r != Reason::ok) return fail(r, at, g, e);
       prior_sum += math::exp(rec.log_prior);
-      if (out_ != nullptr) {
-        out_->guides[static_cast<std::size_t>(g)].gmr.components[static_cast<std::size_t>(e)] = gaussian_from_record(rec);
+      if (model_ != nullptr) {
+        model_->guides[static_cast<std::size_t>(g)].gmr.components[static_cast<std::size_t>(e)] = gaussian_from_record(rec);
       }
     }
     if (!(math::abs(prior_sum - 1.0f) <= math::cst<float>(ImageRanges::kPriorSumTolerance))) {
       return fail(Reason::priors_do_not_sum_to_one, cursor, g);
     }
     most_gaussians_ = std::max(most_gaussians_, n);
-    if (out_ != nullptr) {
-      auto& guide = out_->guides[static_cast<std::size_t>(g)];
+    if (model_ != nullptr) {
+      auto& guide = model_->guides[static_cast<std::size_t>(g)];
       guide.id = head.id;
       guide.name.fill('\0');
       for (std::size_t k = 0; k < head.name_length; ++k) guide.name[k] = static_cast<char>(head.name[k]);
       guide.gmr.count = n;
+    }
+    if (index_ != nullptr) {
+      auto& guide = index_->guides[static_cast<std::size_t>(g)];
+      guide.id = head.id;
+      guide.gaussian_count = head.gaussian_count;
+      guide.record_offset = static_cast<std::uint32_t>(cursor);
     }
     cursor_ = cursor + guide_record_bytes(static_cast<std::size_t>(n));
     return true;
@@ -610,7 +643,8 @@ class Validator {
 
   const Src* src_ = nullptr;
   LengthRule rule_ = LengthRule::exact;
-  ImageModel<L>* out_ = nullptr;
+  ImageModel<L>* model_ = nullptr;  // loaded on the way, when given
+  ImageIndex<L>* index_ = nullptr;
   const ImagePolicy* policy_ = nullptr;
   ImageCheck result_{};
   Stage stage_ = Stage::done;
@@ -636,6 +670,12 @@ ImageCheck check_image(const Src& src, LengthRule rule = LengthRule::exact, cons
 // model that is not in use (slots.hpp does), or check_image() first.
 template <typename L = DefaultLimits, ByteSource Src>
 ImageCheck load_image(const Src& src, ImageModel<L>& out, LengthRule rule = LengthRule::exact,
+                      const ImagePolicy& policy = {}) noexcept {
+  return detail::Validator<L, Src>(src, rule, &out, policy).run();
+}
+// The same, into a board's index (the guides' Gaussians stay in `src`: read_guide).
+template <typename L = DefaultLimits, ByteSource Src>
+ImageCheck load_image(const Src& src, ImageIndex<L>& out, LengthRule rule = LengthRule::exact,
                       const ImagePolicy& policy = {}) noexcept {
   return detail::Validator<L, Src>(src, rule, &out, policy).run();
 }

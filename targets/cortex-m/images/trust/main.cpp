@@ -53,7 +53,7 @@ keys::TrustedKeys g_keys;
 security::MonotonicCounter g_counter(g_flash, kCounterA, kCounterB);
 app::ImageBoot<Scalar> g_boot(g_flash, kSlots, {&g_keys, &g_counter});
 GuideEngine<Scalar> g_engine;
-image::ImageModel<> g_scratch;
+image::ImageIndex<> g_scratch;  // an update's index, as the app's session loads it
 std::array<std::uint8_t, 4096> g_copy;
 
 // A factory-fresh board with key A provisioned, the counter at `counter`, and `image`
