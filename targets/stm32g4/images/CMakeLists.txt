@@ -1,10 +1,10 @@
 # The NUCLEO-G474RE's images: the controller firmware, and the silicon calibration image
 # (the timing scenarios of the QEMU M4F board, timed with DWT CYCCNT).
-# Main stack (CCM): tools/stack-usage.py's worst chain, 11 868 B with the stepped commit's
-# validator (the slot check holds it and its Ed25519 verifier on the stack; the analysis also
-# charges the update session's indirect calls the boot path), + the 1 KiB margin, in whole
-# KiB with >= 512 B to spare.
-pvg_add_g4_firmware(pvg_g474_app SOURCES app_main.cpp LIBS pvg::core MAIN_STACK_BYTES 14336)
+# Main stack (CCM): tools/stack-usage.py's worst chain, 13 384 B with the stepped commit's
+# validator (the slot check holds it and its Ed25519 verifier on the stack; the analysis
+# charges the indirect calls of the swap's install poll, whose guide read back holds a 1.2 KB
+# scratch model, with the boot path), + the 1 KiB margin, in whole KiB with >= 512 B to spare.
+pvg_add_g4_firmware(pvg_g474_app SOURCES app_main.cpp LIBS pvg::core MAIN_STACK_BYTES 15360)
 
 # The tick data (pvg-fwdata) the QEMU boards' timing image uses: the same content and
 # scenarios, with fewer distinct joint states and checked steps so that it fits the part's

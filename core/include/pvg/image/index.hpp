@@ -3,7 +3,7 @@
 // its Gaussian count and where its record is in the image. The Gaussians stay in the
 // image's bytes (its flash slot) and are read back one guide at a time (read_guide) when
 // the engine takes them: at boot (configure) and in a hot swap. So a board holds one copy
-// of its guides, the engine's, and an index of ≈ 1.3 KB beside it instead of a second
+// of its guides, the engine's, and an index of ≈ 1.1 KB beside it instead of a second
 // model (image::ImageModel, 11 KB at the default limits: what the host tools load).
 //
 // Reading back trusts the bytes because the validator passed them moments before: the
@@ -59,7 +59,8 @@ bool read_guide(const Src& image, const ImageIndex<L>& index, int n, GmrModel<fl
     const auto at = static_cast<std::uint32_t>(g.record_offset + kGuideHeadBytes + static_cast<std::size_t>(e) * kGaussianBytes);
     if (!image.read(at, std::span<std::uint8_t>(buf))) return false;
     Gaussian rec;
-    wire::decode(std::span<const std::uint8_t>(buf), rec);
+    wire::RawReader reader(buf.data());  // buf holds exactly one record: no bounds to check
+    reader(rec);
     out.components[static_cast<std::size_t>(e)] = gaussian_from_record(rec);
   }
   out.count = g.gaussian_count;

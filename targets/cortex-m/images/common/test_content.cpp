@@ -34,6 +34,8 @@ ChainModel<float, Engine::kMaxDof> chain_of(const fwdata::Chain& in) noexcept {
   return out;
 }
 
+}  // namespace
+
 ControllerParams<float> params_of(const fwdata::Params& in) noexcept {
   ControllerParams<float> out;
   out.stiffness_n_per_m = mat3(in.stiffness_n_per_m);
@@ -48,7 +50,6 @@ ControllerParams<float> params_of(const fwdata::Params& in) noexcept {
   return out;
 }
 
-// Filled in place: a model is too large to pass around on a small stack.
 void model_of(const fwdata::Guide& in, GmrModel<float, Engine::kMaxGaussians>& out) noexcept {
   out.count = in.count;
   for (int e = 0; e < fwdata::kMaxGaussians; ++e) {
@@ -63,6 +64,8 @@ void model_of(const fwdata::Guide& in, GmrModel<float, Engine::kMaxGaussians>& o
     b.cond_cov = mat3(a.cond_cov);
   }
 }
+
+namespace {
 
 GmrModel<float, Engine::kMaxGaussians> g_model_scratch;
 

@@ -24,6 +24,11 @@ static_assert(fwdata::kMaxGuides == Engine::kMaxGuides && fwdata::kMaxGaussians 
                   fwdata::kMaxDof == Engine::kMaxDof,
               "the tick data was generated for other limits than this build's");
 
+// The generated parameters and guide as the core's types. A model is filled in place: it
+// is too large to pass around on a small stack.
+ControllerParams<float> params_of(const fwdata::Params& in) noexcept;
+void model_of(const fwdata::Guide& in, GmrModel<float, Engine::kMaxGaussians>& out) noexcept;
+
 // configure(params, chain), then add_guide() for each guide in order. Returns the
 // first status that is not ok.
 Status configure_engine(Engine& engine, const fwdata::Content& content) noexcept;

@@ -10,12 +10,14 @@ else()
   set(_fixed 1)
   set(_breakdown "")
 endif()
-# Main stack: tools/stack-usage.py's worst chain (M4F 3 976 B, 4 008 B for the census;
-# M3 7 496 B: the fixed-point load) + the 1 KiB margin, in whole KiB with ≥ 512 B to spare.
+# Main stack: tools/stack-usage.py's worst chain (M4F 5 176 B, the swap's guide read back
+# into a 1.2 KB scratch model on the stack, as the app's install poll does; M3 8 680 B: the
+# fixed-point load, and the same read back) + the 1 KiB margin, in whole KiB with ≥ 512 B
+# to spare.
 if(PVG_BOARD_HAS_FPU)
-  set(_stack 6144)
+  set(_stack 7168)
 else()
-  set(_stack 9216)
+  set(_stack 10240)
 endif()
 pvg_add_firmware(pvg_timing SOURCES main.cpp tick_counter.cpp stages.cpp ${_breakdown} ../common/test_content.cpp
   LIBS pvg::core pvg_fwdata ${_soft_float} MAIN_STACK_BYTES ${_stack})
@@ -74,7 +76,9 @@ pvg_add_qemu_test(timing.worst_soft_absurd_angles IMAGE pvg_timing ICOUNT 6
 # about 5 % above the measured on the M4F (docs/can-protocol.md, "Hot swap"; none on the
 # fixed-point M3, not measured there yet).
 if(PVG_BOARD_HAS_FPU)
-  set(PVG_SWAP_STEP_BUDGET 21000 CACHE STRING "budget of the stepped swap's largest poll [instructions]")
+  # The install reads every guide back from the image's records (38 615 on 30266e1+; 18 585
+  # when the engine's guides were copied from a second model in RAM).
+  set(PVG_SWAP_STEP_BUDGET 40600 CACHE STRING "budget of the stepped swap's largest poll [instructions]")
 else()
   set(PVG_SWAP_STEP_BUDGET 0 CACHE STRING "budget of the stepped swap's largest poll [instructions] (0: none)")
 endif()

@@ -169,21 +169,50 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
   return finite;
 }
 
-// The guide set a swap writes back (the engine's own, copied out before the swap).
-std::array<Engine::Model, Engine::kMaxGuides> g_swap_models;
-// The swaps' model source: the guide set copied out of the engine before the swap (a
-// lambda, so that the engine's loop calls it inline, as it did in place).
+// The guide set a swap writes back (the scenario's own), as the app's swap reads it: the
+// guides' records as an image holds them in its flash slot, and the board's index of them
+// (image::ImageIndex); each guide read back (image::read_guide) into one guide's scratch
+// model and loaded into the engine's form (app::load_swap_guide), as ImageBoot::read_guide
+// and ControllerApp do. The board reads its flash through hal::Flash (a memcpy behind a
+// virtual call); here the records are in RAM, read through a SpanSource (a memcpy).
+std::array<std::uint8_t, Engine::kMaxGuides * image::guide_record_bytes(Engine::kMaxGaussians)> g_swap_records;
+image::ImageIndex<> g_swap_index;
+GmrModel<float, Engine::kMaxGaussians> g_swap_source;  // one guide, while its records are written
+
+void write_swap_records(const fwdata::Content& content) noexcept {
+  std::uint32_t at = 0;
+  g_swap_index.params = image_test::params_of(content.params);
+  g_swap_index.guide_count = content.guide_count;
+  for (int n = 0; n < content.guide_count; ++n) {
+    image_test::model_of(content.guides[n], g_swap_source);
+    image::GuideHead head;
+    head.id = static_cast<std::uint16_t>(n + 1);
+    head.gaussian_count = static_cast<std::uint8_t>(g_swap_source.count);
+    g_swap_index.guides[static_cast<std::size_t>(n)] = {head.id, head.gaussian_count, at};
+    (void)wire::encode(head, std::span<std::uint8_t>(g_swap_records.data() + at, image::kGuideHeadBytes));
+    at += static_cast<std::uint32_t>(image::kGuideHeadBytes);
+    for (int e = 0; e < g_swap_source.count; ++e) {
+      (void)wire::encode(image::gaussian_record(g_swap_source.components[static_cast<std::size_t>(e)]),
+                         std::span<std::uint8_t>(g_swap_records.data() + at, image::kGaussianBytes));
+      at += static_cast<std::uint32_t>(image::kGaussianBytes);
+    }
+  }
+}
+
+// The swaps' model source (a lambda, so that the engine's loop calls it inline).
 constexpr auto load_swap_model = [](int n, Engine::Model& out) noexcept {
-  out = g_swap_models[static_cast<std::size_t>(n)];
-  return Status::ok;
+  GmrModel<float, Engine::kMaxGaussians> read;  // on the stack, as in the app's install poll
+  if (!image::read_guide(image::SpanSource(g_swap_records), g_swap_index, n, read)) return Status::model_unreadable;
+  return app::load_swap_guide<Engine::Scalar, DefaultLimits>(read, g_swap_index.params, out);
 };
 
 Engine::Model g_search_model;  // the app's SwapSearch holds the guide it searches
 
 // The same all-new swap as the app runs it (app/guide_swap.hpp): over idle polls, one
-// bounded step each — the hand's kinematics; per new guide its model loaded (a copy, as
-// load_swap_guide for float) and its nearest-phase search by kSwapEvaluationsPerPoll rail
-// evaluations — then the install between two ticks (install_guides: no search in it).
+// bounded step each — the hand's kinematics; per new guide its model read back and loaded
+// (load_swap_model, as SwapSearch::step) and its nearest-phase search by
+// kSwapEvaluationsPerPoll rail evaluations — then the install between two ticks
+// (install_guides, every guide read back and loaded: no search in it).
 // Prints the largest step and the install.
 void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::JointVector& qd,
                       const image_test::TickCounter& counter, image_test::Checks& checks, std::uint32_t budget) noexcept {
@@ -200,7 +229,7 @@ void run_stepped_swap(int guides, const Engine::JointVector& q, const Engine::Jo
   Engine::Arm hand{};
   timed([&] { hand = g_engine.hand_at(q); });
   for (int n = 0; n < guides; ++n) {
-    timed([&] { g_search_model = g_swap_models[static_cast<std::size_t>(n)]; });
+    timed([&] { (void)load_swap_model(n, g_search_model); });
     Engine::PhaseSearch search;
     bool done = false;
     while (!done) timed([&] { done = g_engine.search_phase(search, g_search_model, hand, app::kSwapEvaluationsPerPoll); });
@@ -235,7 +264,7 @@ void run_swap(const fwdata::Scenario& sc, const image_test::TickCounter& counter
     image_test::prepare_step(g_engine, in, k < sc.step_count);
     g_engine.tick(image_test::joint_positions(in), image_test::joint_velocities(in));
   }
-  for (int n = 0; n < guides; ++n) g_swap_models[static_cast<std::size_t>(n)] = g_engine.guide(n);
+  write_swap_records(*sc.content);
   const fwdata::Input& in = sc.inputs[100 % sc.step_count];
   const Engine::JointVector q = image_test::joint_positions(in);
   const Engine::JointVector qd = image_test::joint_velocities(in);
