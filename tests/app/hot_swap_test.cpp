@@ -4,7 +4,8 @@
 // phase, the new guide's cart starts near the hand, the torque moves by at most the step
 // limit per tick, nothing is missed or allocated, and the swapped-in image runs as the
 // trial and is confirmed. A swap during a fault hold, or with other robot parameters, is
-// refused and the running guides stay.
+// refused and the running guides stay; one whose new guide no longer reads back from the
+// slot fails, and its trial reverts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -328,6 +329,43 @@ TEST_F(HotSwap, AFaultBeforeTheConfirmRevertsToThePreviousImage) {
   EXPECT_EQ(b.app.engine().guide_count(), 2);
   EXPECT_FALSE(b.app.on_trial());
   EXPECT_EQ(b.inactive().state, image::SlotState::trial_failed);
+}
+
+// The swap reads the new guides back from the committed slot (ModelSource::read_guide):
+// bit rot in the new guide's head after the commit is found there, the engine takes no
+// guide it could not read, the swap fails (guide_refused, torque off) and the trial
+// reverts to the running image, as a refused trial does.
+TEST_F(HotSwap, AGuideThatNoLongerReadsBackFromTheSlotIsRefusedAndTheTrialReverts) {
+  Board b(*flash, options);
+  ASSERT_TRUE(b.rig.run_to_running());
+  host::ImageUploader up(b.uploader_port, {});
+  up.start(packed_set(three_guides(), 11, GuideMode::hard));
+  ASSERT_TRUE(upload_until(b, up, [&] { return b.session.commits() == 1; }, 5'000'000)) << up.error();
+  // The swap took the commit in the same poll (its first step is the hand's kinematics); the
+  // index stays in the boot's storage, and no guide has been read back yet.
+  ASSERT_TRUE(b.app.swap_searching());
+  const image::ImageIndex<>* committed = b.boot.model_storage();
+  ASSERT_EQ(committed->header.sequence, 11u);
+  ASSERT_EQ(committed->guide_count, 3);
+  ASSERT_EQ(committed->guides[2].id, kNewGuideId);
+  const int slot = b.session.target_slot();
+  const std::uint32_t base = image::split_in_halves(kGeometry).first_sector[static_cast<std::size_t>(slot)] *
+                             kGeometry.sector_size_bytes;
+  flash->flip_bits(base + committed->guides[2].record_offset, 0x01);  // guide 101's id, low byte
+
+  ASSERT_TRUE(b.rig.run_until([&] { return b.app.last_swap() != app::SwapCheck::ok; }, 1'000'000));
+  EXPECT_EQ(b.app.last_swap(), app::SwapCheck::guide_refused) << app::to_string(b.app.last_swap());
+  EXPECT_EQ(b.app.swaps(), 0u);
+  EXPECT_TRUE(b.rig.log().contains("app: hot swap: guide refused: the model's bytes did not read back from their source"));
+  ASSERT_TRUE(b.rig.run_until([&] { return b.app.trial_reverts() == 1; }, 200'000));
+  EXPECT_EQ(b.app.reverted_fault(), app::FaultCause::boot_failed);
+  // Not an arm fault: the previous image boots and runs again without the host's enable.
+  ASSERT_TRUE(b.rig.run_until([&] { return b.app.state() == app::AppState::running; }, 2'000'000))
+      << app::to_string(b.app.state());
+  EXPECT_EQ(b.sequence(), 10u);
+  EXPECT_EQ(b.app.engine().guide_count(), 2);
+  EXPECT_FALSE(b.app.on_trial());
+  EXPECT_NE(b.inactive().state, image::SlotState::valid);  // the changed image no longer validates
 }
 
 TEST_F(HotSwap, ASwapDuringAFaultHoldIsRefusedAndTheImageWaitsForTheNextBoot) {
