@@ -7,9 +7,11 @@
 #   DTW, EM, BIC, training tests/train/bench_train
 #   sim real-time factor   pvg sim --scenario sequence --episodes 4, without and with
 #                          --log/--canlog, the best of 3 runs each
-#   M4F / M3 instructions  the timing images' worst ticks under QEMU -icount (ctest in the
+#   M4F / M3 instructions  the timing images' worst ticks and the worst case's hot swap
+#                          (largest step, install poll) under QEMU -icount (ctest in the
 #                          cortex-m4f / cortex-m3 build trees)
-#   M4F / M3 footprint     arm-none-eabi-size of the core footprint and app test images
+#   M4F / M3 footprint     arm-none-eabi-size of the core footprint, app test and upload
+#                          test images
 # Prints the table and writes it as JSON. Timings are not tests: not part of .ci/run.
 #
 #   tools/bench.sh [-o FILE.json] [--quick]
@@ -154,7 +156,7 @@ for board in m4f m3; do
     for sc in worst_soft worst_hard worst_soft_absurd_angles; do
       ok=1
       (cd "$dir" && ctest -R "^timing\.$sc\$" -V) >"$tmp/q.txt" 2>&1 || ok=0
-      n=$(sed -n 's/.*worst tick \([0-9]*\).*/\1/p' "$tmp/q.txt" | tail -1)
+      n=$(sed -n 's/.*worst tick \([0-9][0-9]*\).*/\1/p' "$tmp/q.txt" | tail -1)  # not the check's "ok   worst tick within …" line
       if [[ -n $n ]]; then
         add "$label" "worst tick, $sc$( ((ok)) || echo ' (the test failed: over its budget?)')" "$n" "instructions" \
           "ctest -R '^timing\\.$sc\$' -V (in ${dir#"$root"/})"
@@ -162,10 +164,25 @@ for board in m4f m3; do
         not_run "$label" "worst tick, $sc" "ctest -R timing.$sc printed no count in ${dir#"$root"/} (image built?)"
       fi
     done
+    # The hot swap of the worst case's 8 x 16 set, all new, in the app's idle-poll steps.
+    ok=1
+    (cd "$dir" && ctest -R '^timing\.swap$' -V) >"$tmp/q.txt" 2>&1 || ok=0
+    stepped=$(grep -o 'swap stepped .*' "$tmp/q.txt" | tail -1)
+    step=$(sed -n 's/.*largest_step=\([0-9]*\).*/\1/p' <<<"$stepped")
+    install=$(sed -n 's/.* install=\([0-9]*\).*/\1/p' <<<"$stepped")
+    if [[ -n $step && -n $install ]]; then
+      failed=$( ((ok)) || echo ' (the test failed: over its budget?)')
+      add "$label" "hot swap 8 x 16 all new: largest search step$failed" "$step" "instructions" \
+        "ctest -R '^timing\\.swap\$' -V (in ${dir#"$root"/})"
+      add "$label" "hot swap 8 x 16 all new: install poll (every guide read back)$failed" "$install" "instructions" \
+        "ctest -R '^timing\\.swap\$' -V (in ${dir#"$root"/})"
+    else
+      not_run "$label" "hot swap" "ctest -R timing.swap printed no count in ${dir#"$root"/} (image built?)"
+    fi
   else
     not_run "$label" "worst tick" "no cross build tree at ${dir#"$root"/} (cmake --preset cortex-$board) or no qemu-system-arm"
   fi
-  for image in footprint/pvg_core_footprint app/pvg_app_test; do
+  for image in footprint/pvg_core_footprint app/pvg_app_test app/pvg_app_upload_test; do
     elf=$dir/targets/cortex-m/images/$image.elf
     if [[ -f $elf ]] && command -v arm-none-eabi-size >/dev/null; then
       read -r text data bss _ < <(arm-none-eabi-size "$elf" | tail -1)
