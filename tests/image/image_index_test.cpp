@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "image_test_util.hpp"
+#include "pvg/image/convert.hpp"
 #include "pvg/image/index.hpp"
 #include "pvg/image/validate.hpp"
 #include "support/synthetic_image.hpp"
@@ -34,7 +35,16 @@ Loaded load(const SyntheticSpec& spec) {
   return l;
 }
 
+// For types without padding (floats, Eigen's fixed-size floats).
 bool same_bytes(const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof(a)) == 0; }
+
+// A struct with padding compared by its wire record (the padding's bytes are indeterminate).
+template <wire::Record R>
+std::vector<std::uint8_t> record_bytes(const R& r) {
+  std::vector<std::uint8_t> out(wire::size_of<R>());
+  EXPECT_TRUE(wire::encode(r, std::span<std::uint8_t>(out)));
+  return out;
+}
 
 TEST(ImageIndex, HoldsTheModelsHeaderRobotAndParamsAndWhereEachGuideIs) {
   const Loaded l = load({.guides = 3, .gaussians = 4, .dof = 7, .sequence = 12});
@@ -45,14 +55,13 @@ TEST(ImageIndex, HoldsTheModelsHeaderRobotAndParamsAndWhereEachGuideIs) {
   EXPECT_EQ(x.guide_count, 3);
   EXPECT_EQ(x.chain.dof, 7);
   for (int j = 0; j < 7; ++j) {
-    const auto& a = x.chain.joints[static_cast<std::size_t>(j)];
-    const auto& b = m.chain.joints[static_cast<std::size_t>(j)];
-    EXPECT_TRUE(same_bytes(a, b)) << "joint " << j;
-    EXPECT_TRUE(same_bytes(x.joint_limits.joints[static_cast<std::size_t>(j)], m.joint_limits.joints[static_cast<std::size_t>(j)]));
-    EXPECT_TRUE(same_bytes(x.drives.drives[static_cast<std::size_t>(j)], m.drives.drives[static_cast<std::size_t>(j)]));
+    const auto k = static_cast<std::size_t>(j);
+    EXPECT_EQ(record_bytes(image::joint_record(x.chain.joints[k], x.joint_limits.joints[k], x.drives.drives[k])),
+              record_bytes(image::joint_record(m.chain.joints[k], m.joint_limits.joints[k], m.drives.drives[k])))
+        << "joint " << j;
   }
   EXPECT_TRUE(same_bytes(x.chain.tool_point_m, m.chain.tool_point_m));
-  EXPECT_TRUE(same_bytes(x.params, m.params));
+  EXPECT_EQ(record_bytes(image::params_record(x.params)), record_bytes(image::params_record(m.params)));
   // Each guide's record, back to back from the guides section.
   std::uint32_t at = m.header.sections[static_cast<std::size_t>(image::Section::guides)].offset;
   for (int n = 0; n < 3; ++n) {
