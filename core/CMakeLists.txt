@@ -59,5 +59,12 @@ target_compile_features(pvg_core PUBLIC cxx_std_20)
 # templates, so no test file compiles the engine or the app again.
 option(PVG_TICK_INLINE "Compile the engine and the app in the image that runs them, not the library's instance" ${CMAKE_CROSSCOMPILING})
 target_compile_definitions(pvg_core PUBLIC PVG_TICK_INLINE=$<BOOL:${PVG_TICK_INLINE}>)
+# An FPU-less board's build without the float-to-fixed loader (soft double): its
+# fixed-point engine takes the model only from an image's fixed-point form, and its boot
+# refuses an image without one (image/index.hpp, docs/image-format.md "Fixed-point form").
+# On for the Cortex-M3 (the toolchain file); the host and the M4F keep the loader.
+option(PVG_FIXED_FORM_ONLY "Fixed-point engines load only an image's fixed-point form (no soft-double loader)" OFF)
+# (Defined only when on: the header's default is off, and the host's compile lines stay as they were.)
+target_compile_definitions(pvg_core PUBLIC $<$<BOOL:${PVG_FIXED_FORM_ONLY}>:PVG_FIXED_FORM_ONLY=1>)
 # The hot code is small fixed-size Eigen: keep it at -O2 even in size-optimised builds.
 target_compile_options(pvg_core PRIVATE $<$<CONFIG:MinSizeRel>:-O2>)

@@ -16,6 +16,8 @@ if(PVG_ARM_CPU STREQUAL "cortex-m4f")
 elseif(PVG_ARM_CPU STREQUAL "cortex-m3")
   set(_pvg_arch "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft")
   set(PVG_CORE_SCALARS "fixed" CACHE STRING "Core scalars to instantiate")
+  # No soft-double loader on the board: images carry the fixed-point form (pvg pack --fixed-form).
+  set(PVG_FIXED_FORM_ONLY ON CACHE BOOL "Fixed-point engines load only an image's fixed-point form")
 else()
   message(FATAL_ERROR "PVG_ARM_CPU must be cortex-m4f or cortex-m3, not '${PVG_ARM_CPU}'")
 endif()

@@ -331,7 +331,7 @@ TEST_F(HotSwap, AFaultBeforeTheConfirmRevertsToThePreviousImage) {
   EXPECT_EQ(b.inactive().state, image::SlotState::trial_failed);
 }
 
-// The swap reads the new guides back from the committed slot (ModelSource::read_guide):
+// The swap reads the new guides back from the committed slot (ModelSource::load_guide):
 // bit rot in the new guide's head after the commit is found there, the engine takes no
 // guide it could not read, the swap fails (guide_refused, torque off) and the trial
 // reverts to the running image, as a refused trial does.

@@ -10,7 +10,7 @@ target_link_libraries(pvg_image_test_support PUBLIC pvg::core PRIVATE pvg::warni
 pvg_add_gtest(pvg_sha256_tests SOURCES sha256_test.cpp LIBS pvg::core OpenSSL::Crypto)
 
 pvg_add_gtest(pvg_image_format_tests
-  SOURCES image_format_test.cpp image_corruption_test.cpp image_reasons_test.cpp image_index_test.cpp
+  SOURCES image_format_test.cpp image_corruption_test.cpp image_reasons_test.cpp image_index_test.cpp fixed_form_test.cpp
   LIBS pvg_image_test_support pvg::core)
 set_source_files_properties(image_format_test.cpp PROPERTIES COMPILE_DEFINITIONS PVG_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 

@@ -4,9 +4,11 @@
 // atomically; the params JSON reader and the inspector say what and where.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -15,9 +17,13 @@
 #include "pvg/host/guide_set.hpp"
 #include "pvg/host/image_inspect.hpp"
 #include "pvg/host/image_writer.hpp"
+#include "pvg/host/signing.hpp"
 #include "pvg/host/params_json.hpp"
 #include "pvg/host/urdf_chain.hpp"
+#include "pvg/fixed/engine.hpp"
 #include "pvg/image/convert.hpp"
+#include "pvg/image/index.hpp"
+#include "pvg/image/validate.hpp"
 #include "data_dir.hpp"
 
 namespace pvg::test {
@@ -141,6 +147,66 @@ TEST(HostImageWriter, TheBoardsEngineRunsTheSameAsOneConfiguredOnTheHost) {
     const auto& b = host_side.tick(q, qd);
     for (int i = 0; i < 7; ++i) ASSERT_EQ(float_bits(a.torque_nm(i)), float_bits(b.torque_nm(i))) << "tick " << k;
   }
+}
+
+// `pvg pack --fixed-form`: the same float image with the loader's words after it, which a
+// fixed-point engine takes as they are, under the signature when signed.
+TEST(HostImageWriter, TheFixedPointFormIsTheLoadersAndTheSignatureCoversIt) {
+  const host::GuideSet set = bundled_guides();
+  const std::vector<std::uint8_t> plain = pack(set);
+  host::PackOptions o = fixed_options();
+  o.fixed_form = true;
+  const std::vector<std::uint8_t> with = pack(set, o);
+  ASSERT_EQ(with.size(), plain.size() + image::fixed_setup_bytes(7) + 2 * image::fixed_guide_bytes(5));
+  EXPECT_TRUE(std::equal(plain.begin() + 16, plain.end() - 32, with.begin() + 16));  // past the header's size and flags
+  image::ImageIndex<DefaultLimits> index;
+  ASSERT_TRUE(image::load_image<DefaultLimits>(image::SpanSource(with), index).ok());
+  ASSERT_TRUE(index.has_fixed_form());
+  auto model = std::make_unique<image::ImageModel<DefaultLimits>>();
+  ASSERT_TRUE(image::load_image<DefaultLimits>(plain, *model).ok());
+  auto from_form = std::make_unique<GuideEngine<fixed::Scalar>>();
+  auto converted = std::make_unique<GuideEngine<fixed::Scalar>>();
+  ASSERT_EQ(index.configure(*from_form, image::SpanSource(with)), Status::ok);
+  ASSERT_EQ(model->configure(*converted), Status::ok);
+  GuideEngine<fixed::Scalar>::JointVector q, qd;
+  for (int i = 0; i < 7; ++i) {
+    q(i) = fixed::Scalar::from_double(std::array{0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8}[static_cast<std::size_t>(i)]);
+    qd(i) = fixed::Scalar::from_double(0.1);
+  }
+  for (int k = 0; k < 100; ++k) {
+    const auto a = from_form->tick(q, qd).torque_nm;
+    const auto b = converted->tick(q, qd).torque_nm;
+    for (int i = 0; i < 7; ++i) ASSERT_EQ(a(i).raw(), b(i).raw()) << "tick " << k;
+  }
+
+  std::string private_pem, public_pem;
+  ASSERT_EQ(host::generate_signing_key(private_pem, public_pem), "");
+  const std::string key_path = temp_path("pvg-fixed-form-key");
+  { std::ofstream(key_path) << private_pem; }
+  host::SigningKey key;
+  ASSERT_EQ(host::read_signing_key(key_path, key), "");
+  std::filesystem::remove(key_path);
+  o.signer = key;
+  std::vector<std::uint8_t> signed_image = pack(set, o);
+  const image::ImageCheck c = image::check_image<DefaultLimits>(signed_image);
+  ASSERT_TRUE(c.ok()) << image::name(c.error.reason);
+  EXPECT_TRUE(c.signed_image);
+  EXPECT_EQ(c.header.flags, image::kFlagFixedForm);
+  // One word of the form changed and the hash resealed: the signature no longer verifies.
+  signed_image[index.guides[1].fixed_record_offset + 8] ^= 0x01;
+  reseal_bytes(signed_image);
+  EXPECT_EQ(image::check_image<DefaultLimits>(signed_image).error.reason, image::Reason::bad_signature);
+}
+
+TEST(HostImageWriter, ContentTheFixedPointFormCannotHoldIsRefusedNamingWhy) {
+  host::PackOptions o = fixed_options();
+  o.fixed_form = true;
+  o.params.cov_floor_m2 = 5e-7;  // valid in float (≥ 1e-8 m²), below the fixed-point engine's 1e-6
+  EXPECT_EQ(pack_error(bundled_guides(), o),
+            "the fixed-point form (--fixed-form): the controller parameters: a controller parameter is outside the "
+            "fixed-point range");
+  o.fixed_form = false;
+  EXPECT_EQ(pack_error(bundled_guides(), o), "");
 }
 
 TEST(HostImageWriter, SameInputsGiveTheSameBytes) {

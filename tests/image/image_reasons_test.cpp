@@ -3,6 +3,8 @@
 // validator has to find them by its own checks, not by the SHA-256.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -239,6 +241,33 @@ std::vector<Case> cases() {
                  // diag(1e-4, 1e-4, 5e-11) turned so that no diagonal entry is small: κ ≈ 2e6.
                  edited_gaussian(i).cond_cov = rotated_covariance(1e-4, 1e-4, 5e-11);
                })});
+  // ---- the fixed-point form (offsets within it: image/fixed_form.hpp) ----
+  const std::size_t setup = image::fixed_setup_bytes(7);
+  const std::size_t gaussian0 = setup + image::kFixedGuideHeadBytes;  // guide 0's first FixedGaussian
+  const auto form = [](std::function<void(std::vector<std::uint8_t>&)> edit) {
+    return records([edit](SyntheticImage& i) {
+      add_fixed_form(i);
+      edit(i.fixed_form);
+    });
+  };
+  const auto add_to_word = [](std::vector<std::uint8_t>& f, std::size_t at, std::int32_t delta) {
+    std::int32_t v = 0;
+    std::memcpy(&v, f.data() + at, 4);  // little-endian host
+    v += delta;
+    std::memcpy(f.data() + at, &v, 4);
+  };
+  c.push_back({"FixedFormQFormats", Reason::fixed_form_unsupported, form([](auto& f) { f[0] ^= 1; })});
+  c.push_back({"FixedFormGuideId", Reason::fixed_form_layout, form([setup](auto& f) { f[setup] ^= 1; })});
+  c.push_back({"FixedFormCut", Reason::fixed_form_layout, form([](auto& f) { f.resize(f.size() - 64); })});
+  c.push_back({"FixedFormExponent", Reason::fixed_form_out_of_range,
+               form([=](auto& f) { add_to_word(f, gaussian0 + 8, 40); })});  // inv_var_exponent
+  c.push_back({"FixedFormPosition", Reason::fixed_form_mismatch,
+               form([=](auto& f) { add_to_word(f, gaussian0 + 16, 1000); })});  // mean_x: 15 µm off
+  c.push_back({"FixedFormStiffness", Reason::fixed_form_mismatch,
+               form([=](auto& f) { add_to_word(f, image::kFixedFormHeadBytes, 1000); })});  // K_xx: 3.8 mN/m off
+  c.push_back({"FixedFormJointMass", Reason::fixed_form_mismatch,
+               form([=](auto& f) { add_to_word(f, image::kFixedFormHeadBytes + image::kFixedParamsBytes +
+                                                     image::kFixedChainHeadBytes + 60, 1 << 12); })});
   return c;
 }
 
@@ -268,6 +297,8 @@ TEST(ImageReasons, EveryReasonHasACase) {
   // params_rejected_by_core is the defensive last word of validate_params(): the checks
   // before it apply the same ranges, so no image reaches it (see docs/image-format.md).
   covered.insert(Reason::params_rejected_by_core);
+  // fixed_form_missing needs a board that requires the form: tests/image/fixed_form_test.cpp.
+  covered.insert(Reason::fixed_form_missing);
   // The board's reasons come from the app's rules, not check_image: each has its case in
   // tests/app/image_rules_test.cpp.
   // The trust reasons need a signed image and a board's keys: tests/trust/signed_image_test.cpp.

@@ -189,7 +189,7 @@ TEST(SignedImage, TheLargestSignedImageIsTheLargestAccepted) {
   img.signer = key_a().public_key();
   std::vector<std::uint8_t> bytes = img.encode();
   key_a().sign_image(bytes);
-  EXPECT_EQ(bytes.size(), image::max_image_bytes<L>());
+  EXPECT_EQ(bytes.size(), image::max_image_bytes<L>(image::kSignedFormatVersion));
   EXPECT_EQ(check(bytes).reason, Reason::ok);
   // The same size claimed by an unsigned header is beyond its version's largest image.
   const std::vector<std::uint8_t> u = make_synthetic({.guides = L::kMaxGuides, .gaussians = L::kMaxGaussians, .dof = L::kMaxDof}).encode();

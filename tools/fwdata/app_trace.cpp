@@ -80,6 +80,7 @@ std::vector<std::uint8_t> next_image(const Options& o, const std::vector<std::ui
   pack.params = convert_params<double>(image::params_from_record(cur.params));
   pack.created_unix_s = cur.header.created_unix_s;
   pack.sequence = cur.header.sequence;
+  pack.fixed_form = (cur.header.flags & image::kFlagFixedForm) != 0;  // as the running image
   std::vector<std::uint8_t> again, next;
   const host::RobotSource robot{o.urdf};
   if (std::string e = host::build_image(set, robot, pack, again); !e.empty()) throw std::runtime_error(e);

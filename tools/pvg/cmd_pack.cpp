@@ -36,6 +36,7 @@ struct PackArgs {
   std::string bus = "fd";
   bool e2e = false;
   bool no_board_check = false;
+  bool fixed_form = false;              // --fixed-form
   std::string sign_key;                 // --sign KEY
   std::uint32_t security_version = 0;   // --security-version N
 };
@@ -221,6 +222,9 @@ void add_pack_command(CLI::App& app) {
                 "profile: docs/image-format.md, \"The board's rules\"); for another board");
   cmd->add_option("--sign", a.sign_key,
                   "Sign with this Ed25519 private key (pvg keygen): a format-3 image with a signature section");
+  cmd->add_flag("--fixed-form", a.fixed_form,
+                "Also carry the fixed-point form of the parameters, chain and guides, for boards without an FPU "
+                "(docs/image-format.md, \"Fixed-point form\")");
   cmd->add_option("--security-version", a.security_version,
                   "Anti-rollback: the board refuses the image below its security counter and raises the counter to "
                   "it when the image is confirmed (needs --sign; default 0)")
@@ -250,6 +254,7 @@ void add_pack_command(CLI::App& app) {
     options.created_unix_s = a.created;
     options.guides_source = a.guides_path;
     options.board_check = !a.no_board_check;
+    options.fixed_form = a.fixed_form;
     if (a.security_version != 0 && a.sign_key.empty()) {
       fail("--security-version " + std::to_string(a.security_version) +
            ": only a signed image carries a security version (add --sign KEY)");

@@ -1,6 +1,9 @@
 #include "pvg/robot/drive_spec.hpp"
 #include "pvg/host/image_inspect.hpp"
 
+#include <optional>
+#include <utility>
+
 #include <cmath>
 #include <memory>
 #include <cstdio>
@@ -15,6 +18,16 @@
 
 namespace pvg::host {
 namespace {
+
+// Where the fixed-point form is (image/fixed_form.hpp): after the guides, up to the tail.
+std::optional<std::pair<std::uint32_t, std::uint32_t>> fixed_form_extent(const image::Header& h) {
+  if ((h.flags & image::kFlagFixedForm) == 0) return std::nullopt;
+  const image::SectionEntry& g = h.sections[static_cast<std::size_t>(image::Section::guides)];
+  const std::uint64_t at = std::uint64_t{g.offset} + g.size;
+  const std::uint64_t tail = image::tail_bytes(h.format_version);
+  if (std::uint64_t{h.total_size} < at + tail) return std::nullopt;
+  return std::pair{static_cast<std::uint32_t>(at), static_cast<std::uint32_t>(h.total_size - tail - at)};
+}
 
 using nlohmann::json;
 
@@ -269,6 +282,11 @@ std::string report_text(const ImageReport& r, const std::string& source) {
     std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B\n", kSectionNames[i], h.sections[i].offset, h.sections[i].size);
     out += buf;
   }
+  if (const auto form = fixed_form_extent(h)) {
+    std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B  (the fixed-point form: Q5.26, Q13.18, Q1.30)\n", "fixed",
+                  form->first, form->second);
+    out += buf;
+  }
   if (h.format_version == image::kSignedFormatVersion && h.total_size >= image::tail_bytes(h.format_version)) {
     std::snprintf(buf, sizeof buf, "  %-8s at %6u, %6u B\n", "signature",
                   h.total_size - static_cast<std::uint32_t>(image::tail_bytes(h.format_version)),
@@ -365,6 +383,7 @@ std::string report_json(const ImageReport& r, const std::string& source) {
       sections.push_back({{"name", kSectionNames[i]}, {"offset", h.sections[i].offset}, {"size", h.sections[i].size}});
     }
     j["sections"] = sections;
+    if (const auto form = fixed_form_extent(h)) j["fixed_form"] = {{"offset", form->first}, {"size", form->second}};
     j["sha256"] = hex(r.stored_sha256);
     j["security_version"] = h.format_version == image::kSignedFormatVersion ? h.security_version : 0u;
   }

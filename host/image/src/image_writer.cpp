@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <ctime>
+#include <memory>
+#include <span>
 #include <set>
 
 #include "pvg/host/atomic_write.hpp"
@@ -12,6 +14,7 @@
 #include "pvg/app/image_rules.hpp"
 #include "pvg/image/convert.hpp"
 #include "pvg/image/encode.hpp"
+#include "pvg/image/fixed_form_pack.hpp"
 #include "pvg/image/validate.hpp"
 
 namespace pvg::host {
@@ -105,6 +108,29 @@ std::string sequence_after_file(const std::string& path, std::uint32_t& next) {
   return {};
 }
 
+namespace {
+
+// The fixed-point form of `plain` (a valid image without one), converted from its float32
+// values by the loader an FPU-less board would run (image/fixed_form_pack.hpp).
+std::string fixed_form_of(std::span<const std::uint8_t> plain, std::vector<std::uint8_t>& out) {
+  const auto model = std::make_unique<image::ImageModel<DefaultLimits>>();
+  if (!image::load_image<DefaultLimits>(plain, *model).ok()) return "the image does not load back";
+  out.assign(image::max_fixed_form_bytes<DefaultLimits>(), 0);
+  const image::FixedFormResult r = image::make_fixed_form(*model, out);
+  if (r.error != fixed::LoadError::ok) {
+    const std::string what = r.guide >= 0
+        ? "guide " + std::to_string(model->guides[static_cast<std::size_t>(r.guide)].id) + " (" +
+              model->guides[static_cast<std::size_t>(r.guide)].name.data() + ")"
+        : (r.chain ? "the robot chain" : "the controller parameters");
+    return what + ": " + fixed::to_string(r.error);
+  }
+  if (!r.ok()) return "the fixed-point form cannot be encoded";
+  out.resize(r.size);
+  return {};
+}
+
+}  // namespace
+
 std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackOptions& options,
                         std::vector<std::uint8_t>& image) {
   const HostChain& chain = robot.chain;
@@ -190,6 +216,20 @@ std::string build_image(const GuideSet& set, const UrdfChain& robot, const PackO
   in.params = image::params_record(convert_params<float>(options.params));
   in.guides = guides;
 
+  std::vector<std::uint8_t> fixed_form;
+  if (options.fixed_form) {
+    // Converted from the float32 values as packed (an unsigned copy of the image, loaded
+    // back), then laid after the guides.
+    image::ImageRecords plain = in;
+    plain.signed_image = false;
+    plain.security_version = 0;
+    std::vector<std::uint8_t> plain_bytes(image::encoded_size(plain));
+    if (image::encode_image(plain, plain_bytes).status != image::EncodeStatus::ok) return "the content cannot be encoded";
+    if (std::string e = fixed_form_of(plain_bytes, fixed_form); !e.empty()) {
+      return "the fixed-point form (--fixed-form): " + e;
+    }
+    in.fixed_form = fixed_form;
+  }
   std::vector<std::uint8_t> bytes(image::encoded_size(in));
   if (const image::EncodeResult r = image::encode_image(in, bytes); r.status != image::EncodeStatus::ok) {
     return "the content cannot be encoded";

@@ -45,10 +45,16 @@ add_dependencies(pvg_fwdata pvg_fwdata_header)
 
 # The packed guide image the app test boots from: the bundled guides and arm, packed by
 # `pvg pack` with a fixed sequence and creation time (reproducible bytes).
+# A board without the float-to-fixed loader (PVG_FIXED_FORM_ONLY) boots only from an image
+# with the fixed-point form.
 set(PVG_PACKED_IMAGE ${_fwdata_dir}/two_guides.pvgimg)
+set(_pack_form "")
+if(PVG_FIXED_FORM_ONLY)
+  set(_pack_form --fixed-form)
+endif()
 add_custom_command(OUTPUT ${PVG_PACKED_IMAGE}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_fwdata_dir}
-  COMMAND ${_pack_tool} pack --guides ${_guides} --urdf ${_urdf} --sequence 1 --created 0 -o ${PVG_PACKED_IMAGE}
+  COMMAND ${_pack_tool} pack --guides ${_guides} --urdf ${_urdf} --sequence 1 --created 0 ${_pack_form} -o ${PVG_PACKED_IMAGE}
   DEPENDS ${_pack_tool} ${_fwdata_tool_target} ${_urdf} ${_guides}
   COMMENT "pvg pack: the guide image for the app test"
   VERBATIM)

@@ -1,11 +1,14 @@
 #include "synthetic_image.hpp"
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include "pvg/gmr/model.hpp"
 #include "pvg/guide/params.hpp"
 #include "pvg/image/convert.hpp"
+#include "pvg/image/fixed_form_pack.hpp"
+#include "pvg/image/validate.hpp"
 #include "pvg/robot/chain.hpp"
 
 namespace pvg::test {
@@ -120,6 +123,7 @@ std::vector<std::uint8_t> SyntheticImage::encode() const {
   in.joints = joints;
   in.params = params;
   in.guides = guides;
+  in.fixed_form = fixed_form;
   std::vector<std::uint8_t> out(image::encoded_size(in));
   const image::EncodeResult r = image::encode_image(in, out);
   out.resize(r.status == image::EncodeStatus::ok ? r.size : 0);
@@ -128,7 +132,7 @@ std::vector<std::uint8_t> SyntheticImage::encode() const {
 
 SyntheticImage records_of(const image::ImageModel<DefaultLimits>& model) {
   SyntheticImage img;
-  img.flags = model.header.flags;
+  img.flags = model.header.flags & ~image::kFlagFixedForm;  // a model keeps no fixed-point form
   img.sequence = model.header.sequence;
   img.created_unix_s = model.header.created_unix_s;
   img.chain_head = image::chain_head_record(model.chain);
@@ -154,5 +158,17 @@ SyntheticImage records_of(const image::ImageModel<DefaultLimits>& model) {
 }
 
 void reseal(std::vector<std::uint8_t>& image) { image::seal_image(image); }
+
+void add_fixed_form(SyntheticImage& img) {
+  img.fixed_form.clear();
+  const std::vector<std::uint8_t> plain = img.encode();
+  const auto model = std::make_unique<image::ImageModel<DefaultLimits>>();
+  if (!image::load_image<DefaultLimits>(plain, *model).ok()) return;
+  std::vector<std::uint8_t> form(image::max_fixed_form_bytes<DefaultLimits>());
+  const image::FixedFormResult r = image::make_fixed_form(*model, form);
+  if (!r.ok()) return;
+  form.resize(r.size);
+  img.fixed_form = form;
+}
 
 }  // namespace pvg::test

@@ -38,6 +38,7 @@ struct SyntheticImage {
   image::Params params{};
   std::vector<image::GuideHead> heads;
   std::vector<std::vector<image::Gaussian>> gaussians;  // per guide
+  std::vector<std::uint8_t> fixed_form;  // the fixed-point form's bytes (add_fixed_form); empty: none
 
   std::vector<std::uint8_t> encode() const;
 };
@@ -49,6 +50,10 @@ void set_name(image::GuideHead& head, const std::string& name);
 
 // The records of a loaded model: encode() of the result gives the image back.
 SyntheticImage records_of(const image::ImageModel<DefaultLimits>& model);
+
+// Sets img.fixed_form to the form `pvg pack --fixed-form` makes of its records (left
+// empty when the content does not convert).
+void add_fixed_form(SyntheticImage& img);
 
 // Recomputes the trailer after bytes were changed by hand.
 void reseal(std::vector<std::uint8_t>& image);

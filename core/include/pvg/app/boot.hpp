@@ -54,13 +54,13 @@ class ModelSource {
     (void)slot;
     return SwapCheck::not_supported;
   }
-  // Hot swap: guide n of `next` (committed into `slot`), its Gaussians read back from
-  // there (image::read_guide); false when they do not read. A source without slots keeps
-  // this default.
-  virtual bool read_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
-                          GmrModel<float, DefaultLimits::kMaxGaussians>& out) noexcept {
+  // Hot swap: guide n of `next` (committed into `slot`) in the engine's own form, read
+  // back from there (image::load_engine_guide); Status::model_unreadable when it does not
+  // read, or the engine's refusal. A source without slots keeps this default.
+  virtual Status load_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
+                            typename Engine::Model& out) noexcept {
     (void)next, (void)slot, (void)n, (void)out;
-    return false;
+    return Status::model_unreadable;
   }
 
  protected:

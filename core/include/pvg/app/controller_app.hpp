@@ -216,10 +216,10 @@ class ControllerApp {
         swap_search_.cancel();
         return swap_refused(SwapCheck::superseded);
       }
-      const auto read = [this](int n, GmrModel<float, L::kMaxGaussians>& out) noexcept {
-        return source_->read_guide(*swap_next_, swap_slot_, n, out);
+      const auto load = [this](int n, typename Engine::Model& out) noexcept {
+        return source_->load_guide(*swap_next_, swap_slot_, n, out);
       };
-      if (!swap_search_.step(engine_, read)) return;
+      if (!swap_search_.step(engine_, load)) return;
       swap_search_.cancel();
       install_swap(*swap_next_, swap_slot_, now);
     } else {
@@ -285,9 +285,7 @@ class ControllerApp {
       const Status s = engine_.install_guides(
           next.guide_count,
           [this, &next, slot](int n, typename Engine::Model& out) noexcept {
-            GmrModel<float, L::kMaxGaussians> read;  // one guide's scratch, on this poll's stack
-            if (!source_->read_guide(next, slot, n, read)) return Status::model_unreadable;
-            return load_swap_guide<S, L>(read, next.params, out);
+            return source_->load_guide(next, slot, n, out);
           },
           from, swap_search_.phases());
       if (s != Status::ok) {

@@ -26,8 +26,9 @@
 //   - the torque command is not reset: the engine's torque-step limit carries on from the
 //     last tick's torque, so the torque moves by at most torque_step_cap_nm per tick.
 //   - no allocation: the guides are written in place in the engine, each read back from
-//     the committed image's slot (ModelSource::read_guide, the update session's index of
-//     it saying where) into one guide's scratch model on the stack.
+//     the committed image's slot (ModelSource::load_guide, the update session's index of
+//     it saying where): a fixed-point engine takes the image's fixed-point form where it
+//     has one, else each guide goes through one guide's float scratch model on the stack.
 // Trial and confirm: the swapped-in image is the running trial, exactly as if it had been
 // booted. Its slot's attempt mark is written before the guides change (ImageSlots::
 // adopt_trial); after `trial_confirm_cycles` healthy cycles the app confirms it. A fault the
@@ -75,25 +76,6 @@ constexpr const char* to_string(SwapCheck c) noexcept {
   return "unknown swap result";
 }
 
-// Guide `g` of an image with controller parameters `params` in the engine's scalar,
-// converted as image::configure_engine converts it.
-template <typename S, typename L>
-Status load_swap_guide(const GmrModel<float, L::kMaxGaussians>& g, const ControllerParams<float>& params,
-                       typename GuideEngine<S, L>::Model& out) noexcept {
-  if constexpr (std::is_same_v<S, float>) {
-    compile_gmr(g, out);
-    return Status::ok;
-  } else if constexpr (std::is_same_v<S, fixed::Scalar>) {
-    const ControllerParams<double> pd = convert_params<double>(params);
-    const fixed::LoadError e = fixed::to_fixed_model(convert_model<double>(g), pd.cov_floor_m2, out);
-    if (e == fixed::LoadError::ok) return Status::ok;
-    return e == fixed::LoadError::non_finite ? Status::non_finite_value : Status::invalid_parameter;
-  } else {
-    compile_gmr(convert_model<S>(g), out);
-    return Status::ok;
-  }
-}
-
 // Rail evaluations of a new guide's nearest-phase search per idle poll (≈ 2 500
 // instructions each on the M4F: docs/can-protocol.md, "Hot swap").
 inline constexpr int kSwapEvaluationsPerPoll = 8;
@@ -122,12 +104,12 @@ class SwapSearch {
   void cancel() noexcept { active_ = false; }
   bool active() const noexcept { return active_; }
 
-  // One step: the hand's forward kinematics, or one guide's model loaded (read_guide(n,
-  // model): guide n of `next`, false when it does not read), or at most
+  // One step: the hand's forward kinematics, or one guide's model loaded (load_guide(n,
+  // model): guide n of `next` in the engine's form, or why not), or at most
   // kSwapEvaluationsPerPoll rail evaluations. True once every new guide has its phase
   // (then active() stays true until the caller installs and cancels).
-  template <typename ReadGuide>
-  bool step(const Engine& engine, ReadGuide&& read_guide) noexcept {
+  template <typename LoadGuide>
+  bool step(const Engine& engine, LoadGuide&& load_guide) noexcept {
     ++steps_;
     if (!hand_known_) {
       hand_ = engine.hand_at(q_rad_);
@@ -138,8 +120,7 @@ class SwapSearch {
     const auto n = static_cast<std::size_t>(guide_);
     if (!loaded_) {
       // A guide that does not load keeps phase 0: the install refuses it (guide_refused).
-      GmrModel<float, L::kMaxGaussians> read;
-      if (!read_guide(guide_, read) || load_swap_guide<S, L>(read, next_->params, model_) != Status::ok) {
+      if (load_guide(guide_, model_) != Status::ok) {
         phase_[n] = typename Engine::Phase{};
         ++guide_;
         return skip_kept();

@@ -6,7 +6,7 @@
 // the board's one copy of them. After that the running image is known by its header and
 // guide ids (RunningImage, a few hundred bytes), and the storage is free: the update
 // session's commit loads the uploaded image's index into it (model_storage()), and a hot
-// swap reads that image's guides back from its slot (read_guide()).
+// swap reads that image's guides back from its slot (load_guide()).
 //
 // Test and confirm: a newly installed image boots as a trial (BootResult::trial, the slot's
 // attempt mark written before it loads); confirm() writes its confirm mark. Loading again
@@ -87,7 +87,7 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
       }
       floor = trust_.counter->value();
     }
-    slots_.set_policy({trust_.keys, floor});
+    slots_.set_policy({trust_.keys, floor, kNeedsFixedForm});
     ++loads_;  // the storage is this boot's now: a committed upload's model in it is gone
     running_ = {};
     last_ = slots_.boot(model_);
@@ -151,14 +151,15 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
     }
   }
 
-  // Guide n of `next`, an index this storage loaded from `slot`, read back from the slot.
-  bool read_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
-                  GmrModel<float, DefaultLimits::kMaxGaussians>& out) noexcept override {
+  // Guide n of `next`, an index this storage loaded from `slot`, read back from the slot
+  // in the engine's form.
+  Status load_guide(const image::ImageIndex<DefaultLimits>& next, int slot, int n,
+                    typename GuideEngine<S, L>::Model& out) noexcept override {
     if constexpr (std::is_same_v<L, DefaultLimits>) {
-      return image::read_guide(slots_.image_source(slot), next, n, out);
+      return image::load_engine_guide<S, L>(slots_.image_source(slot), next, n, out);
     } else {
       (void)next, (void)slot, (void)n, (void)out;
-      return false;
+      return Status::model_unreadable;
     }
   }
 
@@ -213,8 +214,12 @@ class ImageBoot final : public ModelSource<GuideEngine<S, L>>, public UpdateStor
   void raise_counter() noexcept {
     if (trust_.counter == nullptr) return;
     if (security_version() > trust_.counter->value()) counter_status_ = trust_.counter->raise_to(security_version());
-    slots_.set_policy({trust_.keys, trust_.counter->value()});
+    slots_.set_policy({trust_.keys, trust_.counter->value(), kNeedsFixedForm});
   }
+
+  // A fixed-point engine on a board without the float-to-fixed loader boots and takes
+  // updates only from images that carry the fixed-point form (image/index.hpp).
+  static constexpr bool kNeedsFixedForm = image::kFixedFormOnly && std::is_same_v<S, fixed::Scalar>;
 
   image::ImageSlots<L> slots_;
   BoardTrust trust_;

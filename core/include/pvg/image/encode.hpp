@@ -33,6 +33,9 @@ struct ImageRecords {
   std::span<const Joint> joints{};
   Params params{};
   std::span<const GuideRecords> guides{};
+  // The fixed-point form (image/fixed_form.hpp encode_fixed_form), laid after the guides
+  // with the header's kFlagFixedForm set; empty: none.
+  std::span<const std::uint8_t> fixed_form{};
 };
 
 enum class EncodeStatus : std::uint8_t {
@@ -51,7 +54,7 @@ constexpr std::size_t encoded_size(const ImageRecords& in) noexcept {
   std::size_t n = kHeaderBytes + chain_section_bytes(in.joints.size()) + kParamsBytes +
                   tail_bytes(in.signed_image ? kSignedFormatVersion : kFormatVersion);
   for (const GuideRecords& g : in.guides) n += guide_record_bytes(g.gaussians.size());
-  return n;
+  return n + in.fixed_form.size();
 }
 
 // Writes the SHA-256 of image[0, size − 32) into its last 32 bytes.
@@ -79,7 +82,7 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
   h.security_version = in.signed_image ? in.security_version : 0;
   h.header_size = static_cast<std::uint16_t>(kHeaderBytes);
   h.total_size = static_cast<std::uint32_t>(total);
-  h.flags = in.flags;
+  h.flags = in.fixed_form.empty() ? in.flags : (in.flags | kFlagFixedForm);
   h.guide_count = static_cast<std::uint8_t>(in.guides.size());
   h.max_gaussians = static_cast<std::uint8_t>(most_gaussians);
   h.dof = static_cast<std::uint8_t>(in.joints.size());
@@ -94,7 +97,7 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
                                                             static_cast<std::uint32_t>(kParamsBytes)};
   h.sections[static_cast<std::size_t>(Section::guides)] = {
       static_cast<std::uint32_t>(guides_at),
-      static_cast<std::uint32_t>(total - tail_bytes(h.format_version) - guides_at)};
+      static_cast<std::uint32_t>(total - tail_bytes(h.format_version) - in.fixed_form.size() - guides_at)};
 
   wire::Writer w(out.first(total));
   w(h);
@@ -109,6 +112,7 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
     w(head);
     for (const Gaussian& e : g.gaussians) w(e);
   }
+  for (const std::uint8_t b : in.fixed_form) w(b);
   if (in.signed_image) {
     SignatureSection sig;
     sig.public_key = in.signer;

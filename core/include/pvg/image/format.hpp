@@ -6,6 +6,8 @@
 //   [Header 64 B][chain section][params section][guides section][Trailer 32 B]
 //   version 3 (signed):
 //   [Header 64 B][chain section][params section][guides section][Signature 108 B][Trailer 32 B]
+//   either, with the header flag kFlagFixedForm: the fixed-point form (image/fixed_form.hpp)
+//   directly after the guides section.
 //
 // Little-endian, no padding, every record a multiple of 4 bytes so every float sits on
 // a 4-byte boundary. Stored values are IEEE 754 binary32 (the M4F runs float).
@@ -31,7 +33,11 @@ inline constexpr std::uint16_t kFormatVersion = 2;
 // byte for byte as before (docs/image-format.md, "Signed images").
 inline constexpr std::uint16_t kSignedFormatVersion = 3;
 inline constexpr std::size_t kNameBytes = 32;  // guide name field [bytes, UTF-8, zero padded]
-inline constexpr std::uint32_t kKnownFlags = 0;  // version 1 defines no flag; any set bit is refused
+// The image carries the fixed-point form of its parameters, chain and guides after the
+// guides section (image/fixed_form.hpp), for boards without an FPU. Firmware older than
+// the flag refuses such an image (unknown_flags); without it, images are as before.
+inline constexpr std::uint32_t kFlagFixedForm = 1u << 0;
+inline constexpr std::uint32_t kKnownFlags = kFlagFixedForm;  // any other set bit is refused
 
 enum class ScalarFormat : std::uint8_t {
   binary32 = 1,  // IEEE 754 single precision, little-endian
@@ -278,16 +284,40 @@ constexpr std::size_t guide_record_bytes(std::size_t gaussians) noexcept {
   return kGuideHeadBytes + gaussians * kGaussianBytes;
 }
 
-// The largest image of a format version a firmware built with Limits L can accept.
-template <typename L>
-constexpr std::size_t max_image_bytes(std::uint16_t format_version) noexcept {
-  return kHeaderBytes + chain_section_bytes(L::kMaxDof) + kParamsBytes +
-         static_cast<std::size_t>(L::kMaxGuides) * guide_record_bytes(L::kMaxGaussians) + tail_bytes(format_version);
+// The fixed-point form's records [bytes] (image/fixed_form.hpp defines them and pins these).
+inline constexpr std::size_t kFixedFormHeadBytes = 8;
+inline constexpr std::size_t kFixedParamsBytes = 100;
+inline constexpr std::size_t kFixedChainHeadBytes = 60;
+inline constexpr std::size_t kFixedJointBytes = 76;
+inline constexpr std::size_t kFixedGuideHeadBytes = 4;
+inline constexpr std::size_t kFixedGaussianBytes = 64;
+// One chain copy (head + joints); the form's head, parameters and both chain copies; one guide.
+constexpr std::size_t fixed_chain_bytes(std::size_t dof) noexcept { return kFixedChainHeadBytes + dof * kFixedJointBytes; }
+constexpr std::size_t fixed_setup_bytes(std::size_t dof) noexcept {
+  return kFixedFormHeadBytes + kFixedParamsBytes + 2 * fixed_chain_bytes(dof);
 }
-// The largest image of any version (a signed one): what a reader must be ready for.
+constexpr std::size_t fixed_guide_bytes(std::size_t gaussians) noexcept {
+  return kFixedGuideHeadBytes + gaussians * kFixedGaussianBytes;
+}
+// The largest fixed-point form at the Limits L.
+template <typename L>
+constexpr std::size_t max_fixed_form_bytes() noexcept {
+  return fixed_setup_bytes(static_cast<std::size_t>(L::kMaxDof)) +
+         static_cast<std::size_t>(L::kMaxGuides) * fixed_guide_bytes(static_cast<std::size_t>(L::kMaxGaussians));
+}
+
+// The largest image of a format version (and flags) a firmware built with Limits L can accept.
+template <typename L>
+constexpr std::size_t max_image_bytes(std::uint16_t format_version, std::uint32_t flags = 0) noexcept {
+  return kHeaderBytes + chain_section_bytes(L::kMaxDof) + kParamsBytes +
+         static_cast<std::size_t>(L::kMaxGuides) * guide_record_bytes(L::kMaxGaussians) + tail_bytes(format_version) +
+         ((flags & kFlagFixedForm) != 0 ? max_fixed_form_bytes<L>() : 0);
+}
+// The largest image of any version and flags (signed, with the fixed-point form): what a
+// reader must be ready for.
 template <typename L>
 constexpr std::size_t max_image_bytes() noexcept {
-  return max_image_bytes<L>(kSignedFormatVersion);
+  return max_image_bytes<L>(kSignedFormatVersion, kFlagFixedForm);
 }
 
 // ---- The layout, pinned (docs/image-format.md gives the same numbers) ----
@@ -331,7 +361,9 @@ static_assert(kHeaderBytes % 4 == 0 && kChainHeadBytes % 4 == 0 && kJointBytes %
 // Counts are single bytes on the wire.
 static_assert(DefaultLimits::kMaxGuides <= 255 && DefaultLimits::kMaxGaussians <= 255 && DefaultLimits::kMaxDof <= 255);
 // The default limits give an image of 11168 bytes at most (8 guides × 16 Gaussians, 7
-// joints, signed; 11060 unsigned).
-static_assert(max_image_bytes<Limits<8, 16, 7>>() == 11168 && max_image_bytes<Limits<8, 16, 7>>(kFormatVersion) == 11060);
+// joints, signed; 11060 unsigned), and 9516 more with the fixed-point form.
+static_assert(max_image_bytes<Limits<8, 16, 7>>(kSignedFormatVersion) == 11168 &&
+              max_image_bytes<Limits<8, 16, 7>>(kFormatVersion) == 11060 &&
+              max_fixed_form_bytes<Limits<8, 16, 7>>() == 9516 && max_image_bytes<Limits<8, 16, 7>>() == 20684);
 
 }  // namespace pvg::image

@@ -93,6 +93,12 @@ enum class Reason : std::uint8_t {
   security_version_too_low = 97,   // below the board's security counter: a rollback
   // The board's rules, added later.
   board_escape = 98,               // the board's escape thresholds not 0 < weight < rearm weight <= 1
+  // The fixed-point form (header flag kFlagFixedForm, image/fixed_form.hpp), checked last.
+  fixed_form_unsupported = 99,     // its Q formats are not this firmware's
+  fixed_form_layout = 100,         // its size, dof, guide count, a guide's id or Gaussian count differ from the float form's
+  fixed_form_out_of_range = 101,   // a word beyond the fixed-point engine's ranges (fixed::ModelBounds, the loader's chain and parameter bounds)
+  fixed_form_mismatch = 102,       // a word is not its float32 value within one unit of its Q format
+  fixed_form_missing = 103,        // the board needs the fixed-point form (ImagePolicy) and the image has none
 };
 
 // The reasons the board's rules give (app/image_rules.hpp), not the image's content check.
@@ -176,6 +182,11 @@ inline constexpr std::array kAllReasons = {
     Reason::bad_signature,
     Reason::security_version_too_low,
     Reason::board_escape,
+    Reason::fixed_form_unsupported,
+    Reason::fixed_form_layout,
+    Reason::fixed_form_out_of_range,
+    Reason::fixed_form_mismatch,
+    Reason::fixed_form_missing,
 };
 
 // Stable identifier (the enumerator's name), for logs, JSON and docs.
@@ -254,6 +265,11 @@ constexpr const char* name(Reason r) noexcept {
     case Reason::bad_signature: return "bad_signature";
     case Reason::security_version_too_low: return "security_version_too_low";
     case Reason::board_escape: return "board_escape";
+    case Reason::fixed_form_unsupported: return "fixed_form_unsupported";
+    case Reason::fixed_form_layout: return "fixed_form_layout";
+    case Reason::fixed_form_out_of_range: return "fixed_form_out_of_range";
+    case Reason::fixed_form_mismatch: return "fixed_form_mismatch";
+    case Reason::fixed_form_missing: return "fixed_form_missing";
   }
   return "unknown";
 }
@@ -337,6 +353,13 @@ constexpr const char* to_string(Reason r) noexcept {
     case Reason::security_version_too_low:
       return "the image's security version is below the board's security counter (rollback)";
     case Reason::board_escape: return "the board's escape thresholds are not 0 < weight < rearm weight <= 1";
+    case Reason::fixed_form_unsupported: return "the fixed-point form is in Q formats this firmware does not use";
+    case Reason::fixed_form_layout:
+      return "the fixed-point form's size, joint or guide count, or a guide's id or Gaussian count differs from the image's";
+    case Reason::fixed_form_out_of_range: return "a value of the fixed-point form is beyond the fixed-point engine's range";
+    case Reason::fixed_form_mismatch: return "a value of the fixed-point form is not the image's float32 value";
+    case Reason::fixed_form_missing:
+      return "the board needs the fixed-point form and the image has none: pack it with --fixed-form";
   }
   return "unknown reason";
 }

@@ -18,6 +18,10 @@ struct ImagePolicy {
   // The board's security counter: an image with a smaller security version is refused
   // (a version-2 image's is 0).
   std::uint32_t min_security_version = 0;
+  // A board built without the float-to-fixed loader (an FPU-less one, kFixedFormOnly in
+  // image/index.hpp) needs the image's fixed-point form: an image without it is refused
+  // (Reason::fixed_form_missing), so that boot keeps the previous image.
+  bool require_fixed_form = false;
 
   constexpr bool require_signature() const noexcept { return keys != nullptr && keys->require_signature(); }
 };

@@ -12,7 +12,10 @@
 //     compile-time Limits, the section table (back to back, exact sizes);
 //  3. each section's values: finite, inside ImageRanges / ParamRanges, priors summing
 //     to 1, conditional covariances symmetric positive definite with condition number
-//     ≤ 1e6 (in float32), unique guide ids, clean names.
+//     ≤ 1e6 (in float32), unique guide ids, clean names;
+//  4. with the header flag kFlagFixedForm, the fixed-point form (fixed_form.hpp): its
+//     layout against the float form's, every word inside the fixed-point engine's ranges
+//     and equal to its float value within one unit of its Q format (fixed_form_check.hpp).
 //
 // The first failed check is returned with its reason and place. No heap, no exceptions;
 // the one-shot forms hold the stepped Validator below on the stack (≈ 3.9 KB with the
@@ -29,6 +32,7 @@
 #include "pvg/crypto/ed25519.hpp"
 #include "pvg/crypto/sha256.hpp"
 #include "pvg/image/convert.hpp"
+#include "pvg/image/fixed_form_check.hpp"
 #include "pvg/image/format.hpp"
 #include "pvg/image/index.hpp"
 #include "pvg/image/model.hpp"
@@ -129,6 +133,7 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
 //   - one Ed25519Verifier::step (a bounded part of the signature equation);
 //   - the header content and section table; the chain; the params;
 //   - one guide (its Gaussians checked and loaded);
+//   - the fixed-point form's head, parameters and chain; one guide of it;
 // and returns true once the verdict is in result(). run() — check_image, load_image, boot,
 // `pvg inspect`, `pvg pack` — is the same steps run to the end: one definition of the
 // rules. The job reads the source through a pointer and keeps it and the policy by
@@ -177,6 +182,8 @@ class Validator {
         if (next_if(params(), Stage::guides)) start_guides();
         break;
       case Stage::guides: step_guide(); break;
+      case Stage::fixed_setup: next_if(fixed_setup(), Stage::fixed_guides); break;
+      case Stage::fixed_guides: step_fixed_guide(); break;
       case Stage::done: break;
     }
     return stage_ == Stage::done;
@@ -192,7 +199,9 @@ class Validator {
   }
 
  private:
-  enum class Stage : std::uint8_t { framing, hashing, trust, signed_bytes, signature, content, chain, params, guides, done };
+  enum class Stage : std::uint8_t {
+    framing, hashing, trust, signed_bytes, signature, content, chain, params, guides, fixed_setup, fixed_guides, done
+  };
 
   void start(const Src& src, LengthRule rule, ImageModel<L>* model, ImageIndex<L>* index,
              const ImagePolicy& policy) noexcept {
@@ -265,7 +274,7 @@ class Validator {
     if (h.header_size != kHeaderBytes) return fail(Reason::bad_header_size, wire::offset_of(&Header::header_size));
     constexpr auto total_at = wire::offset_of(&Header::total_size);
     if (h.total_size < kHeaderBytes + tail_bytes(h.format_version)) return fail(Reason::total_size_too_small, total_at);
-    if (h.total_size > max_image_bytes<L>(h.format_version)) return fail(Reason::image_too_large, total_at);
+    if (h.total_size > max_image_bytes<L>(h.format_version, h.flags)) return fail(Reason::image_too_large, total_at);
     if (h.total_size > src_->size()) return fail(Reason::truncated, src_->size());
     if (rule_ == LengthRule::exact && h.total_size < src_->size()) {
       return fail(Reason::trailing_bytes, h.total_size);
@@ -362,6 +371,9 @@ class Validator {
   bool header_content() noexcept {
     const Header& h = result_.header;
     if ((h.flags & ~kKnownFlags) != 0) return fail(Reason::unknown_flags, wire::offset_of(&Header::flags));
+    if (policy_->require_fixed_form && !has_fixed_form()) {
+      return fail(Reason::fixed_form_missing, wire::offset_of(&Header::flags));
+    }
     if (h.scalar_format != static_cast<std::uint8_t>(ScalarFormat::binary32)) {
       return fail(Reason::unsupported_scalar_format, wire::offset_of(&Header::scalar_format));
     }
@@ -391,11 +403,17 @@ class Validator {
     }
     const SectionEntry& g = h.sections[static_cast<std::size_t>(Section::guides)];
     if (g.offset != cursor) return fail(Reason::bad_section_layout, table_at + 2 * entry);
-    if (std::uint64_t{g.offset} + g.size != std::uint64_t{h.total_size} - tail_bytes(h.format_version)) {
+    // The guides end at the tail, or where the fixed-point form begins (its size is known
+    // once the guides are read: fixed_setup checks that it ends at the tail).
+    const std::uint64_t guides_end = std::uint64_t{g.offset} + g.size;
+    const std::uint64_t tail_at = std::uint64_t{h.total_size} - tail_bytes(h.format_version);
+    if (has_fixed_form() ? guides_end + fixed_setup_bytes(h.dof) > tail_at : guides_end != tail_at) {
       return fail(Reason::section_size_mismatch, table_at + 2 * entry + 4);
     }
     return true;
   }
+
+  bool has_fixed_form() const noexcept { return (result_.header.flags & kFlagFixedForm) != 0; }
 
   // ---- 3a. chain ----
   bool chain() noexcept {
@@ -540,6 +558,15 @@ class Validator {
       fail(Reason::max_gaussians_mismatch, wire::offset_of(&Header::max_gaussians));
       return;
     }
+    if (has_fixed_form()) {
+      stage_ = Stage::fixed_setup;
+      return;
+    }
+    finish();
+  }
+
+  void finish() noexcept {
+    const Header& h = result_.header;
     to_outputs([&](auto& out) noexcept {
       out.guide_count = h.guide_count;
       out.header = h;
@@ -567,6 +594,8 @@ class Validator {
       if (ids_[static_cast<std::size_t>(k)] == head.id) return fail(Reason::duplicate_guide_id, cursor, g);
     }
     ids_[static_cast<std::size_t>(g)] = head.id;
+    counts_[static_cast<std::size_t>(g)] = head.gaussian_count;
+    guide_at_[static_cast<std::size_t>(g)] = static_cast<std::uint32_t>(cursor);
     if (cursor + guide_record_bytes(static_cast<std::size_t>(n)) > end) {
       return fail(Reason::guide_overruns_section, cursor, g);
     }
@@ -633,6 +662,98 @@ class Validator {
     return Reason::ok;
   }
 
+  // ---- 4. the fixed-point form: head, parameters and both chain copies in one step ----
+  bool fixed_setup() noexcept {
+    const Header& h = result_.header;
+    const SectionEntry& guides = h.sections[static_cast<std::size_t>(Section::guides)];
+    const std::uint64_t at = std::uint64_t{guides.offset} + guides.size;
+    std::uint64_t size = fixed_setup_bytes(h.dof);
+    for (int g = 0; g < h.guide_count; ++g) size += fixed_guide_bytes(counts_[static_cast<std::size_t>(g)]);
+    if (at + size != std::uint64_t{h.total_size} - tail_bytes(h.format_version)) return fail(Reason::fixed_form_layout, at);
+    FixedFormHead head;
+    if (!read_record(at, head)) return false;
+    if (head.formats != kFixedFormats) return fail(Reason::fixed_form_unsupported, at);
+    if (!all_zero(head.reserved)) return fail(Reason::reserved_not_zero, at + wire::offset_of(&FixedFormHead::reserved));
+    if (head.dof != h.dof || head.guide_count != h.guide_count) return fail(Reason::fixed_form_layout, at);
+
+    const std::uint64_t params_at = at + kFixedFormHeadBytes;
+    FixedParams fixed_params;
+    Params params;
+    if (!read_record(params_at, fixed_params) ||
+        !read_record(h.sections[static_cast<std::size_t>(Section::params)].offset, params)) {
+      return false;
+    }
+    if (const Reason r = fixed_check::check_params(fixed_params, params); r != Reason::ok) return fail(r, params_at);
+    cov_limit_m2_ = params.cov_floor_m2 * fixed_check::kMaxCovarianceToFloor * (1.0f + fixed_check::kRelativeSlack);
+
+    const std::uint64_t chain_at = h.sections[static_cast<std::size_t>(Section::chain)].offset;
+    ChainHead chain_head;
+    if (!read_record(chain_at, chain_head)) return false;
+    fixed_check::ChainBounds bounds;
+    bounds.start(chain_head);
+    std::uint64_t cursor = params_at + kFixedParamsBytes;
+    for (int copy = 0; copy < 2; ++copy) {  // Pose, then Scalar
+      FixedChainHead fixed_head;
+      if (!read_record(cursor, fixed_head)) return false;
+      const bool head_agrees = copy == 0 ? fixed_check::chain_head_agrees<fixed::kPoseFracBits>(fixed_head, chain_head)
+                                         : fixed_check::chain_head_agrees<fixed::kScalarFracBits>(fixed_head, chain_head);
+      if (!head_agrees) return fail(Reason::fixed_form_mismatch, cursor);
+      cursor += kFixedChainHeadBytes;
+      for (int j = 0; j < h.dof; ++j) {
+        FixedJoint fixed_joint;
+        Joint joint;
+        if (!read_record(cursor, fixed_joint) ||
+            !read_record(chain_at + kChainHeadBytes + static_cast<std::uint64_t>(j) * kJointBytes, joint)) {
+          return false;
+        }
+        if (copy == 0 && !bounds.add(joint)) return fail(Reason::fixed_form_out_of_range, cursor, -1, j);
+        const bool joint_agrees = copy == 0 ? fixed_check::joint_agrees<fixed::kPoseFracBits>(fixed_joint, joint)
+                                            : fixed_check::joint_agrees<fixed::kScalarFracBits>(fixed_joint, joint);
+        if (!joint_agrees) return fail(Reason::fixed_form_mismatch, cursor, -1, j);
+        cursor += kFixedJointBytes;
+      }
+    }
+    if (!bounds.end(chain_head)) return fail(Reason::fixed_form_out_of_range, chain_at);
+    if (index_ != nullptr) index_->fixed_form_offset = static_cast<std::uint32_t>(at);
+    cursor_ = cursor;
+    guide_ = 0;
+    return true;
+  }
+
+  // One guide of the form per step, at cursor_.
+  void step_fixed_guide() noexcept {
+    const Header& h = result_.header;
+    if (guide_ == h.guide_count) {
+      finish();
+      return;
+    }
+    const auto g = static_cast<std::size_t>(guide_);
+    const std::uint64_t at = cursor_;
+    FixedGuideHead head;
+    if (!read_record(at, head)) return;
+    if (const Reason r = fixed_check::check_guide_head(head, ids_[g], counts_[g]); r != Reason::ok) {
+      fail(r, at, guide_);
+      return;
+    }
+    const float cov_unit = fixed_check::pow2(2 * head.cov_scale);
+    for (int e = 0; e < head.gaussian_count; ++e) {
+      const std::uint64_t fixed_at = at + kFixedGuideHeadBytes + static_cast<std::uint64_t>(e) * kFixedGaussianBytes;
+      FixedGaussian fixed_gaussian;
+      Gaussian gaussian;
+      if (!read_record(fixed_at, fixed_gaussian) ||
+          !read_record(guide_at_[g] + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes, gaussian)) {
+        return;
+      }
+      if (const Reason r = fixed_check::check_gaussian(fixed_gaussian, gaussian, cov_unit, cov_limit_m2_); r != Reason::ok) {
+        fail(r, fixed_at, guide_, e);
+        return;
+      }
+    }
+    if (index_ != nullptr) index_->guides[g].fixed_record_offset = static_cast<std::uint32_t>(at);
+    cursor_ = at + fixed_guide_bytes(head.gaussian_count);
+    ++guide_;
+  }
+
   static Mat3<float> to_mat(const std::array<float, 9>& a) noexcept {
     Mat3<float> m;
     for (int r = 0; r < 3; ++r) {
@@ -655,6 +776,9 @@ class Validator {
   int guide_ = 0;
   int most_gaussians_ = 0;
   std::array<std::uint16_t, static_cast<std::size_t>(L::kMaxGuides)> ids_{};
+  std::array<std::uint8_t, static_cast<std::size_t>(L::kMaxGuides)> counts_{};     // Gaussians per guide
+  std::array<std::uint32_t, static_cast<std::size_t>(L::kMaxGuides)> guide_at_{};  // each GuideHead's offset
+  float cov_limit_m2_ = 0;  // the fixed-point form's largest covariance entry: 1024 floors
 };
 
 }  // namespace detail

@@ -171,13 +171,25 @@ bool run(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& c
 
 // The guide set a swap writes back (the scenario's own), as the app's swap reads it: the
 // guides' records as an image holds them in its flash slot, and the board's index of them
-// (image::ImageIndex); each guide read back (image::read_guide) into one guide's scratch
-// model and loaded into the engine's form (app::load_swap_guide), as ImageBoot::read_guide
-// and ControllerApp do. The board reads its flash through hal::Flash (a memcpy behind a
-// virtual call); here the records are in RAM, read through a SpanSource (a memcpy).
-std::array<std::uint8_t, Engine::kMaxGuides * image::guide_record_bytes(Engine::kMaxGaussians)> g_swap_records;
+// (image::ImageIndex); each guide loaded into the engine's form (image::load_engine_guide),
+// as ImageBoot::load_guide and ControllerApp do: on the float board read back into one
+// guide's float scratch model and compiled, on the fixed-point board (PVG_FIXED_FORM_ONLY)
+// read from the image's fixed-point form, written here after the float records as
+// `pvg pack --fixed-form` writes it (converted once by the loader, before the timing). The
+// board reads its flash through hal::Flash (a memcpy behind a virtual call); here the
+// records are in RAM, read through a SpanSource (a memcpy).
+#if PVG_CORE_FIXED
+constexpr std::size_t kSwapFixedBytes = Engine::kMaxGuides * image::fixed_guide_bytes(Engine::kMaxGaussians);
+#else
+constexpr std::size_t kSwapFixedBytes = 0;
+#endif
+std::array<std::uint8_t, Engine::kMaxGuides * image::guide_record_bytes(Engine::kMaxGaussians) + kSwapFixedBytes>
+    g_swap_records;
 image::ImageIndex<> g_swap_index;
 GmrModel<float, Engine::kMaxGaussians> g_swap_source;  // one guide, while its records are written
+#if PVG_CORE_FIXED
+fixed::GuideModel<Engine::kMaxGaussians> g_swap_fixed;
+#endif
 
 void write_swap_records(const fwdata::Content& content) noexcept {
   std::uint32_t at = 0;
@@ -188,7 +200,7 @@ void write_swap_records(const fwdata::Content& content) noexcept {
     image::GuideHead head;
     head.id = static_cast<std::uint16_t>(n + 1);
     head.gaussian_count = static_cast<std::uint8_t>(g_swap_source.count);
-    g_swap_index.guides[static_cast<std::size_t>(n)] = {head.id, head.gaussian_count, at};
+    g_swap_index.guides[static_cast<std::size_t>(n)] = {head.id, head.gaussian_count, at, 0};
     (void)wire::encode(head, std::span<std::uint8_t>(g_swap_records.data() + at, image::kGuideHeadBytes));
     at += static_cast<std::uint32_t>(image::kGuideHeadBytes);
     for (int e = 0; e < g_swap_source.count; ++e) {
@@ -197,13 +209,31 @@ void write_swap_records(const fwdata::Content& content) noexcept {
       at += static_cast<std::uint32_t>(image::kGaussianBytes);
     }
   }
+#if PVG_CORE_FIXED
+  g_swap_index.fixed_form_offset = at;  // its guides only: the swap reads no more of it
+  const double floor_m2 = static_cast<double>(g_swap_index.params.cov_floor_m2);
+  for (int n = 0; n < content.guide_count; ++n) {
+    image_test::model_of(content.guides[n], g_swap_source);
+    if (fixed::to_fixed_model(convert_model<double>(g_swap_source), floor_m2, g_swap_fixed) != fixed::LoadError::ok) {
+      return;  // the install then refuses the guide: the check fails
+    }
+    auto& index = g_swap_index.guides[static_cast<std::size_t>(n)];
+    index.fixed_record_offset = at;
+    const image::FixedGuideHead head{index.id, index.gaussian_count, static_cast<std::uint8_t>(g_swap_fixed.cov_scale)};
+    (void)wire::encode(head, std::span<std::uint8_t>(g_swap_records.data() + at, image::kFixedGuideHeadBytes));
+    at += static_cast<std::uint32_t>(image::kFixedGuideHeadBytes);
+    for (int e = 0; e < g_swap_fixed.count; ++e) {
+      (void)wire::encode(image::fixed_gaussian_record(g_swap_fixed.components[static_cast<std::size_t>(e)]),
+                         std::span<std::uint8_t>(g_swap_records.data() + at, image::kFixedGaussianBytes));
+      at += static_cast<std::uint32_t>(image::kFixedGaussianBytes);
+    }
+  }
+#endif
 }
 
 // The swaps' model source (a lambda, so that the engine's loop calls it inline).
 constexpr auto load_swap_model = [](int n, Engine::Model& out) noexcept {
-  GmrModel<float, Engine::kMaxGaussians> read;  // on the stack, as in the app's install poll
-  if (!image::read_guide(image::SpanSource(g_swap_records), g_swap_index, n, read)) return Status::model_unreadable;
-  return app::load_swap_guide<Engine::Scalar, DefaultLimits>(read, g_swap_index.params, out);
+  return image::load_engine_guide<Engine::Scalar, DefaultLimits>(image::SpanSource(g_swap_records), g_swap_index, n, out);
 };
 
 Engine::Model g_search_model;  // the app's SwapSearch holds the guide it searches

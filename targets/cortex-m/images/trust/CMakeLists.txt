@@ -5,8 +5,13 @@ set(_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(_UNSIGNED ${_dir}/unsigned.pvgimg)
 set(_SIGNED_A ${_dir}/signed_a.pvgimg)
 set(_SIGNED_B ${_dir}/signed_b.pvgimg)
+# A board without the float-to-fixed loader boots only images with the fixed-point form.
+set(_pack_form "")
+if(PVG_FIXED_FORM_ONLY)
+  set(_pack_form --fixed-form)
+endif()
 set(_pack ${PVG_PACK_TOOL_PATH} pack --guides ${PROJECT_SOURCE_DIR}/host/data/guides/two_guides.json
-          --urdf ${PVG_TEST_URDF} --sequence 5 --created 0)
+          --urdf ${PVG_TEST_URDF} --sequence 5 --created 0 ${_pack_form})
 add_custom_command(OUTPUT ${_UNSIGNED} ${_SIGNED_A} ${_SIGNED_B}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
   COMMAND ${CMAKE_COMMAND} -E rm -f ${_dir}/a.key ${_dir}/a.key.pub ${_dir}/b.key ${_dir}/b.key.pub

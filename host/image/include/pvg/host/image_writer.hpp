@@ -62,6 +62,11 @@ struct PackOptions {
   // one the image is version 2, byte for byte as before signatures existed.
   std::optional<SigningKey> signer;
   std::uint32_t security_version = 0;  // `--security-version`; needs a signer (version 2 has none)
+  // Carry the fixed-point form (`--fixed-form`, image/fixed_form.hpp): the fixed-point
+  // engine's words, converted here from the image's float32 values as a board's loader
+  // would, for boards without an FPU built without that loader (PVG_FIXED_FORM_ONLY).
+  // Without it the image is byte for byte as before the form existed.
+  bool fixed_form = false;
 };
 
 using HostChain = ChainModel<double, config::kMaxDof>;
