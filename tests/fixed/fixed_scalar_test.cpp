@@ -3,6 +3,7 @@
 // References are exact 128-bit integer computations.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -136,6 +137,38 @@ TEST(FixedScalar, ConvertsToAndFromDoubleWithinHalfAnLsb) {
   EXPECT_EQ(S(-7).raw(), -7 << 18);
   constexpr S kHalf = S::from_double(0.5);  // usable at compile time
   static_assert(kHalf.raw() == 1 << 17);
+}
+
+// from_float (integer arithmetic, for boards without double) is from_double(double(v)) to
+// the bit: every exponent, the rounding ties, saturation, subnormals, ±0, ±inf and NaN.
+template <int F>
+void expect_float_conversion_is_the_double_one() {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<std::uint32_t> any;
+  const auto expect = [](float v) {
+    ASSERT_EQ(Fixed<F>::from_float(v).raw(), Fixed<F>::from_double(static_cast<double>(v)).raw())
+        << "F = " << F << ", v = " << v;
+  };
+  for (int k = 0; k < 200000; ++k) expect(std::bit_cast<float>(any(rng)));
+  for (int e = -160; e <= 40; ++e) {
+    const float p = std::ldexp(1.0f, e);
+    for (const float v : {p, -p, 1.5f * p, -1.5f * p, std::nextafter(p, 0.0f), std::nextafter(1.5f * p, 0.0f),
+                          2.5f * p, -2.5f * p, 0.5f * p * 3.0f}) {
+      expect(v);
+    }
+  }
+  for (const float v : {0.0f, -0.0f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                        std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min(),
+                        std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                        std::ldexp(2147483647.0f, -F), std::ldexp(-2147483648.0f, -F), std::ldexp(2147483520.0f, -F)}) {
+    expect(v);
+  }
+}
+
+TEST(FixedScalar, ConvertsFromFloatAsFromItsDoubleWithoutDouble) {
+  expect_float_conversion_is_the_double_one<18>();
+  expect_float_conversion_is_the_double_one<26>();
+  expect_float_conversion_is_the_double_one<30>();
 }
 
 TEST(FixedScalar, WorksInEigenFixedSizeMatrices) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -67,6 +68,15 @@ bool all_within(const std::array<std::int32_t, N>& raw, std::int64_t limit) noex
 }
 
 // ---- parameters ----
+// A positive normal float v ≥ 2^−37 times 2^60, from its bits (a whole number; no
+// float-to-64-bit conversion, which libgcc does in soft double).
+inline std::uint64_t q60_of(float v) noexcept {
+  const auto bits = std::bit_cast<std::uint32_t>(v);
+  const std::uint64_t m = (bits & 0x7FFFFFu) | 0x800000u;
+  const int shift = static_cast<int>((bits >> 23) & 0xFFu) - 150 + fixed::kFloorFracBits;
+  return shift >= 0 ? m << shift : m >> -shift;
+}
+
 inline Reason check_params(const FixedParams& x, const Params& f) noexcept {
   constexpr int S = fixed::kScalarFracBits;
   if (!all_agree<S>(x.stiffness_n_per_m, f.stiffness_n_per_m) || !all_agree<S>(x.damping_ns_per_m, f.damping_ns_per_m) ||
@@ -76,15 +86,11 @@ inline Reason check_params(const FixedParams& x, const Params& f) noexcept {
       !agrees<S>(x.max_phase_rate_per_s, f.max_phase_rate_per_s)) {
     return Reason::fixed_form_mismatch;
   }
-  // The Q3.60 floor of a float is exact: f · 2^60 is a whole number (fixed::floor_to_q60).
-  if (x.cov_floor_q60 != static_cast<std::uint64_t>(f.cov_floor_m2 * pow2(fixed::kFloorFracBits))) {
-    return Reason::fixed_form_mismatch;
-  }
   constexpr float kMinFloor = static_cast<float>(fixed::FixedParamRanges::kMinCovFloor);
   constexpr float kMaxFloor = static_cast<float>(fixed::FixedParamRanges::kMaxCovFloor);
-  if (!(f.cov_floor_m2 >= kMinFloor && f.cov_floor_m2 <= kMaxFloor)) {
-    return Reason::fixed_form_out_of_range;
-  }
+  if (!(f.cov_floor_m2 >= kMinFloor && f.cov_floor_m2 <= kMaxFloor)) return Reason::fixed_form_out_of_range;
+  // The Q3.60 floor of a float is exact: f · 2^60 is a whole number (fixed::floor_to_q60).
+  if (x.cov_floor_q60 != q60_of(f.cov_floor_m2)) return Reason::fixed_form_mismatch;
   if (validate_params<fixed::Scalar>(fixed_params_from_record(x, params_from_record(f))) != Status::ok) {
     return Reason::fixed_form_out_of_range;
   }

@@ -11,6 +11,7 @@
 // There is no NaN or infinity: every value is finite; overflow shows as saturation.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 
 namespace pvg {
@@ -90,6 +91,29 @@ class Fixed {
     const auto r = scaled >= 0 ? static_cast<std::int64_t>(scaled + 0.5)
                                : -static_cast<std::int64_t>(-scaled + 0.5);
     return from_wide(r);
+  }
+  // Conversion from float in integer arithmetic alone (no soft double on an FPU-less
+  // part): the float's exact value, rounded as from_double rounds it, so the result is
+  // from_double(double(v)) bit for bit (tests/fixed). For values loaded at boot.
+  static constexpr Fixed from_float(float v) noexcept {
+    const auto bits = std::bit_cast<std::uint32_t>(v);
+    const bool negative = (bits >> 31) != 0;
+    const auto biased = static_cast<int>((bits >> 23) & 0xFFu);
+    const std::int64_t fraction = bits & 0x7FFFFFu;
+    if (biased == 0xFF) return fraction != 0 ? Fixed(0) : (negative ? lowest() : max());
+    // |v| = m · 2^(e − 150) with m < 2^24 (subnormals: e = 1, no hidden bit); raw = |v| · 2^F.
+    const std::int64_t m = biased == 0 ? fraction : (fraction | 0x800000);
+    const int shift = (biased == 0 ? 1 : biased) - 150 + FracBits;
+    std::int64_t magnitude = 0;
+    if (shift >= 0) {
+      if (shift > 39 && m != 0) return negative ? lowest() : max();
+      magnitude = m << shift;  // < 2^63
+      if (!negative && magnitude >= fixed_detail::kRawMax) return max();
+      if (negative && magnitude >= -fixed_detail::kRawMin) return lowest();
+    } else if (shift >= -40) {
+      magnitude = (m + (std::int64_t{1} << (-shift - 1))) >> -shift;  // half away from zero
+    }  // else |raw| < 2^−16: 0
+    return from_wide(negative ? -magnitude : magnitude);
   }
   constexpr double to_double() const noexcept {
     return static_cast<double>(raw_) / static_cast<double>(kOne);

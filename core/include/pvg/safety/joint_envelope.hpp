@@ -43,6 +43,8 @@ struct JointEnvelope {
   static S to_s(float v) noexcept {
     if constexpr (std::is_same_v<S, float>) {
       return v;
+    } else if constexpr (requires { S::from_float(v); }) {
+      return S::from_float(v);  // fixed point: integer arithmetic, no soft double
     } else {
       return math::cst<S>(static_cast<double>(v));
     }

@@ -9,10 +9,15 @@ if(PVG_BOARD_HAS_FPU)
 else()
   set(_scalar fixed)
   set(_fixed 1)
-  # Boot-time only: the validator checks the image's float32 values (soft float) and
-  # fixed/load.hpp converts them once in double (soft double); tools/check_soft_float.sh
-  # proves that the fixed-point tick path calls neither.
-  set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
+  # Boot-time only: the validator checks the image's float32 values (soft float); with
+  # PVG_FIXED_FORM_ONLY the engine copies the image's fixed-point form, else fixed/load.hpp
+  # converts the floats once in double (soft double). tools/check_soft_float.sh proves that
+  # the fixed-point tick path calls neither.
+  if(PVG_FIXED_FORM_ONLY)
+    set(_soft ALLOW_SOFT_FLOAT)
+  else()
+    set(_soft ALLOW_SOFT_FLOAT ALLOW_SOFT_DOUBLE)
+  endif()
 endif()
 
 # Main stack: tools/stack-usage.py's worst chain + the 1 KiB margin, in whole KiB with
@@ -75,9 +80,15 @@ pvg_app_test_image(pvg_app_upload_test UPLOAD
 # the image prints (tick_counter.hpp).
 pvg_add_qemu_test(app IMAGE pvg_app_test ICOUNT 6 TIMEOUT 300)
 pvg_add_qemu_test(app.corrupt_image IMAGE pvg_app_test ICOUNT 4 ARGS corrupt TIMEOUT 60)
-# On the M3 the swap's install poll converts every guide to fixed point in soft double, which
-# at -icount shift=6 outlasts the app's 20 ms watchdog: the image is built there, its test
-# not registered until that conversion is spread over idle polls (docs/can-protocol.md).
+# On the M3 (PVG_FIXED_FORM_ONLY) the swap takes the image's fixed-point form instead of
+# converting every guide in soft double, and the test runs there too, at -icount shift=4
+# (16 ns per instruction, a 62.5 MHz part at one instruction per cycle; a Cortex-M3 runs at
+# up to 120 MHz): the replay's idle polls between two cycles are the host's 10 µs polls,
+# and during the upload they add up to more than the app's 20 ms watchdog at shift 6 on
+# this core (the largest single poll while running is 89 k instructions). The counts the
+# image prints assume shift 6: there they are a quarter of the instructions.
 if(PVG_BOARD_HAS_FPU)
   pvg_add_qemu_test(app.upload IMAGE pvg_app_upload_test ICOUNT 6 TIMEOUT 300)
+elseif(PVG_FIXED_FORM_ONLY)
+  pvg_add_qemu_test(app.upload IMAGE pvg_app_upload_test ICOUNT 4 TIMEOUT 300)
 endif()

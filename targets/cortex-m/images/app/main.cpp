@@ -107,6 +107,8 @@ struct Tally {
   std::uint32_t first_bad_step = 0xFFFFFFFFu;
   std::uint64_t poll_instructions = 0;
   std::uint32_t max_poll_instructions = 0;
+  std::uint32_t max_poll_at = 0;       // its poll's index
+  std::uint8_t max_poll_state = 0;     // the app's state before it
   std::uint64_t tick_poll_instructions = 0;  // polls that ran the engine on a cycle
   std::uint32_t tick_polls = 0, max_tick_poll_instructions = 0;
 };
@@ -269,11 +271,16 @@ int main() {
 #else
     const std::uint8_t session_before = 0;
 #endif
+    const auto state_before = static_cast<std::uint8_t>(g_app.state());
     const std::uint32_t mark = counter.begin();
     g_app.poll();
     const std::uint32_t poll_instructions = counter.instructions_since(mark);
     tally.poll_instructions += poll_instructions;
-    if (poll_instructions > tally.max_poll_instructions) tally.max_poll_instructions = poll_instructions;
+    if (poll_instructions > tally.max_poll_instructions) {
+      tally.max_poll_instructions = poll_instructions;
+      tally.max_poll_at = step_index;
+      tally.max_poll_state = state_before;
+    }
     const bool tick_poll = g_app.last_cycle().index != cycles_before && g_app.last_cycle().ticked;
     if (tick_poll) {
       ++tally.tick_polls;
@@ -372,7 +379,8 @@ int main() {
   }
   out.text("sent frames SHA-256 ").text(hex).endl();
   out.text("poll instructions: total ").udec(static_cast<std::uint32_t>(tally.poll_instructions)).text(", largest poll ")
-      .udec(tally.max_poll_instructions).endl();
+      .udec(tally.max_poll_instructions).text(" (poll ").udec(tally.max_poll_at).text(", app state ")
+      .udec(tally.max_poll_state).text(" before it)").endl();
   out.text("engine-tick polls: ").udec(tally.tick_polls).text(", instructions total ")
       .udec(static_cast<std::uint32_t>(tally.tick_poll_instructions)).text(", largest ")
       .udec(tally.max_tick_poll_instructions).endl();

@@ -42,11 +42,12 @@ std::span<const std::uint8_t> bytes(const std::uint8_t* begin, const std::uint8_
   return {begin, static_cast<std::size_t>(end - begin)};
 }
 
-// 1 KiB sectors: slots 0–3 and 4–7, the counter in 8 and 9, the key area at sector 10.
-constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 1024, .sector_count = 11, .program_unit_bytes = 8};
-constexpr image::SlotLayout kSlots{{0, 4}, 4};
-constexpr std::uint32_t kCounterA = 8, kCounterB = 9, kKeyAreaAt = 10 * 1024;
-alignas(8) std::array<std::uint8_t, 11 * 1024> g_ram;
+// 1 KiB sectors: slots 0–5 and 6–11 (6 KiB each: a signed image of the bundled guides with
+// the fixed-point form is 3 924 B), the counter in 12 and 13, the key area at sector 14.
+constexpr hal::FlashGeometry kGeometry{.sector_size_bytes = 1024, .sector_count = 15, .program_unit_bytes = 8};
+constexpr image::SlotLayout kSlots{{0, 6}, 6};
+constexpr std::uint32_t kCounterA = 12, kCounterB = 13, kKeyAreaAt = 14 * 1024;
+alignas(8) std::array<std::uint8_t, 15 * 1024> g_ram;
 cortexm::MemoryFlash g_flash(g_ram, kGeometry);
 
 keys::TrustedKeys g_keys;
@@ -54,7 +55,7 @@ security::MonotonicCounter g_counter(g_flash, kCounterA, kCounterB);
 app::ImageBoot<Scalar> g_boot(g_flash, kSlots, {&g_keys, &g_counter});
 GuideEngine<Scalar> g_engine;
 image::ImageIndex<> g_scratch;  // an update's index, as the app's session loads it
-std::array<std::uint8_t, 4096> g_copy;
+std::array<std::uint8_t, 6 * 1024> g_copy;
 
 // A factory-fresh board with key A provisioned, the counter at `counter`, and `image`
 // in slot 0 (installed without the board's trust, as a direct flash write could).
