@@ -66,5 +66,9 @@ target_compile_definitions(pvg_core PUBLIC PVG_TICK_INLINE=$<BOOL:${PVG_TICK_INL
 option(PVG_FIXED_FORM_ONLY "Fixed-point engines load only an image's fixed-point form (no soft-double loader)" OFF)
 # (Defined only when on: the header's default is off, and the host's compile lines stay as they were.)
 target_compile_definitions(pvg_core PUBLIC $<$<BOOL:${PVG_FIXED_FORM_ONLY}>:PVG_FIXED_FORM_ONLY=1>)
+# A float board's build, whose engine never reads the fixed-point form: its validator checks
+# where the form is, not its words (image/fixed_form_check.hpp). Off for the Cortex-M4F.
+option(PVG_FIXED_FORM_CHECK "The image validator checks the fixed-point form's words" ON)
+target_compile_definitions(pvg_core PUBLIC $<$<NOT:$<BOOL:${PVG_FIXED_FORM_CHECK}>>:PVG_FIXED_FORM_CHECK=0>)
 # The hot code is small fixed-size Eigen: keep it at -O2 even in size-optimised builds.
 target_compile_options(pvg_core PRIVATE $<$<CONFIG:MinSizeRel>:-O2>)

@@ -13,6 +13,8 @@ set_property(CACHE PVG_ARM_CPU PROPERTY STRINGS cortex-m4f cortex-m3)
 if(PVG_ARM_CPU STREQUAL "cortex-m4f")
   set(_pvg_arch "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
   set(PVG_CORE_SCALARS "float;fixed" CACHE STRING "Core scalars to instantiate")
+  # The float board never reads an image's fixed-point form: the validator checks only where it is.
+  set(PVG_FIXED_FORM_CHECK OFF CACHE BOOL "The image validator checks the fixed-point form's words")
 elseif(PVG_ARM_CPU STREQUAL "cortex-m3")
   set(_pvg_arch "-mcpu=cortex-m3 -mthumb -mfloat-abi=soft")
   set(PVG_CORE_SCALARS "fixed" CACHE STRING "Core scalars to instantiate")

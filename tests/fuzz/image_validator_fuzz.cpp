@@ -8,7 +8,9 @@
 //   - check_image() and load_image() agree (on the re-hashed inputs, where it matters);
 //   - an accepted image configures a GuideEngine and ticks without a non-finite
 //     result or a covariance fault at a few arm poses;
-//   - an accepted image is canonical: its loaded model re-encodes to the same bytes.
+//   - an accepted image is canonical: its loaded model re-encodes to the same bytes (with a
+//     fixed-point form: the same float sections, and the form as pack would make it agrees
+//     with the input's word for word within the validator's one unit).
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -60,8 +62,21 @@ void judge(std::span<const std::uint8_t> bytes, bool compare_with_check) {
   // A signed image's signature is not in the model (and a fuzzer cannot forge one), so the
   // canonical re-encoding is an unsigned image's property.
   if (loaded.signed_image) return;
-  const std::vector<std::uint8_t> again = pvg::test::records_of(model).encode();
-  require(again.size() == bytes.size() && std::equal(again.begin(), again.end(), bytes.begin()));
+  pvg::test::SyntheticImage records = pvg::test::records_of(model);
+  if ((loaded.header.flags & pvg::image::kFlagFixedForm) == 0) {
+    const std::vector<std::uint8_t> again = records.encode();
+    require(again.size() == bytes.size() && std::equal(again.begin(), again.end(), bytes.begin()));
+    return;
+  }
+  // The float sections as they were (after the header's size and flags, up to the form).
+  const pvg::image::SectionEntry& guides = loaded.header.sections[static_cast<std::size_t>(pvg::image::Section::guides)];
+  const std::size_t form_at = std::size_t{guides.offset} + guides.size;
+  // (The host's loader may refuse what the validator's float slack lets by, at a bound: then
+  // only the float sections compare.)
+  pvg::test::add_fixed_form(records);
+  const std::vector<std::uint8_t> again = records.encode();
+  require(again.size() >= form_at && (again.size() == bytes.size() || records.fixed_form.empty()) &&
+          std::equal(again.begin() + 16, again.begin() + static_cast<std::ptrdiff_t>(form_at), bytes.begin() + 16));
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
       pvg::test::SyntheticImage img = pvg::test::make_synthetic(
           {.guides = s.guides, .gaussians = s.gaussians, .dof = s.dof, .sequence = static_cast<std::uint32_t>(written + 1)});
       img.params.default_mode = mode;
+      if (mode == 1) pvg::test::add_fixed_form(img);  // and some with the fixed-point form
       const std::vector<std::uint8_t> bytes = img.encode();
       if (!pvg::image::check_image<L>(bytes).ok()) {
         std::fprintf(stderr, "seed %d is not valid\n", written);

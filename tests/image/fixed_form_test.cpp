@@ -186,6 +186,32 @@ TEST(FixedForm, ABoardThatNeedsItRefusesAnImageWithoutIt) {
   EXPECT_EQ(image::check_image<L>(other).error.reason, image::Reason::unknown_flags);
 }
 
+// A float board's build (PVG_FIXED_FORM_CHECK=0, the M4F) checks where the form is, not its
+// words, and keeps no offset of it: nothing there reads it.
+TEST(FixedForm, AFloatBoardsValidatorChecksOnlyWhereTheFormIs) {
+  const Loaded l = load({.guides = 2, .gaussians = 3, .dof = 7});
+  using Unchecked = image::detail::Validator<L, image::SpanSource, false>;
+  const image::ImagePolicy policy;
+  std::vector<std::uint8_t> wrong = l.bytes;  // a word of guide 0's first Gaussian off
+  wrong[l.index.guides[0].fixed_record_offset + image::kFixedGuideHeadBytes + 16] ^= 0x40;
+  reseal(wrong);
+  EXPECT_EQ(image::check_image<L>(wrong).error.reason, image::Reason::fixed_form_mismatch);
+  image::ImageIndex<L> index;
+  const image::SpanSource wrong_src(wrong);
+  const image::ImageCheck c = Unchecked(wrong_src, image::LengthRule::exact, &index, policy).run();
+  EXPECT_TRUE(c.ok()) << image::name(c.error.reason);
+  EXPECT_FALSE(index.has_fixed_form());  // so a fixed-point engine there converts the floats
+  EXPECT_EQ(index.guides[0].fixed_record_offset, 0u);
+  // Where it is stays checked: a form cut short.
+  SyntheticImage img = make_synthetic({.guides = 2, .gaussians = 3, .dof = 7});
+  add_fixed_form(img);
+  img.fixed_form.resize(img.fixed_form.size() - 4);
+  const std::vector<std::uint8_t> cut = img.encode();
+  const image::SpanSource cut_src(cut);
+  EXPECT_EQ(Unchecked(cut_src, image::LengthRule::exact, nullptr, policy).run().error.reason,
+            image::Reason::fixed_form_layout);
+}
+
 TEST(FixedForm, ALargestImageFitsTheLimitsWithIt) {
   const Loaded l = load({.guides = L::kMaxGuides, .gaussians = L::kMaxGaussians, .dof = L::kMaxDof});
   EXPECT_EQ(l.bytes.size(), image::max_image_bytes<L>(image::kFormatVersion, image::kFlagFixedForm));

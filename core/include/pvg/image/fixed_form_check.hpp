@@ -21,7 +21,18 @@
 #include "pvg/image/reason.hpp"
 #include "pvg/math/scalar.hpp"
 
+// PVG_FIXED_FORM_CHECK=0: a board whose engine never reads the fixed-point form (a float
+// board: the M4F) checks only where the form is (its size against the guides), not its
+// words, which it does not read and which the SHA-256 and the signature cover like every
+// byte; the words' checks are ≈ 16 KB of code there (validate_params and the Q-format
+// checks). The host tools and every fixed-point board check them.
+#ifndef PVG_FIXED_FORM_CHECK
+#define PVG_FIXED_FORM_CHECK 1
+#endif
+
 namespace pvg::image::fixed_check {
+
+inline constexpr bool kChecksFixedForm = PVG_FIXED_FORM_CHECK != 0;
 
 // 2^e, exactly (|e| ≤ 126); evaluated at compile time where e is a constant.
 constexpr float pow2(int e) noexcept {

@@ -43,6 +43,10 @@
 
 namespace pvg::image {
 
+// A board that reads only the fixed-point form must check its words.
+static_assert(fixed_check::kChecksFixedForm || !kFixedFormOnly,
+              "PVG_FIXED_FORM_ONLY needs PVG_FIXED_FORM_CHECK: the words a board copies are checked first");
+
 // exact: the source must hold exactly total_size bytes (a file).
 // at_most: the image may be followed by other bytes (a flash slot).
 enum class LengthRule : std::uint8_t { exact, at_most };
@@ -140,7 +144,9 @@ inline bool name_is_clean(const GuideHead& h) noexcept {
 // address: both must outlive it. State: sizeof(Validator), dominated by the verifier
 // (3.6 KB, crypto/ed25519.hpp); image::SealJob, the validator with its flash window and
 // policy, is 4 016 bytes on the M4F.
-template <typename L, ByteSource Src>
+// CheckFixedForm: whether a fixed-point form's words are checked, or only where it is (a
+// float board's build: fixed_form_check.hpp).
+template <typename L, ByteSource Src, bool CheckFixedForm = fixed_check::kChecksFixedForm>
 class Validator {
  public:
   Validator() noexcept = default;
@@ -670,6 +676,16 @@ class Validator {
     std::uint64_t size = fixed_setup_bytes(h.dof);
     for (int g = 0; g < h.guide_count; ++g) size += fixed_guide_bytes(counts_[static_cast<std::size_t>(g)]);
     if (at + size != std::uint64_t{h.total_size} - tail_bytes(h.format_version)) return fail(Reason::fixed_form_layout, at);
+    if constexpr (!CheckFixedForm) {
+      guide_ = h.guide_count;  // a board that never reads the words: where they are is all (fixed_form_check.hpp)
+      return true;
+    } else {
+      return check_fixed_setup(at);
+    }
+  }
+
+  bool check_fixed_setup(std::uint64_t at) noexcept {
+    const Header& h = result_.header;
     FixedFormHead head;
     if (!read_record(at, head)) return false;
     if (head.formats != kFixedFormats) return fail(Reason::fixed_form_unsupported, at);
@@ -727,6 +743,10 @@ class Validator {
       finish();
       return;
     }
+    if constexpr (CheckFixedForm) check_fixed_guide();
+  }
+
+  void check_fixed_guide() noexcept {
     const auto g = static_cast<std::size_t>(guide_);
     const std::uint64_t at = cursor_;
     FixedGuideHead head;
