@@ -9,8 +9,9 @@
 //   - an accepted image configures a GuideEngine and ticks without a non-finite
 //     result or a covariance fault at a few arm poses;
 //   - an accepted image is canonical: its loaded model re-encodes to the same bytes (with a
-//     fixed-point form: the same float sections, and the form as pack would make it agrees
-//     with the input's word for word within the validator's one unit).
+//     fixed-point form: the same float sections and size);
+//   - an accepted fixed-point form configures a GuideEngine<fixed::Scalar> from its words
+//     and ticks without a covariance fault at the same poses.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -18,7 +19,9 @@
 #include <span>
 #include <vector>
 
+#include "pvg/fixed/engine.hpp"
 #include "pvg/guide/engine.hpp"
+#include "pvg/image/index.hpp"
 #include "pvg/image/encode.hpp"
 #include "pvg/image/validate.hpp"
 #include "support/synthetic_image.hpp"
@@ -50,6 +53,21 @@ void exercise_engine(const pvg::image::ImageModel<L>& model) {
   }
 }
 
+void exercise_fixed_engine(std::span<const std::uint8_t> bytes) {
+  static pvg::image::ImageIndex<L> index;
+  static pvg::GuideEngine<pvg::fixed::Scalar, L> engine;
+  const pvg::image::SpanSource src(bytes);
+  require(pvg::image::load_image<L>(src, index).ok() && index.has_fixed_form());
+  require(index.configure(engine, src) == pvg::Status::ok);
+  using Engine = pvg::GuideEngine<pvg::fixed::Scalar, L>;
+  Engine::JointVector q = Engine::JointVector::Zero(), qd = Engine::JointVector::Zero();
+  constexpr float kPoses[2][7] = {{0.0f, -0.3f, 0.0f, -2.2f, 0.0f, 2.0f, 0.8f}, {1.0f, 0.5f, -0.7f, -1.0f, 0.4f, 1.2f, -0.3f}};
+  for (const auto& pose : kPoses) {
+    for (int i = 0; i < index.chain.dof; ++i) q(i) = pvg::fixed::Scalar::from_float(pose[i % 7]);
+    require(!engine.tick(q, qd).faults.has(pvg::TickFault::covariance_not_pd));
+  }
+}
+
 void judge(std::span<const std::uint8_t> bytes, bool compare_with_check) {
   static pvg::image::ImageModel<L> model;
   const pvg::image::ImageCheck loaded = pvg::image::load_image<L>(bytes, model);
@@ -71,6 +89,7 @@ void judge(std::span<const std::uint8_t> bytes, bool compare_with_check) {
   // The float sections as they were (after the header's size and flags, up to the form).
   const pvg::image::SectionEntry& guides = loaded.header.sections[static_cast<std::size_t>(pvg::image::Section::guides)];
   const std::size_t form_at = std::size_t{guides.offset} + guides.size;
+  exercise_fixed_engine(bytes);
   // (The host's loader may refuse what the validator's float slack lets by, at a bound: then
   // only the float sections compare.)
   pvg::test::add_fixed_form(records);

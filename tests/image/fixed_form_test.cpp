@@ -212,6 +212,16 @@ TEST(FixedForm, AFloatBoardsValidatorChecksOnlyWhereTheFormIs) {
             image::Reason::fixed_form_layout);
 }
 
+// An index loaded again (the boot's storage, reused by an update's commit) keeps nothing
+// of the form of the image it held before.
+TEST(FixedForm, AnIndexLoadedAgainKeepsNoFormOfThePreviousImage) {
+  Loaded l = load({.guides = 2, .gaussians = 3, .dof = 7});
+  ASSERT_TRUE(l.index.has_fixed_form());
+  ASSERT_TRUE(image::load_image<L>(image::SpanSource(l.plain), l.index).ok());
+  EXPECT_FALSE(l.index.has_fixed_form());
+  for (const auto& g : l.index.guides) EXPECT_EQ(g.fixed_record_offset, 0u);
+}
+
 TEST(FixedForm, ALargestImageFitsTheLimitsWithIt) {
   const Loaded l = load({.guides = L::kMaxGuides, .gaussians = L::kMaxGaussians, .dof = L::kMaxDof});
   EXPECT_EQ(l.bytes.size(), image::max_image_bytes<L>(image::kFormatVersion, image::kFlagFixedForm));

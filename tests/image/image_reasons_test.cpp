@@ -256,18 +256,26 @@ std::vector<Case> cases() {
     v += delta;
     std::memcpy(f.data() + at, &v, 4);
   };
+  using FG = image::FixedGaussian;
+  const std::size_t exponent_at = gaussian0 + wire::offset_of(&FG::inv_var_exponent);
+  const std::size_t mean_x_at = gaussian0 + wire::offset_of(&FG::mean_x);
+  const std::size_t log_coef_at = gaussian0 + wire::offset_of(&FG::log_coef);
+  const std::size_t mass_at = image::kFixedFormHeadBytes + image::kFixedParamsBytes + image::kFixedChainHeadBytes +
+                              wire::offset_of(&image::FixedJoint::link_mass_kg);  // joint 1, in Pose
   c.push_back({"FixedFormQFormats", Reason::fixed_form_unsupported, form([](auto& f) { f[0] ^= 1; })});
   c.push_back({"FixedFormGuideId", Reason::fixed_form_layout, form([setup](auto& f) { f[setup] ^= 1; })});
   c.push_back({"FixedFormCut", Reason::fixed_form_layout, form([](auto& f) { f.resize(f.size() - 64); })});
   c.push_back({"FixedFormExponent", Reason::fixed_form_out_of_range,
-               form([=](auto& f) { add_to_word(f, gaussian0 + 8, 40); })});  // inv_var_exponent
+               form([=](auto& f) { add_to_word(f, exponent_at, 40); })});
   c.push_back({"FixedFormPosition", Reason::fixed_form_mismatch,
-               form([=](auto& f) { add_to_word(f, gaussian0 + 16, 1000); })});  // mean_x: 15 µm off
+               form([=](auto& f) { add_to_word(f, mean_x_at, 1); })});  // one unit (15 nm) off: words are exact
+  c.push_back({"FixedFormLogCoefficient", Reason::fixed_form_mismatch,
+               form([=](auto& f) { add_to_word(f, log_coef_at, 1 << 10); })});  // 15 µ off: beyond its unit and slack
   c.push_back({"FixedFormStiffness", Reason::fixed_form_mismatch,
-               form([=](auto& f) { add_to_word(f, image::kFixedFormHeadBytes, 1000); })});  // K_xx: 3.8 mN/m off
-  c.push_back({"FixedFormJointMass", Reason::fixed_form_mismatch,
-               form([=](auto& f) { add_to_word(f, image::kFixedFormHeadBytes + image::kFixedParamsBytes +
-                                                     image::kFixedChainHeadBytes + 60, 1 << 12); })});
+               form([=](auto& f) { add_to_word(f, image::kFixedFormHeadBytes, 1); })});  // K_xx one unit off
+  c.push_back({"FixedFormJointMass", Reason::fixed_form_mismatch, form([=](auto& f) { add_to_word(f, mass_at, 1); })});
+  c.push_back({"FixedFormCovarianceScale", Reason::fixed_form_mismatch,
+               form([setup](auto& f) { f[setup + wire::offset_of(&image::FixedGuideHead::cov_scale)] -= 1; })});
   return c;
 }
 

@@ -82,7 +82,7 @@ inline EncodeResult encode_image(const ImageRecords& in, std::span<std::uint8_t>
   h.security_version = in.signed_image ? in.security_version : 0;
   h.header_size = static_cast<std::uint16_t>(kHeaderBytes);
   h.total_size = static_cast<std::uint32_t>(total);
-  h.flags = in.fixed_form.empty() ? in.flags : (in.flags | kFlagFixedForm);
+  h.flags = in.fixed_form.empty() ? (in.flags & ~kFlagFixedForm) : (in.flags | kFlagFixedForm);  // the flag says whether the form is there
   h.guide_count = static_cast<std::uint8_t>(in.guides.size());
   h.max_gaussians = static_cast<std::uint8_t>(most_gaussians);
   h.dof = static_cast<std::uint8_t>(in.joints.size());

@@ -1,10 +1,13 @@
 // The validator's checks of a fixed-point form (image/fixed_form.hpp) against the float32
-// form it duplicates, record by record. Each word must be its float value within one unit
-// of its Q format (plus float32's own rounding): the host converts those very floats, in
-// double, to the nearest word, so a form that passes is the image's content, already
-// validated in float, and nothing else. And each word must be inside the ranges the
-// fixed-point engine is proven for (the bounds fixed/load.hpp applies). Float arithmetic
-// only (soft float on an FPU-less board), no double. Returns Reason::ok or why not.
+// form it duplicates, record by record. The host's loader (fixed/load.hpp) rounds each
+// float, widened to double, to the nearest word; Fixed::from_float makes that same word in
+// integer arithmetic, so every word that is one value converted must be exactly that word,
+// and each guide's covariance scale exactly the one the loader picks. Only the
+// log-coefficient, a sum of two floats, is checked within one unit of its Q format (plus
+// 2^−20 of it). So a form that passes is the image's content, already validated in float,
+// and each word is also inside the ranges the fixed-point engine is proven for (the bounds
+// fixed/load.hpp applies, and the engine's own parameter check). No double arithmetic
+// (soft float on an FPU-less board, for the bounds). Returns Reason::ok or why not.
 #pragma once
 
 #include <array>
@@ -14,6 +17,7 @@
 #include <cstdint>
 
 #include "pvg/fixed/load.hpp"
+#include "pvg/fixed/numerics.hpp"
 #include "pvg/gmr/table.hpp"
 #include "pvg/image/convert.hpp"
 #include "pvg/image/fixed_form.hpp"
@@ -42,23 +46,41 @@ constexpr float pow2(int e) noexcept {
   return v;
 }
 
-// float32 rounds the word (24 of its up to 31 bits) and the float value was itself
-// rounded: 2^−20 of the value covers both with room.
+// float32 rounds a 31-bit word (the log-coefficient's check) and the float sum was itself
+// rounded: 2^−20 of the value covers both with room. Also the slack of the bounds the host
+// checks in double and this check in float (the chain's reach and moment).
 inline constexpr float kRelativeSlack = pow2(-20);
 inline constexpr float kMaxCovarianceToFloor = static_cast<float>(fixed::kMaxCovarianceToFloor);
 
-// raw · 2^−F is `expected` within one unit of Q.F.
+// The smallest float whose value is ≥ v, the largest whose value is ≤ v (v > 0): a bound
+// the host checks on double(f), exactly, in float.
+consteval float float_at_least(double v) {
+  const float f = static_cast<float>(v);
+  return static_cast<double>(f) < v ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) + 1u) : f;
+}
+consteval float float_at_most(double v) {
+  const float f = static_cast<float>(v);
+  return static_cast<double>(f) > v ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) - 1u) : f;
+}
+
+// The word the loader makes of v.
+template <int F>
+bool exact(std::int32_t raw, float v) noexcept {
+  return raw == Fixed<F>::from_float(v).raw();
+}
+template <int F, std::size_t N>
+bool all_exact(const std::array<std::int32_t, N>& raw, const std::array<float, N>& v) noexcept {
+  for (std::size_t k = 0; k < N; ++k) {
+    if (!exact<F>(raw[k], v[k])) return false;
+  }
+  return true;
+}
+
+// raw · 2^−F is `expected` within one unit of Q.F (and its slack).
 template <int F>
 bool agrees(std::int32_t raw, float expected) noexcept {
   constexpr float unit = pow2(-F);
   return math::abs(static_cast<float>(raw) * unit - expected) <= unit + math::abs(expected) * kRelativeSlack;
-}
-template <int F, std::size_t N>
-bool all_agree(const std::array<std::int32_t, N>& raw, const std::array<float, N>& expected) noexcept {
-  for (std::size_t k = 0; k < N; ++k) {
-    if (!agrees<F>(raw[k], expected[k])) return false;
-  }
-  return true;
 }
 
 // bound · 2^F as a word's limit; for compile-time bounds only (no double on the board).
@@ -88,21 +110,22 @@ inline std::uint64_t q60_of(float v) noexcept {
   return shift >= 0 ? m << shift : m >> -shift;
 }
 
-inline Reason check_params(const FixedParams& x, const Params& f) noexcept {
+template <typename L>
+Reason check_params(const FixedParams& x, const Params& f) noexcept {
   constexpr int S = fixed::kScalarFracBits;
-  if (!all_agree<S>(x.stiffness_n_per_m, f.stiffness_n_per_m) || !all_agree<S>(x.damping_ns_per_m, f.damping_ns_per_m) ||
-      !agrees<S>(x.cov_floor_m2, f.cov_floor_m2) || !agrees<S>(x.force_cap_n, f.force_cap_n) ||
-      !agrees<S>(x.torque_step_cap_nm, f.torque_step_cap_nm) ||
-      !agrees<S>(x.phase_regularisation_ns, f.phase_regularisation_ns) ||
-      !agrees<S>(x.max_phase_rate_per_s, f.max_phase_rate_per_s)) {
+  // fixed::to_fixed_params' floor range, on the float's exact value.
+  constexpr float kMinFloor = float_at_least(fixed::FixedParamRanges::kMinCovFloor);
+  constexpr float kMaxFloor = float_at_most(fixed::FixedParamRanges::kMaxCovFloor);
+  if (!(f.cov_floor_m2 >= kMinFloor && f.cov_floor_m2 <= kMaxFloor)) return Reason::fixed_form_out_of_range;
+  if (!all_exact<S>(x.stiffness_n_per_m, f.stiffness_n_per_m) || !all_exact<S>(x.damping_ns_per_m, f.damping_ns_per_m) ||
+      !exact<S>(x.cov_floor_m2, f.cov_floor_m2) || !exact<S>(x.force_cap_n, f.force_cap_n) ||
+      !exact<S>(x.torque_step_cap_nm, f.torque_step_cap_nm) ||
+      !exact<S>(x.phase_regularisation_ns, f.phase_regularisation_ns) ||
+      !exact<S>(x.max_phase_rate_per_s, f.max_phase_rate_per_s) || x.cov_floor_q60 != q60_of(f.cov_floor_m2)) {
     return Reason::fixed_form_mismatch;
   }
-  constexpr float kMinFloor = static_cast<float>(fixed::FixedParamRanges::kMinCovFloor);
-  constexpr float kMaxFloor = static_cast<float>(fixed::FixedParamRanges::kMaxCovFloor);
-  if (!(f.cov_floor_m2 >= kMinFloor && f.cov_floor_m2 <= kMaxFloor)) return Reason::fixed_form_out_of_range;
-  // The Q3.60 floor of a float is exact: f · 2^60 is a whole number (fixed::floor_to_q60).
-  if (x.cov_floor_q60 != q60_of(f.cov_floor_m2)) return Reason::fixed_form_mismatch;
-  if (validate_params<fixed::Scalar>(fixed_params_from_record(x, params_from_record(f))) != Status::ok) {
+  // The engine's own check (what configure applies): gains in range, the two floors one.
+  if (GuideNumerics<fixed::Scalar, L>::validate(fixed_params_from_record(x, params_from_record(f))) != Status::ok) {
     return Reason::fixed_form_out_of_range;
   }
   return Reason::ok;
@@ -110,20 +133,21 @@ inline Reason check_params(const FixedParams& x, const Params& f) noexcept {
 
 // ---- chain: each copy against the float records ----
 template <int F>
-bool chain_head_agrees(const FixedChainHead& x, const ChainHead& f) noexcept {
-  return all_agree<F>(x.tool_point_m, f.tool_point_m) && all_agree<F>(x.tool_rotation, f.tool_rotation) &&
-         all_agree<F>(x.gravity_mps2, f.gravity_mps2);
+bool chain_head_exact(const FixedChainHead& x, const ChainHead& f) noexcept {
+  return all_exact<F>(x.tool_point_m, f.tool_point_m) && all_exact<F>(x.tool_rotation, f.tool_rotation) &&
+         all_exact<F>(x.gravity_mps2, f.gravity_mps2);
 }
 template <int F>
-bool joint_agrees(const FixedJoint& x, const Joint& f) noexcept {
-  return all_agree<F>(x.origin_rotation, f.origin_rotation) && all_agree<F>(x.origin_position, f.origin_position) &&
-         all_agree<F>(x.axis, f.axis) && agrees<F>(x.link_mass_kg, f.link_mass_kg) &&
-         all_agree<F>(x.link_com_m, f.link_com_m);
+bool joint_exact(const FixedJoint& x, const Joint& f) noexcept {
+  return all_exact<F>(x.origin_rotation, f.origin_rotation) && all_exact<F>(x.origin_position, f.origin_position) &&
+         all_exact<F>(x.axis, f.axis) && exact<F>(x.link_mass_kg, f.link_mass_kg) &&
+         all_exact<F>(x.link_com_m, f.link_com_m);
 }
 
 // fixed::to_fixed_chain's bounds on the float chain, summed over the joints: each offset
 // ≤ 4 m and mass ≤ 1000 kg (per joint), the reach ≤ 8 m and Σ m · reach · |g| ≤ 4096 Nm
-// (at the end). The host checked them in double; float gets 2^−20 of slack.
+// (at the end). The host checked them in double; float gets 2^−20 of slack (saturating
+// sums, not undefined ones, are what lie beyond: docs/fixed-point.md).
 struct ChainBounds {
   float reach_m = 0;
   float mass_kg = 0;
@@ -152,49 +176,60 @@ struct ChainBounds {
 };
 
 // ---- guides ----
-// A guide's covariance scale k and its covariances' range against the floor (fixed::
-// to_fixed_model: the largest entry ≤ 1024 floors, in float with its slack).
-inline Reason check_guide_head(const FixedGuideHead& x, std::uint16_t id, std::uint8_t count) noexcept {
+// The covariance scale k fixed::to_fixed_model picks for a guide whose largest |C_e|
+// entry is `max_cov_m2` (> 0): the largest k ≤ 15 with max · 4^(k+1) < ½ (exact in float:
+// powers of two).
+inline int cov_scale_for(float max_cov_m2) noexcept {
+  int k = 0;
+  float next = max_cov_m2 * 4.0f;  // max · 4^(k+1)
+  while (k < fixed::ModelBounds::kMaxCovScale && next < 0.5f) {
+    ++k;
+    next *= 4.0f;
+  }
+  return k;
+}
+
+// A guide's head: its id and count the float guide's, its covariance scale the loader's
+// for `max_cov_m2`, which must be > 0 and ≤ 1024 floors (`cov_limit_m2`).
+inline Reason check_guide_head(const FixedGuideHead& x, std::uint16_t id, std::uint8_t count, float max_cov_m2,
+                               float cov_limit_m2) noexcept {
   if (x.id != id || x.gaussian_count != count) return Reason::fixed_form_layout;
-  if (x.cov_scale > fixed::ModelBounds::kMaxCovScale) return Reason::fixed_form_out_of_range;
+  if (!(max_cov_m2 > 0.0f && max_cov_m2 <= cov_limit_m2)) return Reason::fixed_form_out_of_range;
+  if (x.cov_scale != cov_scale_for(max_cov_m2)) return Reason::fixed_form_mismatch;
   return Reason::ok;
 }
 
-// One Gaussian; `cov_unit` = 4^cov_scale (its covariances are stored in (2^−k m)²) and
-// `cov_limit_m2` = 1024 covariance floors.
-inline Reason check_gaussian(const FixedGaussian& x, const Gaussian& f, float cov_unit, float cov_limit_m2) noexcept {
+// One Gaussian; `cov_unit` = 4^cov_scale (its covariances are stored in (2^−k m)²).
+inline Reason check_gaussian(const FixedGaussian& x, const Gaussian& f, float cov_unit) noexcept {
   using B = fixed::ModelBounds;
   constexpr int U = fixed::kUnitFracBits;
   constexpr int P = fixed::kPoseFracBits;
   constexpr std::int32_t kHalf = std::int32_t{1} << (U - 1);  // ½ in Q1.30
-  constexpr std::int64_t kLogCoef = limit_of<P>(B::kMaxLogCoef);
+  constexpr std::int64_t kLogCoef = limit_of<P>(B::kMaxLogCoef) - 1;  // the loader's |·| < 31
   constexpr std::int64_t kPosition = limit_of<P>(B::kMaxPosition);
   constexpr std::int64_t kSlope = limit_of<P>(B::kMaxSlope);
   constexpr std::int64_t kCovariance = limit_of<U>(B::kMaxCovariance);
-  constexpr float kMaxInvVar = static_cast<float>(B::kMaxInvVarS) * (1.0f + kRelativeSlack);
-  // Ranges first (the engine's arithmetic relies on them), then agreement.
+  constexpr float kMaxInvVar = float_at_most(B::kMaxInvVarS);
+  constexpr float kMinInvVar = float_at_least(1.0 / 65536.0);
+  // Ranges first (the engine's arithmetic relies on them), then the words.
   if (x.inv_var_exponent < B::kMinInvVarExponent || x.inv_var_exponent > B::kMaxInvVarExponent ||
       x.inv_var_mantissa < kHalf || x.inv_var_mantissa >= 2 * kHalf || x.mean_s < -kHalf || x.mean_s > 3 * kHalf ||
       !within(x.log_coef, kLogCoef) || !all_within(x.mean_x, kPosition) || !all_within(x.slope, kSlope) ||
-      !all_within(x.cond_cov, kCovariance)) {
+      !all_within(x.cond_cov, kCovariance) || !(f.inv_var_s <= kMaxInvVar && f.inv_var_s >= kMinInvVar)) {
     return Reason::fixed_form_out_of_range;
   }
-  const float inv_var = std::ldexp(static_cast<float>(x.inv_var_mantissa), x.inv_var_exponent - U);
-  if (!(inv_var <= kMaxInvVar &&
-        inv_var * 65536.0f >= 1.0f - kRelativeSlack)) {
-    return Reason::fixed_form_out_of_range;
-  }
-  for (const float c : f.cond_cov) {
-    if (!(math::abs(c) <= cov_limit_m2)) return Reason::fixed_form_out_of_range;
-  }
-  if (!(math::abs(inv_var - f.inv_var_s) <= f.inv_var_s * kRelativeSlack) || !agrees<U>(x.mean_s, f.mean_s) ||
-      !agrees<P>(x.log_coef, f.log_prior + f.log_norm_s) || !all_agree<P>(x.mean_x, f.mean_x) ||
-      !all_agree<P>(x.slope, f.slope)) {
+  // 1/σ_S² as frexp splits it: a float's mantissa fits Q1.30 exactly.
+  int exponent = 0;
+  const float mantissa = std::frexp(f.inv_var_s, &exponent);
+  if (x.inv_var_exponent != exponent || !exact<U>(x.inv_var_mantissa, mantissa) || !exact<U>(x.mean_s, f.mean_s) ||
+      !agrees<P>(x.log_coef, f.log_prior + f.log_norm_s) || !all_exact<P>(x.mean_x, f.mean_x) ||
+      !all_exact<P>(x.slope, f.slope)) {
     return Reason::fixed_form_mismatch;
   }
+  // C_e · 4^k (exact in float), its upper triangle (the float C_e is exactly symmetric).
   for (int r = 0; r < 3; ++r) {
     for (int c = r; c < 3; ++c) {
-      if (!agrees<U>(x.cond_cov[upper_index(r, c)], f.cond_cov[static_cast<std::size_t>(3 * r + c)] * cov_unit)) {
+      if (!exact<U>(x.cond_cov[upper_index(r, c)], f.cond_cov[static_cast<std::size_t>(3 * r + c)] * cov_unit)) {
         return Reason::fixed_form_mismatch;
       }
     }

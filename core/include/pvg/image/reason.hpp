@@ -97,7 +97,7 @@ enum class Reason : std::uint8_t {
   fixed_form_unsupported = 99,     // its Q formats are not this firmware's
   fixed_form_layout = 100,         // its size, dof, guide count, a guide's id or Gaussian count differ from the float form's
   fixed_form_out_of_range = 101,   // a word beyond the fixed-point engine's ranges (fixed::ModelBounds, the loader's chain and parameter bounds)
-  fixed_form_mismatch = 102,       // a word is not its float32 value within one unit of its Q format
+  fixed_form_mismatch = 102,       // a word is not the loader's of its float32 value, or a scale not the loader's
   fixed_form_missing = 103,        // the board needs the fixed-point form (ImagePolicy) and the image has none
 };
 

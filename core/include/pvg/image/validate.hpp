@@ -67,7 +67,10 @@ namespace detail {
 inline constexpr std::size_t kMaxRecordBytes = 112;  // the largest record: Joint
 static_assert(kHeaderBytes <= kMaxRecordBytes && kChainHeadBytes <= kMaxRecordBytes &&
               kJointBytes <= kMaxRecordBytes && kParamsBytes <= kMaxRecordBytes &&
-              kGuideHeadBytes <= kMaxRecordBytes && kGaussianBytes <= kMaxRecordBytes);
+              kGuideHeadBytes <= kMaxRecordBytes && kGaussianBytes <= kMaxRecordBytes &&
+              kFixedFormHeadBytes <= kMaxRecordBytes && kFixedParamsBytes <= kMaxRecordBytes &&
+              kFixedChainHeadBytes <= kMaxRecordBytes && kFixedJointBytes <= kMaxRecordBytes &&
+              kFixedGuideHeadBytes <= kMaxRecordBytes && kFixedGaussianBytes <= kMaxRecordBytes);
 inline constexpr std::size_t kHashChunkBytes = 64;
 // The bytes one step of the validator hashes (SHA-256, or the signature's SHA-512).
 // 384: three SHA-512 blocks (≈ 31 000 instructions on the M4F), below the largest
@@ -215,6 +218,10 @@ class Validator {
     rule_ = rule;
     model_ = model;
     index_ = index;
+    if (index_ != nullptr) {  // a reused index must not keep another image's form
+      index_->fixed_form_offset = 0;
+      for (auto& guide : index_->guides) guide.fixed_record_offset = 0;
+    }
     policy_ = &policy;
     result_ = {};
     stage_ = Stage::framing;
@@ -699,7 +706,7 @@ class Validator {
         !read_record(h.sections[static_cast<std::size_t>(Section::params)].offset, params)) {
       return false;
     }
-    if (const Reason r = fixed_check::check_params(fixed_params, params); r != Reason::ok) return fail(r, params_at);
+    if (const Reason r = fixed_check::check_params<L>(fixed_params, params); r != Reason::ok) return fail(r, params_at);
     cov_limit_m2_ = params.cov_floor_m2 * fixed_check::kMaxCovarianceToFloor * (1.0f + fixed_check::kRelativeSlack);
 
     const std::uint64_t chain_at = h.sections[static_cast<std::size_t>(Section::chain)].offset;
@@ -711,9 +718,9 @@ class Validator {
     for (int copy = 0; copy < 2; ++copy) {  // Pose, then Scalar
       FixedChainHead fixed_head;
       if (!read_record(cursor, fixed_head)) return false;
-      const bool head_agrees = copy == 0 ? fixed_check::chain_head_agrees<fixed::kPoseFracBits>(fixed_head, chain_head)
-                                         : fixed_check::chain_head_agrees<fixed::kScalarFracBits>(fixed_head, chain_head);
-      if (!head_agrees) return fail(Reason::fixed_form_mismatch, cursor);
+      const bool head_exact = copy == 0 ? fixed_check::chain_head_exact<fixed::kPoseFracBits>(fixed_head, chain_head)
+                                         : fixed_check::chain_head_exact<fixed::kScalarFracBits>(fixed_head, chain_head);
+      if (!head_exact) return fail(Reason::fixed_form_mismatch, cursor);
       cursor += kFixedChainHeadBytes;
       for (int j = 0; j < h.dof; ++j) {
         FixedJoint fixed_joint;
@@ -723,9 +730,9 @@ class Validator {
           return false;
         }
         if (copy == 0 && !bounds.add(joint)) return fail(Reason::fixed_form_out_of_range, cursor, -1, j);
-        const bool joint_agrees = copy == 0 ? fixed_check::joint_agrees<fixed::kPoseFracBits>(fixed_joint, joint)
-                                            : fixed_check::joint_agrees<fixed::kScalarFracBits>(fixed_joint, joint);
-        if (!joint_agrees) return fail(Reason::fixed_form_mismatch, cursor, -1, j);
+        const bool joint_exact = copy == 0 ? fixed_check::joint_exact<fixed::kPoseFracBits>(fixed_joint, joint)
+                                            : fixed_check::joint_exact<fixed::kScalarFracBits>(fixed_joint, joint);
+        if (!joint_exact) return fail(Reason::fixed_form_mismatch, cursor, -1, j);
         cursor += kFixedJointBytes;
       }
     }
@@ -749,9 +756,20 @@ class Validator {
   void check_fixed_guide() noexcept {
     const auto g = static_cast<std::size_t>(guide_);
     const std::uint64_t at = cursor_;
+    const auto float_at = [this, g](int e) noexcept {
+      return guide_at_[g] + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes;
+    };
+    // The guide's largest covariance entry sets the scale the loader picks.
+    float max_cov_m2 = 0.0f;
+    for (int e = 0; e < counts_[g]; ++e) {
+      Gaussian gaussian;
+      if (!read_record(float_at(e), gaussian)) return;
+      for (const float c : gaussian.cond_cov) max_cov_m2 = std::max(max_cov_m2, math::abs(c));
+    }
     FixedGuideHead head;
     if (!read_record(at, head)) return;
-    if (const Reason r = fixed_check::check_guide_head(head, ids_[g], counts_[g]); r != Reason::ok) {
+    if (const Reason r = fixed_check::check_guide_head(head, ids_[g], counts_[g], max_cov_m2, cov_limit_m2_);
+        r != Reason::ok) {
       fail(r, at, guide_);
       return;
     }
@@ -760,11 +778,8 @@ class Validator {
       const std::uint64_t fixed_at = at + kFixedGuideHeadBytes + static_cast<std::uint64_t>(e) * kFixedGaussianBytes;
       FixedGaussian fixed_gaussian;
       Gaussian gaussian;
-      if (!read_record(fixed_at, fixed_gaussian) ||
-          !read_record(guide_at_[g] + kGuideHeadBytes + static_cast<std::uint64_t>(e) * kGaussianBytes, gaussian)) {
-        return;
-      }
-      if (const Reason r = fixed_check::check_gaussian(fixed_gaussian, gaussian, cov_unit, cov_limit_m2_); r != Reason::ok) {
+      if (!read_record(fixed_at, fixed_gaussian) || !read_record(float_at(e), gaussian)) return;
+      if (const Reason r = fixed_check::check_gaussian(fixed_gaussian, gaussian, cov_unit); r != Reason::ok) {
         fail(r, fixed_at, guide_, e);
         return;
       }
