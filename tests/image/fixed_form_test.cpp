@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "image_test_util.hpp"
 #include "pvg/fixed/load.hpp"
 #include "pvg/image/fixed_form.hpp"
 #include "pvg/image/index.hpp"
@@ -111,22 +112,6 @@ TEST(FixedForm, HoldsTheLoadersWordsBitForBit) {
   std::vector<std::uint8_t> changed = l.bytes;
   changed[l.index.guides[1].fixed_record_offset] ^= 0x01;
   EXPECT_FALSE(image::read_fixed_guide(image::SpanSource(changed), l.index, 1, g));
-}
-
-template <typename S>
-void expect_same_ticks(GuideEngine<S, L>& a, GuideEngine<S, L>& b) {
-  typename GuideEngine<S, L>::JointVector q, qd;
-  const double q0[7] = {0.1, -0.4, 0.05, -2.2, 0.0, 1.9, 0.8};
-  const double qd0[7] = {0.2, 0.1, -0.1, 0.3, 0.0, -0.2, 0.1};
-  for (int i = 0; i < 7; ++i) {
-    q(i) = math::cst<S>(q0[i]);
-    qd(i) = math::cst<S>(qd0[i]);
-  }
-  for (int k = 0; k < 50; ++k) {
-    const auto ta = a.tick(q, qd).torque_nm;
-    const auto tb = b.tick(q, qd).torque_nm;
-    for (int i = 0; i < 7; ++i) ASSERT_EQ(ta(i), tb(i)) << "tick " << k << ", joint " << i;
-  }
 }
 
 TEST(FixedForm, AFixedPointEngineFromItTicksAsOneFromTheConversion) {

@@ -114,30 +114,19 @@ TEST(ImageIndex, RefusesAGuideWhoseBytesChangedOrCannotBeRead) {
 }
 
 template <typename S>
-void expect_same_ticks(const Loaded& l) {
+void expect_index_ticks_as_model(const Loaded& l) {
   GuideEngine<S, L> from_model, from_index;
   ASSERT_EQ(l.model.configure(from_model), Status::ok);
   ASSERT_EQ(l.index.configure(from_index, image::SpanSource(l.bytes)), Status::ok);
   ASSERT_EQ(from_index.guide_count(), l.model.guide_count);
-  typename GuideEngine<S, L>::JointVector q, qd;
-  const double q0[7] = {0.1, -0.4, 0.05, -2.2, 0.0, 1.9, 0.8};
-  const double qd0[7] = {0.2, 0.1, -0.1, 0.3, 0.0, -0.2, 0.1};
-  for (int i = 0; i < 7; ++i) {
-    q(i) = math::cst<S>(q0[i]);
-    qd(i) = math::cst<S>(qd0[i]);
-  }
-  for (int k = 0; k < 50; ++k) {
-    const auto a = from_model.tick(q, qd).torque_nm;
-    const auto b = from_index.tick(q, qd).torque_nm;
-    ASSERT_TRUE(same_bytes(a, b)) << "tick " << k;
-  }
+  expect_same_ticks(from_model, from_index);
 }
 
 TEST(ImageIndex, ConfiguresTheEngineAsTheWholeModelDoes) {
   const Loaded l = load({.guides = 3, .gaussians = 4, .dof = 7});
-  expect_same_ticks<float>(l);
-  expect_same_ticks<double>(l);
-  expect_same_ticks<fixed::Scalar>(l);
+  expect_index_ticks_as_model<float>(l);
+  expect_index_ticks_as_model<double>(l);
+  expect_index_ticks_as_model<fixed::Scalar>(l);
 }
 
 TEST(ImageIndex, AConfigureFromChangedBytesIsRefusedAsUnreadable) {

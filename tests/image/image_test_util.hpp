@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "pvg/guide/engine.hpp"
 #include "pvg/image/encode.hpp"
 #include "pvg/image/reason.hpp"
 #include "pvg/image/validate.hpp"
@@ -38,6 +39,23 @@ T get_le(std::span<const std::uint8_t> bytes, std::size_t at) {
 }
 
 inline void reseal_bytes(std::vector<std::uint8_t>& bytes) { image::seal_image(bytes); }
+
+// Two engines tick alike: 50 ticks at one arm state, the torques compared bit for bit.
+template <typename S, typename L>
+void expect_same_ticks(GuideEngine<S, L>& a, GuideEngine<S, L>& b) {
+  typename GuideEngine<S, L>::JointVector q, qd;
+  const double q0[7] = {0.1, -0.4, 0.05, -2.2, 0.0, 1.9, 0.8};
+  const double qd0[7] = {0.2, 0.1, -0.1, 0.3, 0.0, -0.2, 0.1};
+  for (int i = 0; i < 7; ++i) {
+    q(i) = math::cst<S>(q0[i]);
+    qd(i) = math::cst<S>(qd0[i]);
+  }
+  for (int k = 0; k < 50; ++k) {
+    const auto ta = a.tick(q, qd).torque_nm;
+    const auto tb = b.tick(q, qd).torque_nm;
+    ASSERT_EQ(std::memcmp(&ta, &tb, sizeof(ta)), 0) << "tick " << k;
+  }
+}
 
 inline std::uint32_t float_bits(float f) {
   std::uint32_t u;
