@@ -11,7 +11,10 @@ set(PVG_ARM_CPU "cortex-m4f" CACHE STRING "Cortex-M core: cortex-m4f or cortex-m
 set_property(CACHE PVG_ARM_CPU PROPERTY STRINGS cortex-m4f cortex-m3)
 # The core scalars the board's library instantiates (core/CMakeLists.txt).
 if(PVG_ARM_CPU STREQUAL "cortex-m4f")
-  set(_pvg_arch "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
+  # -ffp-contract=off: a * b + c stays VMUL + VADD (1 + 1 cycles) instead of one VFMA (3 on
+  # the Cortex-M4, TRM table 7-1): the worst tick runs 17 % more instructions but ~10 % fewer
+  # cycles by the estimate, and rounds each step as the host's float does (docs/timing.md).
+  set(_pvg_arch "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffp-contract=off")
   set(PVG_CORE_SCALARS "float;fixed" CACHE STRING "Core scalars to instantiate")
   # The float board never reads an image's fixed-point form: the validator checks only where it is.
   set(PVG_FIXED_FORM_CHECK OFF CACHE BOOL "The image validator checks the fixed-point form's words")

@@ -45,8 +45,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 23900)          # worst_soft measured 22940 (GuideEngine<float>, VFP, -O3; exp_f32/log_f32, one log per guide, the 15-value GmrTable)
-  set(_absurd_default 23900)         # worst_soft_absurd_angles measured 23053 since the GmrTable (53 319 before math/angle.hpp): the same budget
+  set(_worst_default 27900)          # worst_soft measured 26849 (GuideEngine<float>, VFP, -O3 -ffp-contract=off: 22940 with FMA contraction)
+  set(_absurd_default 27900)         # worst_soft_absurd_angles measured 26968 without FMA contraction (23053 with; 53 319 before math/angle.hpp)
   set(_ticks 10000)
 else()
   set(_worst_default 64000)          # worst_hard measured 61755 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
@@ -61,6 +61,13 @@ endif()
 # The same with joint angles of ~1000 turns (sinf/cosf's slowest path):
 if(NOT DEFINED PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS)
   set(PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS ${_absurd_default})
+endif()
+# The Cortex-M4F's upper cycle estimates (timing.cycles.*), about 3 % above the measured.
+if(NOT DEFINED PVG_TICK_CYCLE_BUDGET)
+  set(PVG_TICK_CYCLE_BUDGET 40400)                   # worst_soft measured 39 203 (43 706 with FMA contraction)
+endif()
+if(NOT DEFINED PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES)
+  set(PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES 40600)     # measured 39 413
 endif()
 
 foreach(_scenario worst_soft worst_hard typical_worst_case typical_bundled)
@@ -92,4 +99,17 @@ if(PVG_QEMU_INSN_MIX)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../../tick-mix.sh -c ${PVG_QEMU_INSN_MIX} $<TARGET_FILE:pvg_timing>
             ${PVG_QEMU_MACHINE} ${PVG_QEMU_CPU} worst_soft 50)
   set_tests_properties(timing.counts_agree PROPERTIES TIMEOUT 300 LABELS "qemu;${PVG_BOARD};timing")
+  # The Cortex-M4F's cycles by the upper estimate (docs/timing.md, "Cycles at 168 MHz"):
+  # the TRM's timings applied to the exact instruction mix, so a deterministic count too.
+  # Issue 20's goal is 33 600 (20 % of 1 ms at 168 MHz); the budgets hold what is reached.
+  if(PVG_BOARD_HAS_FPU)
+    foreach(_pair "worst_soft;${PVG_TICK_CYCLE_BUDGET}" "worst_soft_absurd_angles;${PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES}")
+      list(GET _pair 0 _scenario)
+      list(GET _pair 1 _budget)
+      add_test(NAME timing.cycles.${_scenario}
+        COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../../tick-mix.sh -u ${_budget} ${PVG_QEMU_INSN_MIX}
+                $<TARGET_FILE:pvg_timing> ${PVG_QEMU_MACHINE} ${PVG_QEMU_CPU} ${_scenario} 50)
+      set_tests_properties(timing.cycles.${_scenario} PROPERTIES TIMEOUT 300 LABELS "qemu;${PVG_BOARD};timing")
+    endforeach()
+  endif()
 endif()
