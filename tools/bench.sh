@@ -9,7 +9,8 @@
 #                          --log/--canlog, the best of 3 runs each
 #   M4F / M3 instructions  the timing images' worst ticks and the worst case's hot swap
 #                          (largest step, install poll) under QEMU -icount (ctest in the
-#                          cortex-m4f / cortex-m3 build trees)
+#                          cortex-m4f / cortex-m3 build trees); on the M4F also the worst
+#                          ticks' cycles (the insn_mix estimate, low and upper)
 #   M4F / M3 footprint     arm-none-eabi-size of the core footprint, app test and upload
 #                          test images
 # Prints the table and writes it as JSON. Timings are not tests: not part of .ci/run.
@@ -164,6 +165,24 @@ for board in m4f m3; do
         not_run "$label" "worst tick, $sc" "ctest -R timing.$sc printed no count in ${dir#"$root"/} (image built?)"
       fi
     done
+    # The Cortex-M4F's cycles per worst tick, by the TRM's timings on the exact instruction mix.
+    if [[ $board == m4f ]]; then
+      for sc in worst_soft worst_soft_absurd_angles; do
+        ok=1
+        (cd "$dir" && ctest -R "^timing\.cycles\.$sc\$" -V) >"$tmp/q.txt" 2>&1 || ok=0
+        mix=$(grep -o 'insn_mix: total per region.*' "$tmp/q.txt" | tail -1)
+        if [[ -n $mix ]]; then
+          read -r low high < <(awk '{print $(NF-1), $NF}' <<<"$mix")
+          failed=$( ((ok)) || echo ' (the test failed: over its budget?)')
+          add "$label" "worst tick, $sc: cycles, low estimate$failed" "$low" "cycles" \
+            "ctest -R '^timing\\.cycles\\.$sc\$' -V (in ${dir#"$root"/})"
+          add "$label" "worst tick, $sc: cycles, upper estimate (goal 33 600: 20 % of 1 ms at 168 MHz)$failed" "$high" \
+            "cycles" "ctest -R '^timing\\.cycles\\.$sc\$' -V (in ${dir#"$root"/})"
+        else
+          not_run "$label" "worst tick cycles, $sc" "ctest -R timing.cycles.$sc printed no mix in ${dir#"$root"/} (insn_mix plugin built?)"
+        fi
+      done
+    fi
     # The hot swap of the worst case's 8 x 16 set, all new, in the app's idle-poll steps.
     ok=1
     (cd "$dir" && ctest -R '^timing\.swap$' -V) >"$tmp/q.txt" 2>&1 || ok=0

@@ -1,5 +1,6 @@
 // exp_f32 and log_f32 (core, math/float_functions.hpp) against the double <cmath>
-// functions rounded to float, in units in the last place: every float of the domain
+// functions rounded to float (and exp_nonpositive_f32, the tick's, against exp_f32 bit
+// for bit), in units in the last place: every float of the domain
 // with a stride (PVG_ULPS_STRIDE, default 61), plus every float near the bounds and
 // around 1, and the special values. `PVG_ULPS_STRIDE=1` sweeps all 2·10⁹ floats of
 // each domain (about two minutes in the release build): the figures in docs/timing.md.
@@ -98,6 +99,59 @@ TEST(FloatFunctions, ExpSpecialValues) {
   EXPECT_LT(exp_f32(-100.5f), std::numeric_limits<float>::min());
 }
 
+// The tick's exp (arguments ≤ 0) must be exp_f32 to the bit, or the float outputs move.
+TEST(FloatFunctions, ExpNonpositiveIsExpF32BitForBit) {
+  std::uint64_t count = 0, differ = 0;
+  float first_differing = 0.0f;
+  const auto check = [&](float x) {
+    ++count;
+    if (std::bit_cast<std::uint32_t>(exp_nonpositive_f32(x)) != std::bit_cast<std::uint32_t>(exp_f32(x))) {
+      if (differ++ == 0) first_differing = x;
+    }
+  };
+  const std::uint32_t step = stride() > 13 ? 13 : stride();  // every 13th negative float at least
+  sweep(kSign, kSign | (kMinArgBits + 65536), step, check);                      // [−103.98, −0]
+  sweep(kSign | (kMinArgBits - 65536), kSign | (kMinArgBits + 4096), 1, check);  // the bound
+  sweep(kSign | 0x42aeac50u, kSign | (0x42aeac50u + 65536), 1, check);           // the last normal results
+  sweep(kSign, kSign | 65536, 1, check);                                         // −0 and the tiniest
+  for (const float x : {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::max(), -1000.0f,
+                        -std::numeric_limits<float>::denorm_min()}) {
+    check(x);
+  }
+  std::printf("exp_nonpositive_f32: %llu arguments, %llu differ from exp_f32\n", static_cast<unsigned long long>(count),
+              static_cast<unsigned long long>(differ));
+  EXPECT_EQ(differ, 0u) << "first at " << first_differing;
+  EXPECT_TRUE(std::isnan(exp_nonpositive_f32(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_EQ(exp_nonpositive_f32(-0.0f), 1.0f);
+}
+
+// The paired form gives each argument the value it has alone, whichever of the two is
+// out of range.
+TEST(FloatFunctions, ExpNonpositivePairIsTwoSingles) {
+  std::uint32_t state = 12345u;
+  const auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return state;
+  };
+  const auto same = [](float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); };
+  constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+  const float edges[] = {-0.0f, -1e-30f, -0.4f, -87.33f, -103.9f, -103.98f, -200.0f,
+                         -std::numeric_limits<float>::infinity(), kNan};
+  int checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const float x0 = -std::bit_cast<float>((next() >> 1) % (kMinArgBits + 4096));  // any float in [−104, −0]
+    const float x1 = i % 50 == 0 ? edges[(i / 50) % 9] : -std::bit_cast<float>((next() >> 1) % (kMinArgBits + 4096));
+    float y0 = 0.0f, y1 = 0.0f;
+    exp_nonpositive_f32x2(x0, x1, y0, y1);
+    ASSERT_TRUE(same(y0, exp_nonpositive_f32(x0))) << x0;
+    ASSERT_TRUE(same(y1, exp_nonpositive_f32(x1)) || (std::isnan(y1) && std::isnan(x1))) << x1;
+    exp_nonpositive_f32x2(x1, x0, y1, y0);  // and the other way round
+    ASSERT_TRUE(same(y0, exp_nonpositive_f32(x0))) << x0;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 200000);
+}
+
 TEST(FloatFunctions, LogIsWithinOneUlpForEveryPositiveFloat) {
   Worst w;
   const auto check = [&](float x) { w.see(x, log_f32(x), log_reference(x)); };
@@ -127,6 +181,12 @@ TEST(FloatFunctions, MathFloatUsesThem) {
   EXPECT_EQ(math::exp(-90.0f), exp_f32(-90.0f));
   EXPECT_EQ(math::log(9.0e-3f), log_f32(9.0e-3f));
   EXPECT_EQ(math::exp(-90.0), std::exp(-90.0));
+  EXPECT_EQ(math::exp_nonpositive(-90.0f), exp_f32(-90.0f));
+  EXPECT_EQ(math::exp_nonpositive(-90.0), std::exp(-90.0));
+  double d0 = 0.0, d1 = 0.0;
+  math::exp_nonpositive_pair(-1.5, -0.25, d0, d1);
+  EXPECT_EQ(d0, std::exp(-1.5));
+  EXPECT_EQ(d1, std::exp(-0.25));
 }
 
 }  // namespace

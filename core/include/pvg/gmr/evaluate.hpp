@@ -36,9 +36,19 @@ GmrSample<S> evaluate_gmr(const GmrTable<S, MaxGaussians>& model, S s, S cov_flo
   // β_e = exp(lw_e − max) / Σ exp(lw_l − max): every exp argument is ≤ 0.
   std::array<S, MaxGaussians> beta;
   S sum = S(0);
-  for (int e = 0; e < n; ++e) {
-    const S b = math::exp(log_w[static_cast<std::size_t>(e)] - log_w_max);
-    beta[static_cast<std::size_t>(e)] = b;
+  int pair = 0;
+  for (; pair + 1 < n; pair += 2) {  // in pairs: two independent evaluations interleave
+    const auto idx = static_cast<std::size_t>(pair);
+    S b0, b1;
+    math::exp_nonpositive_pair(log_w[idx] - log_w_max, log_w[idx + 1] - log_w_max, b0, b1);
+    beta[idx] = b0;
+    beta[idx + 1] = b1;
+    sum += b0;
+    sum += b1;
+  }
+  if (pair < n) {
+    const S b = math::exp_nonpositive(log_w[static_cast<std::size_t>(pair)] - log_w_max);
+    beta[static_cast<std::size_t>(pair)] = b;
     sum += b;
   }
   const S inv_sum = math::reciprocal(sum);  // sum ≥ 1: the largest term is exp(0)

@@ -42,7 +42,7 @@ std::array<S, MaxGuides> blend_weights(const std::array<GuideLikelihood<S>, MaxG
   for (int n = 0; n < guide_count; ++n) {
     const auto i = static_cast<std::size_t>(n);
     if (!lik[i].valid) continue;
-    w[i] = math::exp(log_g[i] - log_g_max);
+    w[i] = math::exp_nonpositive(log_g[i] - log_g_max);
     sum += w[i];
   }
   const S inv_sum = math::reciprocal(sum);  // ≥ 1 term equals exp(0)
@@ -51,7 +51,7 @@ std::array<S, MaxGuides> blend_weights(const std::array<GuideLikelihood<S>, MaxG
     if (!lik[i].valid) continue;
     w[i] *= inv_sum;  // p_n, eq. 13
     if (mode == GuideMode::soft) {
-      w[i] *= math::exp(-math::cst<S>(0.5) * lik[i].mahalanobis_sq);  // h_n, eq. 15
+      w[i] *= math::exp_nonpositive(-math::cst<S>(0.5) * lik[i].mahalanobis_sq);  // h_n, eq. 15; d² ≥ 0
     }
   }
   return w;

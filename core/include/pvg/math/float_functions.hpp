@@ -8,6 +8,7 @@
 // (tests/core/float_functions_test.cpp samples it; with PVG_ULPS_STRIDE=1 it sweeps every
 // float; docs/timing.md, "exp and log in the core"):
 //   exp_f32  max 1 ulp, 0 for x < −103.97, +inf from 88.72 up
+//   exp_nonpositive_f32  exp_f32's value for every x ≤ 0
 //   log_f32  max 1 ulp for x > 0 (subnormals too), −inf at 0, NaN below, +inf at +inf
 // The polynomials' own error is below 0.04 ulp; the rest is float rounding of the steps.
 #pragma once
@@ -50,6 +51,58 @@ inline float exp_f32(float x) noexcept {
   const float er = 1.0f + (r + (r * r) * q);
   const std::int32_t k_half = k / 2;  // k in [−150, 128]: both halves stay normal
   return (er * pow2(k_half)) * pow2(k - k_half);
+}
+
+// e^x for x ≤ 0, the arguments the tick has (a log-weight minus the largest, −½d²): the
+// same value as exp_f32(x), bit for bit, in fewer instructions. With k ≤ 0 no overflow
+// check is needed, and 2^k is applied as one exponent shift by k + 64 (exact: the result
+// stays normal for k ≥ −150) and one multiply by 2^−64, which rounds a subnormal result
+// once, as exp_f32's two halves do. k is read from `shifted`'s low bits (1.5·2²³ + k)
+// instead of by a conversion. NaN stays NaN, x < −103.97 gives 0; x > 0 is outside its
+// domain (exp_f32 takes it).
+inline float exp_nonpositive_f32(float x) noexcept {
+  using namespace float_detail;
+  if (!(x >= kExpMinArg)) return x != x ? x : 0.0f;
+  const float shifted = x * kLog2e + kRoundShifter;
+  const float kf = shifted - kRoundShifter;  // round(x / ln 2) in [−150, 0], exactly
+  const float r = (x - kf * kLn2Hi) - kf * kLn2Lo;
+  const float q = 0.499999881f + r * (0.166665182f + r * (0.0416695364f + r * (0.00836893637f + r * 0.0013751334f)));
+  const float er = 1.0f + (r + (r * r) * q);
+  // shifted's bits are 0x4B400000 + k: shifted left by 23, the constant's bits leave and
+  // k·2²³ (mod 2³²) stays, the exponent-field step for 2^k.
+  const std::uint32_t k_field = std::bit_cast<std::uint32_t>(shifted) << 23;
+  constexpr std::uint32_t kBiasField = 64u << 23;
+  constexpr float kTwoPowMinus64 = 5.42101086e-20f;  // 2^−64, exact
+  return std::bit_cast<float>(std::bit_cast<std::uint32_t>(er) + k_field + kBiasField) * kTwoPowMinus64;
+}
+
+// Two exp_nonpositive_f32 at once, each the same value as alone: the two evaluations'
+// steps interleaved, so that an in-order FPU always has an independent operation to
+// issue (on the Cortex-M4 an FP result used by the next instruction costs a cycle more,
+// and the polynomial alone is one dependent chain). Out of range, each goes alone.
+inline void exp_nonpositive_f32x2(float x0, float x1, float& y0, float& y1) noexcept {
+  using namespace float_detail;
+  if (!(x0 >= kExpMinArg) || !(x1 >= kExpMinArg)) {
+    y0 = exp_nonpositive_f32(x0);
+    y1 = exp_nonpositive_f32(x1);
+    return;
+  }
+  const float shifted0 = x0 * kLog2e + kRoundShifter;
+  const float shifted1 = x1 * kLog2e + kRoundShifter;
+  const float kf0 = shifted0 - kRoundShifter;
+  const float kf1 = shifted1 - kRoundShifter;
+  const float r0 = (x0 - kf0 * kLn2Hi) - kf0 * kLn2Lo;
+  const float r1 = (x1 - kf1 * kLn2Hi) - kf1 * kLn2Lo;
+  const float q0 = 0.499999881f + r0 * (0.166665182f + r0 * (0.0416695364f + r0 * (0.00836893637f + r0 * 0.0013751334f)));
+  const float q1 = 0.499999881f + r1 * (0.166665182f + r1 * (0.0416695364f + r1 * (0.00836893637f + r1 * 0.0013751334f)));
+  const float er0 = 1.0f + (r0 + (r0 * r0) * q0);
+  const float er1 = 1.0f + (r1 + (r1 * r1) * q1);
+  constexpr std::uint32_t kBiasField = 64u << 23;
+  constexpr float kTwoPowMinus64 = 5.42101086e-20f;
+  y0 = std::bit_cast<float>(std::bit_cast<std::uint32_t>(er0) + (std::bit_cast<std::uint32_t>(shifted0) << 23) + kBiasField) *
+       kTwoPowMinus64;
+  y1 = std::bit_cast<float>(std::bit_cast<std::uint32_t>(er1) + (std::bit_cast<std::uint32_t>(shifted1) << 23) + kBiasField) *
+       kTwoPowMinus64;
 }
 
 // ln x. x = 2^e·m with m in [√½, √2), f = m − 1 (exact), s = f/(2 + f):

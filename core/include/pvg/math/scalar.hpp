@@ -32,6 +32,10 @@ struct FloatingMath {
 template <>
 struct Math<float> : FloatingMath<float> {
   static float exp(float x) noexcept { return exp_f32(x); }
+  static float exp_nonpositive(float x) noexcept { return exp_nonpositive_f32(x); }
+  static void exp_nonpositive_pair(float x0, float x1, float& y0, float& y1) noexcept {
+    exp_nonpositive_f32x2(x0, x1, y0, y1);
+  }
   static float log(float x) noexcept { return log_f32(x); }
 };
 template <>
@@ -49,6 +53,28 @@ constexpr double to_double(S v) noexcept {
 template <typename S>
 S exp(S x) noexcept {
   return Math<S>::exp(x);
+}
+// e^x where the caller knows x ≤ 0 (or NaN): the value exp(x) gives, by a shorter path
+// where the scalar has one (float: exp_nonpositive_f32); else exp itself. Not checked
+// (it is on the tick path): the callers' arguments are ≤ 0 by construction.
+template <typename S>
+S exp_nonpositive(S x) noexcept {
+  if constexpr (requires { Math<S>::exp_nonpositive(x); }) {
+    return Math<S>::exp_nonpositive(x);
+  } else {
+    return Math<S>::exp(x);
+  }
+}
+// Two of them, each the same value as exp_nonpositive alone; where the scalar has a
+// paired form (float: the two evaluations interleaved for an in-order FPU), that one.
+template <typename S>
+void exp_nonpositive_pair(S x0, S x1, S& y0, S& y1) noexcept {
+  if constexpr (requires { Math<S>::exp_nonpositive_pair(x0, x1, y0, y1); }) {
+    Math<S>::exp_nonpositive_pair(x0, x1, y0, y1);
+  } else {
+    y0 = exp_nonpositive(x0);
+    y1 = exp_nonpositive(x1);
+  }
 }
 template <typename S>
 S log(S x) noexcept {

@@ -45,8 +45,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 27900)          # worst_soft measured 26849 (GuideEngine<float>, VFP, -O3 -ffp-contract=off: 22940 with FMA contraction)
-  set(_absurd_default 27900)         # worst_soft_absurd_angles measured 26968 without FMA contraction (23053 with; 53 319 before math/angle.hpp)
+  set(_worst_default 26100)          # worst_soft measured 25073 (GuideEngine<float>, VFP, -O3 -ffp-contract=off, the tick's exp for x <= 0 in pairs; 22940 with FMA contraction)
+  set(_absurd_default 26200)         # worst_soft_absurd_angles measured 25193 (23053 with FMA contraction; 53 319 before math/angle.hpp)
   set(_ticks 10000)
 else()
   set(_worst_default 64000)          # worst_hard measured 61755 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
@@ -64,10 +64,10 @@ if(NOT DEFINED PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS)
 endif()
 # The Cortex-M4F's upper cycle estimates (timing.cycles.*), about 3 % above the measured.
 if(NOT DEFINED PVG_TICK_CYCLE_BUDGET)
-  set(PVG_TICK_CYCLE_BUDGET 40400)                   # worst_soft measured 39 203 (43 706 with FMA contraction)
+  set(PVG_TICK_CYCLE_BUDGET 37500)                   # worst_soft measured 36 381 (43 706 with FMA contraction)
 endif()
 if(NOT DEFINED PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES)
-  set(PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES 40600)     # measured 39 413
+  set(PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES 37700)     # measured 36 591
 endif()
 
 foreach(_scenario worst_soft worst_hard typical_worst_case typical_bundled)
