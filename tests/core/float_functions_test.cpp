@@ -1,6 +1,6 @@
 // exp_f32 and log_f32 (core, math/float_functions.hpp) against the double <cmath>
-// functions rounded to float (and exp_nonpositive_f32, the tick's, against exp_f32 bit
-// for bit), in units in the last place: every float of the domain
+// functions rounded to float (exp_nonpositive_f32, the tick's, against exp_f32 bit for
+// bit; sincos_f32 over the angles the chain passes), in units in the last place: every float of the domain
 // with a stride (PVG_ULPS_STRIDE, default 61), plus every float near the bounds and
 // around 1, and the special values. `PVG_ULPS_STRIDE=1` sweeps all 2·10⁹ floats of
 // each domain (about two minutes in the release build): the figures in docs/timing.md.
@@ -152,6 +152,74 @@ TEST(FloatFunctions, ExpNonpositivePairIsTwoSingles) {
   EXPECT_EQ(checked, 200000);
 }
 
+// Ordered distance in floats between two finite floats of any sign (±0 the same).
+std::uint32_t signed_ulps_apart(float a, float b) {
+  const auto key = [](float v) {
+    const auto i = std::bit_cast<std::uint32_t>(v);
+    return (i & kSign) != 0 ? kSign - (i & ~kSign) : kSign + i;
+  };
+  const std::uint32_t ka = key(a), kb = key(b);
+  return ka > kb ? ka - kb : kb - ka;
+}
+
+// The chain's sin and cos: every angle it passes unreduced (|x| ≤ 64, math/angle.hpp).
+TEST(FloatFunctions, SinCosAreWithinTwoUlpForEveryAngleTheChainPasses) {
+  std::uint32_t worst_sin = 0, worst_cos = 0;
+  float worst_sin_at = 0.0f, worst_cos_at = 0.0f;
+  std::uint64_t count = 0, off = 0;
+  const auto check = [&](float x) {
+    float s = 0.0f, c = 0.0f;
+    sincos_f32(x, s, c);
+    const double xd = static_cast<double>(x);
+    const std::uint32_t us = signed_ulps_apart(s, static_cast<float>(std::sin(xd)));
+    const std::uint32_t uc = signed_ulps_apart(c, static_cast<float>(std::cos(xd)));
+    ++count;
+    if (us != 0 || uc != 0) ++off;
+    if (us > worst_sin) worst_sin = us, worst_sin_at = x;
+    if (uc > worst_cos) worst_cos = uc, worst_cos_at = x;
+  };
+  constexpr std::uint32_t k64Bits = 0x42800000u;  // 64
+  const std::uint32_t step = stride();
+  sweep(0, k64Bits, step, check);
+  sweep(kSign, kSign | k64Bits, step, check);
+  sweep(0, 65536, 1, check);  // the tiniest angles
+  // Every float next to the quadrant seams (odd multiples of π/4) and the multiples of
+  // π/2 (where sin or cos passes through 0) up to 64.
+  for (int m = 1; m <= 81; ++m) {
+    const auto at = std::bit_cast<std::uint32_t>(static_cast<float>(m * 0.78539816339744831));
+    sweep(at - 2048, at + 2048, 1, check);
+    sweep(kSign | (at - 2048), kSign | (at + 2048), 1, check);
+  }
+  std::printf("sincos_f32: %llu angles, %llu with sin or cos not the rounded result, worst sin %u ulp at %.9g, "
+              "worst cos %u ulp at %.9g\n",
+              static_cast<unsigned long long>(count), static_cast<unsigned long long>(off), worst_sin,
+              static_cast<double>(worst_sin_at), worst_cos, static_cast<double>(worst_cos_at));
+  EXPECT_LE(worst_sin, 2u) << "at " << worst_sin_at;
+  EXPECT_LE(worst_cos, 2u) << "at " << worst_cos_at;
+}
+
+TEST(FloatFunctions, SinCosSpecialValues) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  float s = 1.0f, c = 1.0f;
+  sincos_f32(0.0f, s, c);
+  EXPECT_EQ(s, 0.0f);
+  EXPECT_EQ(c, 1.0f);
+  for (const float x : {inf, -inf, std::numeric_limits<float>::quiet_NaN()}) {
+    sincos_f32(x, s, c);
+    EXPECT_TRUE(std::isnan(s) && std::isnan(c)) << x;
+  }
+  // The quadrants' signs: sin and cos of ±π/2, π, 3π/2 land on ±1 and 0 within 2 ulp.
+  sincos_f32(3.14159274f, s, c);
+  EXPECT_NEAR(s, 0.0f, 1e-7f);
+  EXPECT_EQ(c, -1.0f);
+  sincos_f32(-1.57079637f, s, c);
+  EXPECT_EQ(s, -1.0f);
+  EXPECT_NEAR(c, 0.0f, 1e-7f);
+  sincos_f32(4.71238899f, s, c);
+  EXPECT_EQ(s, -1.0f);
+  EXPECT_NEAR(c, 0.0f, 1e-7f);
+}
+
 TEST(FloatFunctions, LogIsWithinOneUlpForEveryPositiveFloat) {
   Worst w;
   const auto check = [&](float x) { w.see(x, log_f32(x), log_reference(x)); };
@@ -162,6 +230,32 @@ TEST(FloatFunctions, LogIsWithinOneUlpForEveryPositiveFloat) {
   sweep(1, 65536, 1, check);                                   // the smallest subnormals
   w.print("log_f32");
   EXPECT_LE(w.ulps, 1u) << "at " << w.at;
+}
+
+// The paired log gives each argument the value it has alone: normal, subnormal, 0,
+// negative, ∞ and NaN on either side.
+TEST(FloatFunctions, LogPairIsTwoSingles) {
+  std::uint32_t state = 777u;
+  const auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return state;
+  };
+  const auto same = [](float a, float b) {
+    return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b) || (std::isnan(a) && std::isnan(b));
+  };
+  const float edges[] = {1.0f, 2.5e-5f, std::numeric_limits<float>::min(), 1e-39f, 0.0f, -1.0f,
+                         std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
+  for (int i = 0; i < 200000; ++i) {
+    const float x0 = std::bit_cast<float>((next() >> 1) % kInfBits);  // any positive finite float
+    const float x1 = i % 50 == 0 ? edges[(i / 50) % 8] : std::bit_cast<float>((next() >> 1) % kInfBits);
+    float y0 = 0.0f, y1 = 0.0f;
+    log_f32x2(x0, x1, y0, y1);
+    ASSERT_TRUE(same(y0, log_f32(x0))) << x0;
+    ASSERT_TRUE(same(y1, log_f32(x1))) << x1;
+    log_f32x2(x1, x0, y1, y0);
+    ASSERT_TRUE(same(y0, log_f32(x0))) << x0;
+    ASSERT_TRUE(same(y1, log_f32(x1))) << x1;
+  }
 }
 
 TEST(FloatFunctions, LogSpecialValues) {
@@ -187,6 +281,14 @@ TEST(FloatFunctions, MathFloatUsesThem) {
   math::exp_nonpositive_pair(-1.5, -0.25, d0, d1);
   EXPECT_EQ(d0, std::exp(-1.5));
   EXPECT_EQ(d1, std::exp(-0.25));
+  float s = 0.0f, c = 0.0f, s_ref = 0.0f, c_ref = 0.0f;
+  math::sincos(2.5f, s, c);
+  sincos_f32(2.5f, s_ref, c_ref);
+  EXPECT_EQ(s, s_ref);
+  EXPECT_EQ(c, c_ref);
+  math::sincos(2.5, d0, d1);  // double: <cmath>
+  EXPECT_EQ(d0, std::sin(2.5));
+  EXPECT_EQ(d1, std::cos(2.5));
 }
 
 }  // namespace

@@ -23,13 +23,40 @@ GmrSample<S> evaluate_gmr(const GmrTable<S, MaxGaussians>& model, S s, S cov_flo
   std::array<S, MaxGaussians> log_w;
   std::array<S, MaxGaussians> gamma;  // γ_e = d log N_e / ds = −(s − μ_S)/σ_S²
 
+  // lw_e = log π_e − ½ log(2πσ_S²) − ½(s − μ_S)²/σ_S², two Gaussians at a time with their
+  // steps interleaved (each a chain of dependent multiplies, which an in-order FPU would
+  // otherwise wait on), every value computed as alone and the maximum taken in order.
   S log_w_max = math::Math<S>::lowest();
-  for (int e = 0; e < n; ++e) {
-    const auto& g = model.terms[static_cast<std::size_t>(e)];
+  const S half = math::cst<S>(0.5);
+  int first = 0;
+  for (; first + 1 < n; first += 2) {
+    const auto i0 = static_cast<std::size_t>(first), i1 = i0 + 1;
+    const auto& g0 = model.terms[i0];
+    const auto& g1 = model.terms[i1];
+    const S ds0 = s - g0.mean_s;
+    const S ds1 = s - g1.mean_s;
+    const S h0 = half * ds0;
+    const S h1 = half * ds1;
+    gamma[i0] = -ds0 * g0.inv_var_s;
+    gamma[i1] = -ds1 * g1.inv_var_s;
+    const S q0 = h0 * ds0;
+    const S q1 = h1 * ds1;
+    const S t0 = q0 * g0.inv_var_s;
+    const S t1 = q1 * g1.inv_var_s;
+    const S lw0 = g0.log_weight - t0;
+    const S lw1 = g1.log_weight - t1;
+    log_w[i0] = lw0;
+    log_w[i1] = lw1;
+    log_w_max = math::max(log_w_max, lw0);
+    log_w_max = math::max(log_w_max, lw1);
+  }
+  if (first < n) {
+    const auto i = static_cast<std::size_t>(first);
+    const auto& g = model.terms[i];
     const S ds = s - g.mean_s;
-    const S lw = g.log_weight - math::cst<S>(0.5) * ds * ds * g.inv_var_s;
-    log_w[static_cast<std::size_t>(e)] = lw;
-    gamma[static_cast<std::size_t>(e)] = -ds * g.inv_var_s;
+    const S lw = g.log_weight - half * ds * ds * g.inv_var_s;
+    log_w[i] = lw;
+    gamma[i] = -ds * g.inv_var_s;
     log_w_max = math::max(log_w_max, lw);
   }
 

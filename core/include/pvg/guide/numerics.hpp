@@ -103,12 +103,12 @@ struct GuideNumerics {
     return Vec3<S>(arm.tool_position_m - rail.mean).squaredNorm();
   }
 
-  // Mahalanobis distance of the hand and log|Σ_vm|; valid = false if Σ_vm is not PD.
+  // Mahalanobis distance of the hand and √|Σ_vm|; valid = false if Σ_vm is not PD.
   static Likelihood likelihood(const Rail& rail, const Arm& arm) noexcept {
     const Cholesky3<S> chol = Cholesky3<S>::factor(rail.cov, S(0));
     if (!chol.ok) return {};
     const Vec3<S> y = chol.solve_lower(Vec3<S>(arm.tool_position_m - rail.mean));
-    return {y.squaredNorm(), chol.log_det(), true};
+    return {y.squaredNorm(), chol.sqrt_det(), true};
   }
 
   template <int MaxGuides>

@@ -1,6 +1,6 @@
-// exp and log for float that the compiler can inline into the tick: a range reduction
-// and a short polynomial, no table, no division in exp, one in log, and the same
-// instructions for every argument in range (no slow path for subnormal results, where
+// exp, log and sin/cos for float that the compiler can inline into the tick: a range
+// reduction and a short polynomial, no table, no division in exp, one in log, and the
+// same instructions for every argument in range (no slow path for subnormal results, where
 // newlib's expf takes its longest one). Math<float> (scalar.hpp) uses them; double keeps
 // <cmath>.
 //
@@ -9,6 +9,7 @@
 // float; docs/timing.md, "exp and log in the core"):
 //   exp_f32  max 1 ulp, 0 for x < −103.97, +inf from 88.72 up
 //   exp_nonpositive_f32  exp_f32's value for every x ≤ 0
+//   sincos_f32  max 2 ulp for |x| ≤ 64 (sin(−0) gives +0)
 //   log_f32  max 1 ulp for x > 0 (subnormals too), −inf at 0, NaN below, +inf at +inf
 // The polynomials' own error is below 0.04 ulp; the rest is float rounding of the steps.
 #pragma once
@@ -105,6 +106,36 @@ inline void exp_nonpositive_f32x2(float x0, float x1, float& y0, float& y1) noex
        kTwoPowMinus64;
 }
 
+// sin x and cos x together, for |x| ≤ 64 (math/angle.hpp's pass-through bound; it
+// reduces every other angle into [−π, π] first). x = n·π/2 + r with n = nearest(2x/π) by
+// the 1.5·2²³ rounding trick and π/2 in four parts (the first three 17 bits wide, so that
+// n·part is exact for |n| < 2⁷), |r| ≤ π/4; sin r and cos r by their Taylor polynomials to
+// r⁹ and r¹⁰ (truncation below 2·10⁻⁹ of the result), evaluated side by side; n's two low
+// bits, from `shifted`'s, swap the pair and set their signs. No table, no division, no
+// branch: the same instructions for every x.
+inline void sincos_f32(float x, float& sin_x, float& cos_x) noexcept {
+  using namespace float_detail;
+  constexpr float kTwoOverPi = 0.636619747f;
+  constexpr float kPio2Part1 = 1.57078552e+00f;   // π/2's first 17 bits (0x3fc90f80)
+  constexpr float kPio2Part2 = 1.08042732e-05f;   // the next 17 (0x37354400)
+  constexpr float kPio2Part3 = 6.07709438e-11f;   // the next 17 (0x2e85a300)
+  constexpr float kPio2Part4 = 6.12323426e-17f;   // the rest, rounded (0x248d3132)
+  const float shifted = x * kTwoOverPi + kRoundShifter;
+  const float nf = shifted - kRoundShifter;  // n, exactly
+  const float r = (((x - nf * kPio2Part1) - nf * kPio2Part2) - nf * kPio2Part3) - nf * kPio2Part4;
+  const float z = r * r;
+  const float sin_r = r + (r * z) * (-0.166666672f + z * (0.00833333377f + z * (-0.000198412701f + z * 2.75573143e-06f)));
+  const float cos_r =
+      1.0f + z * (-0.5f + z * (0.0416666679f + z * (-0.00138888892f + z * (2.48015876e-05f + z * -2.75573189e-07f))));
+  // shifted's bits are 0x4B400000 + n: their two low bits are n mod 4 (the quadrant).
+  const std::uint32_t quadrant = std::bit_cast<std::uint32_t>(shifted);
+  const bool odd = (quadrant & 1u) != 0;
+  const float s = odd ? cos_r : sin_r;  // quadrants 1 and 3 swap sin and cos
+  const float c = odd ? sin_r : cos_r;
+  sin_x = std::bit_cast<float>(std::bit_cast<std::uint32_t>(s) ^ ((quadrant & 2u) << 30));         // − in 2, 3
+  cos_x = std::bit_cast<float>(std::bit_cast<std::uint32_t>(c) ^ (((quadrant + 1u) & 2u) << 30));  // − in 1, 2
+}
+
 // ln x. x = 2^e·m with m in [√½, √2), f = m − 1 (exact), s = f/(2 + f):
 // ln m = 2 atanh s = f − s·(f − R(s²)), with R the series 2z/3 + 2z²/5 + 2z³/7 + 2z⁴/9
 // (its truncation is below 10⁻⁹ of ln m), and ln x = e·ln 2 + ln m with ln 2 split.
@@ -129,6 +160,38 @@ inline float log_f32(float x) noexcept {
   const float log_m = f - s * (f - big_r);
   const auto ef = static_cast<float>(e);
   return ef * kLn2Hi + (log_m + ef * kLn2Lo);
+}
+
+// Two log_f32 at once, each the same value as alone: for two normal finite x their steps
+// interleaved (as exp_nonpositive_f32x2, for an in-order FPU); else each goes alone.
+inline void log_f32x2(float x0, float x1, float& y0, float& y1) noexcept {
+  using namespace float_detail;
+  constexpr float kMinNormal = std::numeric_limits<float>::min();
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  if (!(x0 >= kMinNormal && x0 < kInf) || !(x1 >= kMinNormal && x1 < kInf)) {
+    y0 = log_f32(x0);
+    y1 = log_f32(x1);
+    return;
+  }
+  constexpr std::int32_t kSqrtHalfBits = 0x3f3504f3;
+  const std::int32_t offset0 = std::bit_cast<std::int32_t>(x0) - kSqrtHalfBits;
+  const std::int32_t offset1 = std::bit_cast<std::int32_t>(x1) - kSqrtHalfBits;
+  const float m0 = std::bit_cast<float>((offset0 & 0x007fffff) + kSqrtHalfBits);
+  const float m1 = std::bit_cast<float>((offset1 & 0x007fffff) + kSqrtHalfBits);
+  const float f0 = m0 - 1.0f;
+  const float f1 = m1 - 1.0f;
+  const float s0 = f0 / (2.0f + f0);
+  const float s1 = f1 / (2.0f + f1);
+  const float z0 = s0 * s0;
+  const float z1 = s1 * s1;
+  const float big_r0 = z0 * (0.666666687f + z0 * (0.400000006f + z0 * (0.285714298f + z0 * 0.222222224f)));
+  const float big_r1 = z1 * (0.666666687f + z1 * (0.400000006f + z1 * (0.285714298f + z1 * 0.222222224f)));
+  const float log_m0 = f0 - s0 * (f0 - big_r0);
+  const float log_m1 = f1 - s1 * (f1 - big_r1);
+  const auto ef0 = static_cast<float>(offset0 >> 23);
+  const auto ef1 = static_cast<float>(offset1 >> 23);
+  y0 = ef0 * kLn2Hi + (log_m0 + ef0 * kLn2Lo);
+  y1 = ef1 * kLn2Hi + (log_m1 + ef1 * kLn2Lo);
 }
 
 }  // namespace pvg::math

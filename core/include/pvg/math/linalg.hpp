@@ -66,9 +66,9 @@ struct Cholesky3 {
   // log det A = 2 log(L₀₀ L₁₁ L₂₂): one log, not three. For the engine's Σ_vm the product
   // stays far inside float's range: each L_ii² ≥ λ_min ≥ the covariance floor ≥ 10⁻⁸ m²
   // (ParamRanges) and Σ_vm's entries are ≤ ~1.1 m² (image ranges), so 10⁻¹² … 10.
-  S log_det() const noexcept {
-    return math::cst<S>(2.0) * math::log(lower(0, 0) * lower(1, 1) * lower(2, 2));
-  }
+  S log_det() const noexcept { return math::cst<S>(2.0) * math::log(sqrt_det()); }
+  // √det A = L₀₀ L₁₁ L₂₂, whose log log_det() doubles (blend_weights takes it so, in pairs).
+  S sqrt_det() const noexcept { return lower(0, 0) * lower(1, 1) * lower(2, 2); }
 };
 
 }  // namespace pvg

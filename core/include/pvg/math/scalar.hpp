@@ -1,7 +1,7 @@
 // The one place where the core touches elementary functions. Algorithms call
 // pvg::math::exp(x) and friends; a scalar type plugs in by specialising Math<S>.
-// double forwards to <cmath>; float takes its exp and log from float_functions.hpp
-// (inlinable, constant cost) and the rest from <cmath>; the fixed-point type brings its own.
+// double forwards to <cmath>; float takes its exp, log and sincos from
+// float_functions.hpp (inlinable, constant cost) and the rest from <cmath>; the fixed-point type brings its own.
 #pragma once
 
 #include <cmath>
@@ -36,6 +36,8 @@ struct Math<float> : FloatingMath<float> {
   static void exp_nonpositive_pair(float x0, float x1, float& y0, float& y1) noexcept {
     exp_nonpositive_f32x2(x0, x1, y0, y1);
   }
+  static void sincos(float x, float& s, float& c) noexcept { sincos_f32(x, s, c); }
+  static void log_pair(float x0, float x1, float& y0, float& y1) noexcept { log_f32x2(x0, x1, y0, y1); }
   static float log(float x) noexcept { return log_f32(x); }
 };
 template <>
@@ -80,6 +82,16 @@ template <typename S>
 S log(S x) noexcept {
   return Math<S>::log(x);
 }
+// Two logs, each the same value as log alone (float: interleaved, log_f32x2).
+template <typename S>
+void log_pair(S x0, S x1, S& y0, S& y1) noexcept {
+  if constexpr (requires { Math<S>::log_pair(x0, x1, y0, y1); }) {
+    Math<S>::log_pair(x0, x1, y0, y1);
+  } else {
+    y0 = Math<S>::log(x0);
+    y1 = Math<S>::log(x1);
+  }
+}
 template <typename S>
 S sqrt(S x) noexcept {
   return Math<S>::sqrt(x);
@@ -91,6 +103,17 @@ S sin(S x) noexcept {
 template <typename S>
 S cos(S x) noexcept {
   return Math<S>::cos(x);
+}
+// sin x and cos x of one angle, |x| ≤ 64 for float (math/angle.hpp reduces the rest):
+// one shared reduction where the scalar has it (float: sincos_f32), else sin and cos.
+template <typename S>
+void sincos(S x, S& s, S& c) noexcept {
+  if constexpr (requires { Math<S>::sincos(x, s, c); }) {
+    Math<S>::sincos(x, s, c);
+  } else {
+    s = Math<S>::sin(x);
+    c = Math<S>::cos(x);
+  }
 }
 template <typename S>
 S abs(S x) noexcept {

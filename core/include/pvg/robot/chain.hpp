@@ -45,8 +45,8 @@ struct ChainPose {
 template <typename S>
 Mat3<S> axis_rotation(const Vec3<S>& k, S angle_rad) noexcept {
   const S theta = math::reduce_angle(angle_rad);
-  const S c = math::cos(theta);
-  const S s = math::sin(theta);
+  S s, c;
+  math::sincos(theta, s, c);
   Mat3<S> kx;
   kx << S(0), -k.z(), k.y(), k.z(), S(0), -k.x(), -k.y(), k.x(), S(0);
   return Mat3<S>::Identity() + s * kx + (S(1) - c) * (kx * kx);

@@ -45,8 +45,8 @@ endif()
 # change: re-measure with `qemu-run.sh ... -a "all 10000"` and update docs/timing.md).
 # Defaults per board: about 4 % above the counts measured when they were set.
 if(PVG_BOARD STREQUAL "mps2-an386")
-  set(_worst_default 26100)          # worst_soft measured 25073 (GuideEngine<float>, VFP, -O3 -ffp-contract=off, the tick's exp for x <= 0 in pairs; 22940 with FMA contraction)
-  set(_absurd_default 26200)         # worst_soft_absurd_angles measured 25193 (23053 with FMA contraction; 53 319 before math/angle.hpp)
+  set(_worst_default 24900)          # worst_soft measured 23949 (GuideEngine<float>, VFP, -O3 -ffp-contract=off, issue 20's cycle work; 22940 with FMA contraction)
+  set(_absurd_default 25000)         # worst_soft_absurd_angles measured 24054 (23053 with FMA contraction; 53 319 before math/angle.hpp)
   set(_ticks 10000)
 else()
   set(_worst_default 64000)          # worst_hard measured 61755 (GuideEngine<fixed::Scalar>, -O3; 134368 before issue 20's cuts)
@@ -62,12 +62,13 @@ endif()
 if(NOT DEFINED PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS)
   set(PVG_TICK_BUDGET_ABSURD_ANGLES_INSTRUCTIONS ${_absurd_default})
 endif()
-# The Cortex-M4F's upper cycle estimates (timing.cycles.*), about 3 % above the measured.
+# The Cortex-M4F's upper cycle estimates (timing.cycles.*): issue 20's goal itself, 20 % of
+# a 1 ms tick at 168 MHz, for any finite input.
 if(NOT DEFINED PVG_TICK_CYCLE_BUDGET)
-  set(PVG_TICK_CYCLE_BUDGET 37500)                   # worst_soft measured 36 381 (43 706 with FMA contraction)
+  set(PVG_TICK_CYCLE_BUDGET 33600)                   # worst_soft measured 33 356 (43 706 before issue 20's cycle work)
 endif()
 if(NOT DEFINED PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES)
-  set(PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES 37700)     # measured 36 591
+  set(PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES 33600)     # measured 33 517
 endif()
 
 foreach(_scenario worst_soft worst_hard typical_worst_case typical_bundled)
@@ -101,7 +102,6 @@ if(PVG_QEMU_INSN_MIX)
   set_tests_properties(timing.counts_agree PROPERTIES TIMEOUT 300 LABELS "qemu;${PVG_BOARD};timing")
   # The Cortex-M4F's cycles by the upper estimate (docs/timing.md, "Cycles at 168 MHz"):
   # the TRM's timings applied to the exact instruction mix, so a deterministic count too.
-  # Issue 20's goal is 33 600 (20 % of 1 ms at 168 MHz); the budgets hold what is reached.
   if(PVG_BOARD_HAS_FPU)
     foreach(_pair "worst_soft;${PVG_TICK_CYCLE_BUDGET}" "worst_soft_absurd_angles;${PVG_TICK_CYCLE_BUDGET_ABSURD_ANGLES}")
       list(GET _pair 0 _scenario)

@@ -11,12 +11,19 @@ namespace {
 
 using cortexm::console;
 
-// The core's exp and log (Math<float>: math/float_functions.hpp, inlined into the tick)
+// The core's exp, log and sincos (Math<float>: math/float_functions.hpp, inlined into the tick)
 // and newlib's, for comparison.
 __attribute__((noipa)) float call_exp_f32(float x) noexcept { return math::exp_f32(x); }
 __attribute__((noipa)) float call_log_f32(float x) noexcept { return math::log_f32(x); }
+__attribute__((noipa)) float call_exp_nonpositive_f32(float x) noexcept { return math::exp_nonpositive_f32(x); }
 __attribute__((noipa)) float call_expf(float x) noexcept { return std::exp(x); }
 __attribute__((noipa)) float call_logf(float x) noexcept { return std::log(x); }
+// sin + cos: one value out, so that call_cost can count the pair.
+__attribute__((noipa)) float call_sincos_f32(float x) noexcept {
+  float s = 0.0f, c = 0.0f;
+  math::sincos_f32(x, s, c);
+  return s + c;
+}
 __attribute__((noipa)) float call_sinf(float x) noexcept { return std::sin(x); }
 __attribute__((noipa)) float call_cosf(float x) noexcept { return std::cos(x); }
 __attribute__((noipa)) float call_sqrtf(float x) noexcept { return std::sqrt(x); }
@@ -27,10 +34,10 @@ __attribute__((noipa)) float call_nothing(float x) noexcept { return x; }
 void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept {
   using S = float;
   constexpr int D = Engine::kMaxDof;
-  Stage fk{"forward_kinematics (7 joints, 14 sinf/cosf)"}, jacobian{"geometric_jacobian + ẋ_r = J q̇"},
+  Stage fk{"forward_kinematics (7 joints, 7 sincos_f32)"}, jacobian{"geometric_jacobian + ẋ_r = J q̇"},
       gravity{"gravity_torques"}, gmr{"evaluate_gmr, all guides (16 exp each)"},
-      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + log_det (1 log), all guides"},
-      blend{"blend_weights"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
+      cart{"step_cart, all guides"}, likelihood{"Cholesky3 + solve + |y|² + √det, all guides"},
+      blend{"blend_weights (the logs of √det, the exps)"}, resultant{"Σ w F, cap_force, g + Jᵀ F, limit_torque_step"}, whole{"whole tick"};
   const Engine::Params& p = engine.params();
   const int states = kBreakdownStates < sc.step_count ? kBreakdownStates : sc.step_count;
   for (int k = 0; k < states; ++k) {
@@ -80,7 +87,7 @@ void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCount
       const auto i = static_cast<std::size_t>(n);
       const Cholesky3<S> chol = Cholesky3<S>::factor(rails[i].cov, S(0));
       const Vec3<S> y = chol.solve_lower(Vec3<S>(pose.tool_position - rails[i].mean));
-      lik[i] = {y.squaredNorm(), chol.log_det(), chol.ok};
+      lik[i] = {y.squaredNorm(), chol.sqrt_det(), chol.ok};
     }
     likelihood.total += counter.instructions_since(m);
     keep(lik);
@@ -135,6 +142,13 @@ void check_exp_log_cost(const TickCounter& counter, Checks& checks) noexcept {
   checks.check(exp_same, "exp_f32 costs the same (±1) for every argument in range");
   checks.check(log_same, "log_f32 costs the same (±1) for every normal argument");
   checks.check(call_cost(counter, call_exp_f32, -110.0f) < exp_cost, "exp_f32's underflow costs less than its range");
+  // sincos_f32 has no branch: every angle the chain passes (|x| <= 64), every quadrant.
+  static constexpr float kAngles[] = {0.0f, 0.5f, -0.8f, 2.9f, -3.1f, 4.0f, 40.0f, -63.9f};
+  const std::uint32_t trig_cost = call_cost(counter, call_sincos_f32, kAngles[0]);
+  bool trig_same = true;
+  for (const float x : kAngles) trig_same = trig_same && same(call_cost(counter, call_sincos_f32, x), trig_cost);
+  console().text("  sincos_f32: ").udec(trig_cost).text(" instructions for every angle (sin and cos, and their sum)").endl();
+  checks.check(trig_same, "sincos_f32 costs the same (±1) for every angle");
 }
 
 void print_math_costs(const TickCounter& counter) noexcept {
@@ -151,9 +165,12 @@ void print_math_costs(const TickCounter& counter) noexcept {
       {"exp_f32", call_exp_f32, -5.0f, "in range"},
       {"exp_f32", call_exp_f32, -90.0f, "in range, subnormal result"},
       {"exp_f32", call_exp_f32, -110.0f, "x < -103.97: 0 at once"},
+      {"exp_nonpositive_f32", call_exp_nonpositive_f32, -5.0f, "the tick's exp (x <= 0): exp_f32's value"},
+      {"exp_nonpositive_f32", call_exp_nonpositive_f32, -90.0f, "subnormal result"},
       {"log_f32", call_log_f32, 1.0f, "the core's log"},
       {"log_f32", call_log_f32, 9.0e-3f, "normal x (the tick's pivots)"},
       {"log_f32", call_log_f32, 1.0e-39f, "subnormal x (one scaling more)"},
+      {"sincos_f32", call_sincos_f32, 2.9f, "the core's sin and cos (+ 1 add): every |x| <= 64"},
       {"expf", call_expf, 0.0f, "newlib: |x| < 2^-28: 1 + x"},
       {"expf", call_expf, -0.3f, "|x| <= ln2/2: no reduction"},
       {"expf", call_expf, -5.0f, "reduced, normal result"},

@@ -13,8 +13,9 @@ namespace pvg::image_test {
 void print_breakdown(const fwdata::Scenario& sc, Engine& engine, const TickCounter& counter) noexcept;
 void print_math_costs(const TickCounter& counter) noexcept;
 // The core's exp (math/float_functions.hpp) runs the same instructions for every argument
-// in [−103.97, 88.72), subnormal results included, and log for every normal x: so a worst
-// case needs only its arguments in range, not on a slow path. Prints and checks both.
+// in [−103.97, 88.72), subnormal results included, log for every normal x and sincos for
+// every angle: so a worst case needs only its arguments in range, not on a slow path.
+// Prints and checks all three.
 void check_exp_log_cost(const TickCounter& counter, Checks& checks) noexcept;
 
 }  // namespace pvg::image_test

@@ -111,9 +111,10 @@ Args parse(char* line) noexcept {
 }
 
 #if defined(PVG_TIMING_CENSUS)
-// Runs `ticks` ticks, counting sinf/cosf paths per tick; prints the mean per tick and
-// checks the worst-case construction. exp and log have one path over their range
-// (check_exp_log_cost), so only their arguments' range matters: docs/timing.md.
+// Runs `ticks` ticks, counting newlib sinf/cosf calls by path per tick (there are none: the
+// chain uses the core's sincos_f32); prints the mean per tick and checks it. exp, log and
+// sincos have one path over their range (check_exp_log_cost), so only their arguments'
+// range matters: docs/timing.md.
 void run_census(const fwdata::Scenario& sc, int ticks, const image_test::TickCounter& counter,
                 image_test::Checks& checks) noexcept {
   image_test::PathCensus total;
@@ -140,13 +141,10 @@ void run_census(const fwdata::Scenario& sc, int ticks, const image_test::TickCou
   per_tick(total.trig_quick).text(", Cody-Waite ");
   per_tick(total.trig_medium).text(", Payne-Hanek ");
   per_tick(total.trig_huge).endl();
-  if (std::strncmp(sc.name, "worst_", 6) == 0) {
-    // 7 joints: sin and cos each; joint 2's range stays below 3π/4, the others do not.
-    // Absurd angles (1000 turns) are reduced first (math/angle.hpp): Cody-Waite as in range.
-    checks.check(total.trig_medium >= 12u * static_cast<std::uint32_t>(ticks),
-                 "sinf/cosf through Cody-Waite for 6 of 7 joints");
-    checks.check(total.trig_huge == 0, "no sinf/cosf through Payne-Hanek, whatever the angles");
-  }
+  // The chain takes sin and cos from the core's sincos_f32 (one path for every angle; its
+  // cost is checked below), so the tick calls newlib's sinf/cosf never, whatever the angles.
+  checks.check(total.trig_small + total.trig_quick + total.trig_medium + total.trig_huge == 0,
+               "no newlib sinf/cosf in the tick (the core's sincos_f32), so no Payne-Hanek");
   image_test::check_exp_log_cost(counter, checks);
 }
 #endif
