@@ -1,11 +1,11 @@
 // A joint angle for sin/cos at a bounded cost, whatever the input.
 //
 // Within ±64 rad (ten turns, beyond any arm joint's range: the Panda's widest reaches
-// 3.75 rad) the angle is used as it is, bit for bit; newlib's sinf/cosf reduce it with
-// Cody–Waite at a cost that does not depend on it (up to about 200 rad). Beyond that is a
-// corrupted or mis-scaled position, which sinf/cosf would reduce with Payne–Hanek, about
-// 2 000 instructions per call on the Cortex-M4F (docs/timing.md). Here it is reduced into
-// [−π, π] first:
+// 3.75 rad) the angle is used as it is, bit for bit; float's sincos_f32 reduces it at one
+// cost (double's <cmath> with Cody–Waite). Beyond that is a corrupted or mis-scaled
+// position, which libm's sinf/cosf would reduce with Payne–Hanek, about 2 000
+// instructions per call on the Cortex-M4F (docs/timing.md), and which sincos_f32 does
+// not reduce accurately. Here it is reduced into [−π, π] first:
 //   k = nearest(θ / 2π) by the 1.5·2²³ rounding trick (round to nearest, no libm call);
 //   θ − k·2π in two fused steps (2π split into a high and a low part), exact enough
 //     for |k| < 2²², about 2.6·10⁷ rad.

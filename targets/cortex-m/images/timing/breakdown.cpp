@@ -142,6 +142,14 @@ void check_exp_log_cost(const TickCounter& counter, Checks& checks) noexcept {
   checks.check(exp_same, "exp_f32 costs the same (±1) for every argument in range");
   checks.check(log_same, "log_f32 costs the same (±1) for every normal argument");
   checks.check(call_cost(counter, call_exp_f32, -110.0f) < exp_cost, "exp_f32's underflow costs less than its range");
+  // The tick's own exp (x <= 0): the same for every argument it takes, subnormal results too.
+  const std::uint32_t exp_tick_cost = call_cost(counter, call_exp_nonpositive_f32, kExpArgs[0]);
+  bool exp_tick_same = true;
+  for (const float x : kExpArgs) {
+    if (x <= 0.0f) exp_tick_same = exp_tick_same && same(call_cost(counter, call_exp_nonpositive_f32, x), exp_tick_cost);
+  }
+  console().text("  exp_nonpositive_f32: ").udec(exp_tick_cost).text(" instructions for every x in [-103.97, 0]").endl();
+  checks.check(exp_tick_same, "exp_nonpositive_f32 costs the same (±1) for every argument in range");
   // sincos_f32 has no branch: every angle the chain passes (|x| <= 64), every quadrant.
   static constexpr float kAngles[] = {0.0f, 0.5f, -0.8f, 2.9f, -3.1f, 4.0f, 40.0f, -63.9f};
   const std::uint32_t trig_cost = call_cost(counter, call_sincos_f32, kAngles[0]);
