@@ -28,8 +28,9 @@
 // PVG_FIXED_FORM_CHECK=0: a board whose engine never reads the fixed-point form (a float
 // board: the M4F) checks only where the form is (its size against the guides), not its
 // words, which it does not read and which the SHA-256 and the signature cover like every
-// byte; the words' checks are ≈ 16 KB of code there (validate_params and the Q-format
-// checks). The host tools and every fixed-point board check them.
+// byte; the words' checks are 17 088 B of code there (validate_params and the Q-format
+// checks; the M4F app test image at 6058f93). The host tools and every fixed-point board
+// check them.
 #ifndef PVG_FIXED_FORM_CHECK
 #define PVG_FIXED_FORM_CHECK 1
 #endif
